@@ -1,0 +1,44 @@
+"""The AGV of the paper's Table I, and the spacing rules derived from it.
+
+All lengths in metres, times in seconds. The track width is not in the paper; 0.5 m is our
+assumption (it only matters for the differential-drive kinematics in sim2d).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class AgvSpec:
+    length_m: float = 0.762
+    width_m: float = 0.635
+    height_m: float = 0.406
+    mass_kg: float = 150.0
+    wheel_radius_m: float = 0.1
+    max_wheel_speed_rad_s: float = 20.0
+    track_width_m: float = 0.5  # assumption, see module docstring
+    max_accel_m_s2: float = 1.0
+    follow_gap_m: float = 0.3  # free space between two AGVs queued on one lane
+
+    @property
+    def max_speed_m_s(self) -> float:
+        return self.wheel_radius_m * self.max_wheel_speed_rad_s
+
+    @property
+    def half_diagonal_m(self) -> float:
+        return math.hypot(self.length_m, self.width_m) / 2
+
+    @property
+    def max_turn_rate_rad_s(self) -> float:
+        """Turning on the spot: wheels at full speed in opposite directions."""
+        return 2 * self.max_speed_m_s / self.track_width_m
+
+    @property
+    def slot_m(self) -> float:
+        """Lane length one queued AGV needs: its length plus the following gap."""
+        return self.length_m + self.follow_gap_m
+
+
+AGV = AgvSpec()

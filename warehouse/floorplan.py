@@ -1,0 +1,38 @@
+"""A floorplan as read from a MIF/MID file, before any lane graph exists.
+
+Geometry is in metres (the reader converts from the file's units). sim2d builds its static
+walls from `obstacles`; the lane-graph builder erodes `free_space` by the AGV's clearance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from shapely.geometry.base import BaseGeometry
+
+from warehouse.model import NodeKind
+
+
+@dataclass(frozen=True)
+class StationMark:
+    """A station Point in the file. `object_no` is the 1-based MIF object (= MID row)."""
+
+    name: str
+    kind: NodeKind
+    x: float
+    y: float
+    pallet: str | None
+    object_no: int
+
+
+@dataclass(frozen=True)
+class Floorplan:
+    source: str
+    floor: BaseGeometry  # the drivable floor before obstacles are cut out
+    obstacles: BaseGeometry  # walls and obstacles, unioned (may be empty)
+    stations: tuple[StationMark, ...]
+    lanes: tuple[BaseGeometry, ...] = ()  # explicit lane lines, if the file has any
+
+    @property
+    def free_space(self) -> BaseGeometry:
+        return self.floor.difference(self.obstacles)

@@ -1,0 +1,246 @@
+"""The lane graph the supervisor drives on: stations and intersections joined by lanes.
+
+Built once (by `warehouse.lanegraph` from a floorplan) and then read-only. Node and lane ids are
+strings: stations are named by their station name (`Loading-A`, `Truck-1`, `Dock-3`), other
+nodes and lanes get generated ids. The graph is simple (at most one lane between two nodes), so
+a route is just a sequence of node ids.
+
+Invariants a builder must establish (checked by `Warehouse.__post_init__`):
+- every station is a leaf, joined to the rest by exactly one access lane, so a vehicle standing
+  at a station never blocks anyone else's through-route;
+- every lane's geometry runs from its `a` node's position to its `b` node's position;
+- capacity >= 1.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import networkx as nx
+
+Point = tuple[float, float]
+
+
+class NodeKind(StrEnum):
+    INTERSECTION = "intersection"
+    LOADING = "loading"
+    UNLOADING = "unloading"
+    DOCK = "dock"
+
+
+STATION_KINDS = frozenset({NodeKind.LOADING, NodeKind.UNLOADING, NodeKind.DOCK})
+
+
+@dataclass(frozen=True)
+class Node:
+    """A place a vehicle can stand on. `radius_m` is the zone kept clear around it: a vehicle
+    waiting to enter the node stops with its front at this distance from the centre."""
+
+    id: str
+    kind: NodeKind
+    x: float
+    y: float
+    name: str | None = None
+    pallet: str | None = None
+    radius_m: float = 0.6
+
+    @property
+    def position(self) -> Point:
+        return (self.x, self.y)
+
+    @property
+    def is_station(self) -> bool:
+        return self.kind in STATION_KINDS
+
+
+@dataclass(frozen=True)
+class Lane:
+    """An undirected lane; a vehicle drives it a->b or b->a. `capacity` AGVs fit in a row."""
+
+    id: str
+    a: str
+    b: str
+    geometry: tuple[Point, ...]
+    capacity: int = 1
+
+    @property
+    def length_m(self) -> float:
+        return polyline_length(self.geometry)
+
+    def other_end(self, node_id: str) -> str:
+        if node_id == self.a:
+            return self.b
+        if node_id == self.b:
+            return self.a
+        raise ValueError(f"node {node_id} is not an end of lane {self.id}")
+
+    def path_from(self, node_id: str) -> tuple[Point, ...]:
+        """The geometry in the direction of travel starting at `node_id`."""
+        if node_id == self.a:
+            return self.geometry
+        if node_id == self.b:
+            return tuple(reversed(self.geometry))
+        raise ValueError(f"node {node_id} is not an end of lane {self.id}")
+
+
+def polyline_length(points: Iterable[Point]) -> float:
+    pts = list(points)
+    return sum(math.dist(p, q) for p, q in zip(pts, pts[1:], strict=False))
+
+
+@dataclass(frozen=True)
+class Warehouse:
+    """Nodes and lanes plus a networkx view for path queries (edge weight = lane length)."""
+
+    nodes: Mapping[str, Node]
+    lanes: Mapping[str, Lane]
+    name: str = "warehouse"
+    graph: nx.Graph = field(init=False, repr=False, compare=False)
+    _lane_by_ends: dict[frozenset[str], str] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        graph = nx.Graph()
+        by_ends: dict[frozenset[str], str] = {}
+        for node in self.nodes.values():
+            graph.add_node(node.id)
+        for lane in self.lanes.values():
+            self._check_lane(lane)
+            ends = frozenset((lane.a, lane.b))
+            if ends in by_ends:
+                raise ValueError(f"lanes {by_ends[ends]} and {lane.id} join the same two nodes")
+            by_ends[ends] = lane.id
+            graph.add_edge(lane.a, lane.b, lane=lane.id, weight=lane.length_m)
+        for node in self.nodes.values():
+            if node.is_station and graph.degree(node.id) != 1:
+                raise ValueError(
+                    f"station {node.id} must have exactly one access lane, "
+                    f"has {graph.degree(node.id)}"
+                )
+        object.__setattr__(self, "graph", graph)
+        object.__setattr__(self, "_lane_by_ends", by_ends)
+
+    def _check_lane(self, lane: Lane) -> None:
+        if lane.a not in self.nodes or lane.b not in self.nodes:
+            raise ValueError(f"lane {lane.id} joins unknown nodes {lane.a}, {lane.b}")
+        if lane.a == lane.b:
+            raise ValueError(f"lane {lane.id} is a loop at {lane.a}")
+        if lane.capacity < 1:
+            raise ValueError(f"lane {lane.id} has capacity {lane.capacity} < 1")
+        if len(lane.geometry) < 2:
+            raise ValueError(f"lane {lane.id} has fewer than two points")
+
+    # --- queries -------------------------------------------------------------------------
+    def lane_between(self, u: str, v: str) -> Lane:
+        try:
+            return self.lanes[self._lane_by_ends[frozenset((u, v))]]
+        except KeyError:
+            raise KeyError(f"no lane between {u} and {v}") from None
+
+    def stations(self, kind: NodeKind) -> list[Node]:
+        return sorted((n for n in self.nodes.values() if n.kind == kind), key=lambda n: n.id)
+
+    @property
+    def docks(self) -> list[Node]:
+        return self.stations(NodeKind.DOCK)
+
+    @property
+    def loading_stations(self) -> list[Node]:
+        return self.stations(NodeKind.LOADING)
+
+    @property
+    def trucks(self) -> list[Node]:
+        return self.stations(NodeKind.UNLOADING)
+
+    def loading_station_for(self, pallet: str) -> Node | None:
+        """The loading station producing `pallet` (case-insensitive), if any."""
+        for node in self.loading_stations:
+            if node.pallet is not None and node.pallet.casefold() == pallet.casefold():
+                return node
+        return None
+
+    def access_lane(self, station_id: str) -> Lane:
+        (neighbour,) = self.graph.neighbors(station_id)
+        return self.lane_between(station_id, neighbour)
+
+    def route_length(self, route: list[str]) -> float:
+        return sum(self.lane_between(u, v).length_m for u, v in zip(route, route[1:], strict=False))
+
+    @property
+    def total_lane_length_m(self) -> float:
+        return sum(lane.length_m for lane in self.lanes.values())
+
+    # --- GeoJSON ---------------------------------------------------------------------------
+    def to_geojson(self) -> dict[str, Any]:
+        """A FeatureCollection in metres: nodes as Points, lanes as LineStrings."""
+        features: list[dict[str, Any]] = []
+        for node in sorted(self.nodes.values(), key=lambda n: n.id):
+            features.append(
+                {
+                    "type": "Feature",
+                    "geometry": {"type": "Point", "coordinates": [node.x, node.y]},
+                    "properties": {
+                        "id": node.id,
+                        "kind": str(node.kind),
+                        "name": node.name,
+                        "pallet": node.pallet,
+                        "radius_m": node.radius_m,
+                    },
+                }
+            )
+        for lane in sorted(self.lanes.values(), key=lambda lane: lane.id):
+            features.append(
+                {
+                    "type": "Feature",
+                    "geometry": {"type": "LineString", "coordinates": [list(p) for p in lane.geometry]},
+                    "properties": {
+                        "id": lane.id,
+                        "from": lane.a,
+                        "to": lane.b,
+                        "length_m": round(lane.length_m, 3),
+                        "capacity": lane.capacity,
+                    },
+                }
+            )
+        return {"type": "FeatureCollection", "name": self.name, "features": features}
+
+    @classmethod
+    def from_geojson(cls, data: Mapping[str, Any]) -> Warehouse:
+        """Inverse of `to_geojson`, so a lane graph can be edited in QGIS and loaded back."""
+        nodes: dict[str, Node] = {}
+        lanes: dict[str, Lane] = {}
+        for feature in data.get("features", []):
+            props = feature["properties"]
+            coords = feature["geometry"]["coordinates"]
+            if feature["geometry"]["type"] == "Point":
+                nodes[props["id"]] = Node(
+                    id=props["id"],
+                    kind=NodeKind(props["kind"]),
+                    x=float(coords[0]),
+                    y=float(coords[1]),
+                    name=props.get("name"),
+                    pallet=props.get("pallet"),
+                    radius_m=float(props.get("radius_m", 0.6)),
+                )
+            else:
+                lanes[props["id"]] = Lane(
+                    id=props["id"],
+                    a=props["from"],
+                    b=props["to"],
+                    geometry=tuple((float(x), float(y)) for x, y in coords),
+                    capacity=int(props["capacity"]),
+                )
+        return cls(nodes=nodes, lanes=lanes, name=str(data.get("name", "warehouse")))
+
+
+def lane_capacity(length_m: float, radius_a: float, radius_b: float, slot_m: float) -> int:
+    """How many AGVs fit in a row between the clear zones at both ends.
+
+    Builders merge nodes until every lane fits at least one slot, so a vehicle granted a lane
+    is always clear of both end nodes; the floor of 1 only guards rounding.
+    """
+    usable = length_m - radius_a - radius_b
+    return max(1, int(usable // slot_m))
