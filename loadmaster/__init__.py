@@ -1,0 +1,1 @@
+"""Loadmaster: a warehouse AGV fleet controller. The `loadmaster` command lives in `cli`."""

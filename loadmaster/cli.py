@@ -1,0 +1,114 @@
+"""The `loadmaster` command: one subcommand per job, each implemented in its own package.
+
+Each subcommand's `run(args) -> int` is imported only when that subcommand runs, so
+`loadmaster map` does not pay for FastAPI or pymunk. Exit status: 0 ok, 1 the run found a
+problem (deadlock, safety violation), 2 bad input (one readable line on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from warehouse.errors import InputError
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_MAP = REPO_ROOT / "maps" / "vmac2011.mif"
+
+# subcommand -> module whose run(args) implements it
+_COMMANDS = {
+    "map": "warehouse.map_command",
+    "orders": "warehouse.orders.command",
+    "sim": "warehousim.command",
+    "serve": "server.command",
+    "agent": "agents.command",
+    "demo": "server.demo",
+    "replay": "server.replay",
+    "report": "warehousim.report",
+}
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="loadmaster", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("map", help="build the lane graph of a MIF/MID floorplan and report it")
+    p.add_argument("map", type=Path, nargs="?", default=DEFAULT_MAP)
+    p.add_argument("--png", type=Path, help="write a picture of floorplan and lane graph")
+    p.add_argument("--geojson", type=Path, help="write the lane graph as GeoJSON")
+    p.add_argument("--json", action="store_true", help="print the quality figures as JSON")
+
+    p = sub.add_parser("orders", help="validate truck order files against a map, list missions")
+    p.add_argument("files", type=Path, nargs="+")
+    p.add_argument("--map", type=Path, default=DEFAULT_MAP)
+    p.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("sim", help="run WAREHOUSim, the discrete-event simulator")
+    p.add_argument("--scenario", choices=["s1", "s2", "s3"])
+    p.add_argument("--map", type=Path)
+    p.add_argument("--orders", type=Path, nargs="+")
+    p.add_argument("--vehicles", type=int)
+    p.add_argument("--planner", default="munkres_sa")
+    p.add_argument("--policy", default="modified_bankers")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
+
+    p = sub.add_parser("serve", help="run the supervisor service (REST + TCP)")
+    p.add_argument("--map", type=Path, default=DEFAULT_MAP)
+    p.add_argument("--host", default="127.0.0.1")
+    p.add_argument("--http-port", type=int, default=8000)
+    p.add_argument("--tcp-port", type=int, default=7000)
+    p.add_argument("--db", type=Path, default=Path("loadmaster.db"))
+    p.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second")
+    p.add_argument("--planner", default="munkres_sa")
+    p.add_argument("--policy", default="modified_bankers")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--vehicle-token", help="shared secret vehicles must present (default: off)")
+    p.add_argument("--api-token", help="bearer token for write endpoints (default: off)")
+    p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
+
+    p = sub.add_parser("agent", help="run one vehicle agent driving a pymunk AGV")
+    p.add_argument("--id", required=True)
+    p.add_argument("--supervisor", default="127.0.0.1:7000", help="HOST:PORT")
+    p.add_argument("--map", type=Path, default=DEFAULT_MAP)
+    p.add_argument("--dock", required=True)
+    p.add_argument("--token")
+    p.add_argument("--seed", type=int, default=0)
+
+    p = sub.add_parser("demo", help="supervisor + four agents + the S1 orders, on loopback")
+    p.add_argument("--scenario", choices=["s1", "s2", "s3"], default="s1")
+    p.add_argument("--speed", type=float, default=10.0)
+    p.add_argument("--http-port", type=int, default=8000)
+    p.add_argument("--tcp-port", type=int, default=7000)
+    p.add_argument("--no-browser", action="store_true")
+    p.add_argument("--exit-when-done", action="store_true")
+
+    p = sub.add_parser("replay", help="serve the web view replaying a run log")
+    p.add_argument("log", type=Path)
+    p.add_argument("--http-port", type=int, default=8000)
+    p.add_argument("--no-browser", action="store_true")
+
+    p = sub.add_parser("report", help="write an HTML report with plots for one or more run logs")
+    p.add_argument("logs", type=Path, nargs="+")
+    p.add_argument("--out", type=Path, required=True)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    module = importlib.import_module(_COMMANDS[args.command])
+    try:
+        return int(module.run(args))
+    except InputError as error:
+        print(f"loadmaster {args.command}: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
