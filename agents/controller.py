@@ -1,0 +1,314 @@
+"""Motion control for a differential-drive AGV following a released polyline.
+
+Pure and clock-free: `command(pose, speed, dt)` turns a pose and a measured speed into wheel
+speeds, so the same controller drives the pymunk AGV, a test double or a real robot.
+
+- Speed: a trapezoidal profile limited by `max_accel_m_s2`. Every vertex of the path has a
+  speed it may be passed at (full speed on a straight, less at a bend, zero at a sharp corner
+  and at the final released waypoint); the vehicle brakes so it never exceeds any of them, which
+  makes it stop exactly at the final waypoint and never pass it.
+- Heading: pure pursuit towards a point one lookahead ahead along the path. The lookahead never
+  rounds a corner the vehicle must stop at (it runs on straight past it instead), so the vehicle
+  drives into such a corner on the lane, stops, turns on the spot and drives on.
+- `extend()` only adds vertices ahead; the profile is recomputed every step, so an extension
+  that arrives before braking had to start causes no slow-down at the old end.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from itertools import pairwise
+
+from warehouse.agv import AGV, AgvSpec
+
+TURN_ON_SPOT_RAD = math.radians(45)  # heading error above which the vehicle turns in place
+ALIGNED_RAD = math.radians(1)  # a turn on the spot ends when the error is below this
+GENTLE_RAD = math.radians(2)  # bends below this are passed at full speed
+MIN_BEND_SPEED_FRACTION = 0.15  # of max speed, for a bend just under TURN_ON_SPOT_RAD
+ARRIVED_M = 0.005  # a vertex counts as reached this close (along the path)
+STOPPED_M_S = 0.01
+SAME_POINT_M = 1e-3  # consecutive waypoints closer than this are one waypoint
+START_SNAP_M = 0.05  # a first waypoint this close to the vehicle is where it already is
+LOOKAHEAD_MIN_M = 0.3
+LOOKAHEAD_S = 0.4  # lookahead grows by this many seconds of travel
+
+Point = tuple[float, float]
+
+
+class PathFollower:
+    """Follows released waypoints (metres) and answers wheel speeds (rad/s) for each step."""
+
+    def __init__(self, agv: AgvSpec = AGV) -> None:
+        self._agv = agv
+        self._path: _Path | None = None
+        self._pending: list[Point] = []
+        self._seg = 0
+        self._s = 0.0
+        self._speed = 0.0
+        self._omega = 0.0
+        self._spin_dir = 0.0  # 0 while driving; +-1 while turning on the spot
+        self._stopping = False  # stop() called; the path is cut at the next command()
+
+    def set_path(self, waypoints: Iterable[Point]) -> None:
+        """Drive from wherever the vehicle is through `waypoints`, dropping any earlier path."""
+        self._path = None
+        self._pending = _points(waypoints)
+        self._seg = 0
+        self._s = 0.0
+        self._spin_dir = 0.0
+        self._stopping = False
+
+    def extend(self, waypoints: Iterable[Point]) -> None:
+        """Append newly released waypoints to the path being driven (or start one)."""
+        if self._path is None or self._stopping:
+            self._pending.extend(_points(waypoints))
+        else:
+            self._path.append(_points(waypoints))
+
+    def stop(self) -> None:
+        """Brake at the acceleration limit now and forget the rest of the path."""
+        self._pending = []
+        self._stopping = self._path is not None
+
+    @property
+    def done(self) -> bool:
+        """Nothing left to drive and the vehicle stands still."""
+        return self._path is None and not self._pending and abs(self._speed) < STOPPED_M_S
+
+    @property
+    def remaining_m(self) -> float:
+        """Distance along the path to the final released waypoint."""
+        if self._path is not None:
+            return max(self._path.length - self._s, 0.0)
+        return sum(math.dist(a, b) for a, b in pairwise(self._pending))
+
+    def command(
+        self, pose: tuple[float, float, float], speed: float, dt: float
+    ) -> tuple[float, float]:
+        """Wheel speeds (left, right) in rad/s for the next `dt` seconds."""
+        x, y, theta = pose
+        self._speed = speed
+        path = self._current_path(x, y, speed, dt)
+        if path is None:
+            return self._wheels(max(speed - self._agv.max_accel_m_s2 * dt, 0.0), 0.0)
+        if path.length - self._s < ARRIVED_M and abs(speed) < STOPPED_M_S:
+            self._path = None
+            self._spin_dir = 0.0
+            return self._wheels(0.0, 0.0)
+        lookahead = LOOKAHEAD_MIN_M + LOOKAHEAD_S * abs(speed)
+        tx, ty = path.lookahead(self._s, self._seg, lookahead)
+        alpha = _wrap(math.atan2(ty - y, tx - x) - theta)
+        if self._spin_dir == 0.0 and abs(alpha) > TURN_ON_SPOT_RAD:
+            self._spin_dir = math.copysign(1.0, alpha)
+        if self._spin_dir != 0.0 and abs(alpha) < ALIGNED_RAD:
+            self._spin_dir = 0.0
+        if self._spin_dir != 0.0:
+            return self._turn_on_spot(alpha, speed, dt)
+        return self._pursue(path, alpha, math.hypot(tx - x, ty - y), speed, dt)
+
+    def _current_path(self, x: float, y: float, speed: float, dt: float) -> _Path | None:
+        """The path to drive this step: started, located on, cut short by a stop, extended."""
+        if self._path is None and self._pending:
+            self._start_path(x, y)
+        path = self._path
+        if path is None:
+            return None
+        self._seg, self._s = path.locate(x, y, self._seg)
+        if self._stopping:
+            # cut where braking from `speed` ends, counting the step the measured speed still
+            # drives before the next command acts (see _Path.speed_limit)
+            self._stopping = False
+            v = max(speed, 0.0)
+            path.truncate(self._s + 1.5 * v * dt + v * v / (2 * self._agv.max_accel_m_s2))
+            path.append(self._pending)
+            self._pending = []
+        if len(path.points) < 2:
+            self._path = None
+            return None
+        self._seg = min(self._seg, len(path.points) - 2)
+        return path
+
+    def _start_path(self, x: float, y: float) -> None:
+        points = self._pending
+        self._pending = []
+        while points and math.dist(points[0], (x, y)) < START_SNAP_M:
+            points = points[1:]
+        self._path = _Path([(x, y), *points], self._agv) if points else None
+        self._seg = 0
+        self._s = 0.0
+
+    def _pursue(
+        self, path: _Path, alpha: float, distance: float, speed: float, dt: float
+    ) -> tuple[float, float]:
+        """Pure pursuit: an arc through the lookahead point, at the speed the profile allows."""
+        agv = self._agv
+        curvature = 2 * math.sin(alpha) / max(distance, 1e-6)
+        wheel_cap = agv.max_speed_m_s / (1 + abs(curvature) * agv.track_width_m / 2)
+        # the speed measured now still carries the vehicle one step before a new one acts
+        ahead = self._s + max(speed, 0.0) * dt
+        target = min(path.speed_limit(ahead, self._seg, dt), wheel_cap) * math.cos(alpha)
+        v = max(min(target, max(speed, 0.0) + agv.max_accel_m_s2 * dt), 0.0)
+        return self._wheels(v, self._ramp_omega(v * curvature, dt))
+
+    def _turn_on_spot(self, alpha: float, speed: float, dt: float) -> tuple[float, float]:
+        """Brake to a halt while turning towards the path, the turn rate ramped both ways."""
+        agv = self._agv
+        error = alpha if abs(alpha) < math.pi / 2 else self._spin_dir * abs(alpha)
+        angular_accel = 2 * agv.max_accel_m_s2 / agv.track_width_m
+        rate = min(
+            agv.max_turn_rate_rad_s, math.sqrt(2 * angular_accel * abs(error)), abs(error) / dt
+        )
+        v = max(speed - agv.max_accel_m_s2 * dt, 0.0)
+        return self._wheels(v, self._ramp_omega(math.copysign(rate, error), dt))
+
+    def _ramp_omega(self, omega: float, dt: float) -> float:
+        step = 2 * self._agv.max_accel_m_s2 / self._agv.track_width_m * dt
+        self._omega = max(self._omega - step, min(self._omega + step, omega))
+        return self._omega
+
+    def _wheels(self, v: float, omega: float) -> tuple[float, float]:
+        """Differential drive: both wheels scaled down together if one would exceed its limit."""
+        agv = self._agv
+        if omega == 0.0:
+            self._omega = 0.0
+        half_track = agv.track_width_m / 2
+        left = (v - omega * half_track) / agv.wheel_radius_m
+        right = (v + omega * half_track) / agv.wheel_radius_m
+        scale = max(abs(left), abs(right)) / agv.max_wheel_speed_rad_s
+        if scale > 1.0:
+            left, right = left / scale, right / scale
+        return (left, right)
+
+
+class _Path:
+    """A polyline with arc lengths and, per vertex, the speed it may be passed at."""
+
+    def __init__(self, points: list[Point], agv: AgvSpec) -> None:
+        self._agv = agv
+        self.points: list[Point] = [points[0]]
+        self.arc: list[float] = [0.0]
+        self.vmax: list[float] = [agv.max_speed_m_s]
+        self.append(points[1:])
+
+    @property
+    def length(self) -> float:
+        return self.arc[-1]
+
+    def append(self, points: list[Point]) -> None:
+        first_new = len(self.points)
+        for p in points:
+            if math.dist(p, self.points[-1]) >= SAME_POINT_M:
+                self.arc.append(self.arc[-1] + math.dist(p, self.points[-1]))
+                self.points.append(p)
+                self.vmax.append(0.0)
+        for j in range(max(first_new - 1, 1), len(self.points) - 1):
+            self.vmax[j] = self._bend_speed(j)
+
+    def truncate(self, s: float) -> None:
+        """End the path at arc length `s` (no-op beyond its end)."""
+        if s >= self.length:
+            return
+        j = next(i for i in range(1, len(self.arc)) if self.arc[i] > s)
+        point = self.point_on(j - 1, s)
+        del self.points[j:], self.arc[j:], self.vmax[j:]
+        if s - self.arc[-1] >= SAME_POINT_M:
+            self.points.append(point)
+            self.arc.append(s)
+            self.vmax.append(0.0)
+        self.vmax[-1] = 0.0
+
+    def locate(self, x: float, y: float, seg: int) -> tuple[int, float]:
+        """(segment, arc length) of the vehicle, moving only forward from segment `seg`.
+
+        A vertex the vehicle must stop at is only passed once reached, so a path that doubles
+        back on itself (a U-turn at a station) is never short-cut by the nearer return leg.
+        """
+        last = len(self.points) - 2
+        if last < 0:
+            return 0, 0.0
+        while seg < last:
+            t, d = self._project(seg, x, y)
+            if (1 - t) * self._seg_len(seg) <= ARRIVED_M:
+                seg += 1
+                continue
+            if self.vmax[seg + 1] > 0:
+                t_next, d_next = self._project(seg + 1, x, y)
+                if d_next < d and t_next > 0:
+                    seg += 1
+                    continue
+            break
+        t, _ = self._project(seg, x, y)
+        t = max(t, 0.0) if seg == last else min(max(t, 0.0), 1.0)
+        return seg, self.arc[seg] + t * self._seg_len(seg)
+
+    def speed_limit(self, s: float, seg: int, dt: float) -> float:
+        """Fastest speed from which every vertex ahead can still be met at its own limit.
+
+        `s` is where the vehicle will be when the commanded speed takes effect.
+        """
+        accel = self._agv.max_accel_m_s2
+        half_step = accel * dt / 2
+        best = self._agv.max_speed_m_s
+        horizon = best**2 / (2 * accel)
+        for j in range(seg + 1, len(self.points)):
+            gap = max(self.arc[j] - s, 0.0)
+            # the discrete-time braking curve: slowing by accel*dt per step from here meets
+            # vmax[j] exactly at the vertex (the continuous sqrt(2 a d) overshoots at the end)
+            limit = math.sqrt(half_step**2 + self.vmax[j] ** 2 + 2 * accel * gap) - half_step
+            best = min(best, limit)
+            if self.vmax[j] == 0.0:
+                break
+            if gap > horizon:
+                break
+        return best
+
+    def lookahead(self, s: float, seg: int, distance: float) -> Point:
+        """The point `distance` ahead along the path, but straight on past a stop vertex."""
+        target = s + distance
+        j = seg + 1
+        while j < len(self.points) - 1 and self.vmax[j] > 0 and self.arc[j] < target:
+            j += 1
+        if self.arc[j] >= target:
+            return self.point_on(j - 1, target)
+        (ax, ay), (bx, by) = self.points[j - 1], self.points[j]
+        over = (target - self.arc[j]) / self._seg_len(j - 1)
+        return (bx + (bx - ax) * over, by + (by - ay) * over)
+
+    def point_on(self, seg: int, s: float) -> Point:
+        (ax, ay), (bx, by) = self.points[seg], self.points[seg + 1]
+        t = (s - self.arc[seg]) / self._seg_len(seg)
+        return (ax + (bx - ax) * t, ay + (by - ay) * t)
+
+    def _seg_len(self, seg: int) -> float:
+        return self.arc[seg + 1] - self.arc[seg]
+
+    def _project(self, seg: int, x: float, y: float) -> tuple[float, float]:
+        """Unclamped parameter of the foot point on segment `seg`, and distance to the segment."""
+        (ax, ay), (bx, by) = self.points[seg], self.points[seg + 1]
+        dx, dy = bx - ax, by - ay
+        t = ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)
+        c = min(max(t, 0.0), 1.0)
+        return t, math.hypot(x - ax - c * dx, y - ay - c * dy)
+
+    def _bend_speed(self, j: int) -> float:
+        (ax, ay), (bx, by), (cx, cy) = self.points[j - 1], self.points[j], self.points[j + 1]
+        bend = abs(_wrap(math.atan2(cy - by, cx - bx) - math.atan2(by - ay, bx - ax)))
+        top = self._agv.max_speed_m_s
+        if bend > TURN_ON_SPOT_RAD:
+            return 0.0
+        if bend < GENTLE_RAD:
+            return top
+        return top * max(MIN_BEND_SPEED_FRACTION, 1 - bend / TURN_ON_SPOT_RAD)
+
+
+def _points(waypoints: Iterable[Point]) -> list[Point]:
+    points = [(float(x), float(y)) for x, y in waypoints]
+    for p in points:
+        if not all(math.isfinite(c) for c in p):
+            raise ValueError(f"waypoint {p!r} is not two finite numbers")
+    return points
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))

@@ -1,0 +1,9 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Paper Table II, scenario S1, truck T2: stops in delivery order; loaded last stop first. -->
+<truck-order truck="Truck-2" id="S1-T2">
+  <stop>
+    <pallet type="A" count="3"/>
+    <pallet type="B" count="1"/>
+    <pallet type="C" count="2"/>
+  </stop>
+</truck-order>

@@ -1,0 +1,84 @@
+"""What the supervisor core answers: commands for vehicles and notices for logs and views.
+
+`Proceed` is the scheduler's grant. Its `kind` says which manoeuvre it releases:
+- "depart": leave station `via` along `lane` and stop in front of `to`;
+- "cross": cross intersection `via` onto `lane` and stop in front of `to`;
+- "enter": drive from the front of the access lane into station `to` (`via` == `to`).
+A vehicle never drives further than its last Proceed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+
+@dataclass(frozen=True)
+class Proceed:
+    vehicle: str
+    kind: Literal["depart", "cross", "enter"]
+    via: str
+    lane: str | None
+    to: str
+
+
+@dataclass(frozen=True)
+class Lift:
+    vehicle: str
+    station: str
+
+
+@dataclass(frozen=True)
+class Drop:
+    vehicle: str
+    station: str
+
+
+@dataclass(frozen=True)
+class Hold:
+    """Notice: the vehicle's next move is denied for `reason` (it waits where it is)."""
+
+    vehicle: str
+    node: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class MissionAssigned:
+    vehicle: str
+    mission: str
+    route: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Rerouted:
+    vehicle: str
+    route: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Delivered:
+    vehicle: str
+    mission: str
+    order_id: str
+    truck: str
+    pallet: str
+    stop: int
+    sequence: int  # 1-based position of this pallet in the truck's loading sequence
+    in_order: bool
+
+
+@dataclass(frozen=True)
+class OrderCompleted:
+    order_id: str
+
+
+@dataclass(frozen=True)
+class Parked:
+    vehicle: str
+    dock: str
+
+
+Command = Proceed | Lift | Drop
+Notice = Hold | MissionAssigned | Rerouted | Delivered | OrderCompleted | Parked
+Output = Command | Notice

@@ -1,0 +1,24 @@
+"""The supervisor's settings. Every result records them, so a run can be reproduced."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class SupervisorConfig:
+    planner: str = "munkres_sa"
+    planner_params: dict[str, Any] = field(default_factory=dict)
+    policy: str = "modified_bankers"
+    seed: int = 0
+    k_routes: int = 3  # candidate routes tried, shortest first, before a vehicle waits
+    pallet_respawn_s: float = 5.0  # VMAC rule: a new pallet appears this long after one is taken
+    lost_reassign_s: float = 60.0  # a lost vehicle's mission goes to another vehicle after this
+    keep_decisions: bool = True  # keep every decision with its reason (for logs and tests)
+
+    def recorded(self) -> dict[str, Any]:
+        data = asdict(self)
+        for key in ("planner", "planner_params", "policy", "seed", "keep_decisions"):
+            data.pop(key)
+        return data

@@ -1,0 +1,96 @@
+"""Fleet metrics as the paper's Table III defines them, accumulated from the supervisor's view.
+
+Idle time is time parked in the own dock without a mission; waiting time is time held by the
+scheduler (from the first denied request to the grant). Distance counts the lanes vehicles were
+granted, so WAREHOUSim and the live system measure it the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass
+class VehicleMetrics:
+    distance_m: float = 0.0
+    parked_s: float = 0.0
+    waiting_s: float = 0.0
+    holds: int = 0
+    is_parked: bool = True
+    joined_at: float = 0.0
+
+
+@dataclass
+class FleetMetrics:
+    vehicles: dict[str, VehicleMetrics] = field(default_factory=dict)
+    decisions: int = 0
+    denied: int = 0
+    moves_held: int = 0
+    order_violations: int = 0
+    pallets_delivered: int = 0
+    last_delivery_s: float = 0.0
+    missions_handed_over: int = 0
+    pallets_lost: int = 0
+    at_last_delivery: tuple[float, float] = (0.0, 0.0)  # (parked s, waiting s) summed
+
+    def add_vehicle(self, vehicle: str, now: float) -> None:
+        self.vehicles[vehicle] = VehicleMetrics(joined_at=now)
+
+    def advance(self, start: float, end: float) -> None:
+        for metrics in self.vehicles.values():
+            if metrics.is_parked:
+                metrics.parked_s += end - start
+
+    def parked(self, vehicle: str, is_parked: bool) -> None:
+        self.vehicles[vehicle].is_parked = is_parked
+
+    def waited(self, vehicle: str, seconds: float) -> None:
+        self.vehicles[vehicle].waiting_s += seconds
+
+    def hold_started(self, vehicle: str) -> None:
+        self.vehicles[vehicle].holds += 1
+        self.moves_held += 1
+
+    def drove(self, vehicle: str, metres: float) -> None:
+        self.vehicles[vehicle].distance_m += metres
+
+    def decision(self, allowed: bool) -> None:
+        self.decisions += 1
+        if not allowed:
+            self.denied += 1
+
+    def delivered(self, now: float, in_order: bool) -> None:
+        self.pallets_delivered += 1
+        self.last_delivery_s = now
+        self.at_last_delivery = self._sums()
+        if not in_order:
+            self.order_violations += 1
+
+    def mission_handed_over(self, pallet_lost: bool) -> None:
+        self.missions_handed_over += 1
+        if pallet_lost:
+            self.pallets_lost += 1
+
+    @property
+    def distance_m(self) -> float:
+        return sum(m.distance_m for m in self.vehicles.values())
+
+    def _sums(self) -> tuple[float, float]:
+        parked = sum(m.parked_s for m in self.vehicles.values())
+        return parked, sum(m.waiting_s for m in self.vehicles.values())
+
+    def table_row(self, span_s: float, at_last_delivery: bool) -> dict[str, float]:
+        """Table III figures: distance, time, idle % and waiting % averaged over vehicles.
+
+        With `at_last_delivery` the percentages cover [0, last delivery] (a finished run, as in
+        the paper); otherwise [0, now] with the totals accrued so far (a live run).
+        """
+        n = max(1, len(self.vehicles))
+        parked, waiting = self.at_last_delivery if at_last_delivery else self._sums()
+        span = max(span_s, 1e-9)
+        return {
+            "distance_m": round(self.distance_m, 2),
+            "makespan_s": round(span_s, 2),
+            "idle_pct": round(100 * parked / n / span, 2),
+            "waiting_pct": round(100 * waiting / n / span, 2),
+        }

@@ -1,0 +1,179 @@
+"""Munkres then simulated annealing against route overlap (paper section V-B).
+
+Munkres minimises distance only, but vehicles on shared lanes wait for each other. Starting from
+the Munkres assignment, annealing minimises distance + overlap, where each route pays the length
+it shares with every other route. A neighbour gives one vehicle an unassigned mission, or swaps
+two vehicles' missions (a vehicle without a mission swapping with one that has one hands it
+over). Worse neighbours are accepted with probability exp(-increase / T); T is multiplied by
+`alpha` after each of the `I_max` steps, and each step tries `moves_per_step` neighbours. The
+paper gives T, alpha and I_max but not how many neighbours a step tries; that is our parameter.
+
+Costs are metres. The paper's T = 5800 is of the size of one route cost in its matrix C0, whose
+entries look like centimetres; in metres that T accepts nearly every neighbour at first, so for
+our maps a T near a typical overlap difference (about 10 m) anneals better. The default stays
+the paper's, for comparability; set T per map.
+
+The best assignment seen is returned, so with no overlap the answer is never costlier than
+Munkres. Randomness comes only from `seed`, afresh on each call: the same problem always gets
+the same answer.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from server.core.planning.munkres import optimal_pairs, with_ceiling
+from server.core.planning.overlap import LaneLoad, RouteBook
+from server.core.planning.problem import AssignmentProblem, CostTable, decision
+
+_NONE = -1
+_Undo = Callable[[], None]
+_RELATIVE_TOLERANCE = 1e-9
+
+
+@dataclass
+class MunkresSAPlanner:
+    """The paper's strategy; defaults are the paper's T = 5800, alpha = 0.6, I_max = 10."""
+
+    seed: int = 0
+    T: float = 5800.0
+    alpha: float = 0.6
+    I_max: int = 10
+    moves_per_step: int = 50
+    name: str = field(default="munkres_sa", init=False)
+
+    def __post_init__(self) -> None:
+        if not (self.T > 0.0 and math.isfinite(self.T)):
+            raise ValueError(f"munkres_sa: T must be a positive number, got {self.T!r}")
+        if not 0.0 < self.alpha <= 1.0:
+            raise ValueError(f"munkres_sa: alpha must be in (0, 1], got {self.alpha!r}")
+        if not _is_count(self.I_max) or self.I_max < 0:
+            raise ValueError(f"munkres_sa: I_max must be a whole number >= 0, got {self.I_max!r}")
+        if not _is_count(self.seed):
+            raise ValueError(f"munkres_sa: seed must be a whole number, got {self.seed!r}")
+        if not _is_count(self.moves_per_step) or self.moves_per_step < 1:
+            raise ValueError(
+                f"munkres_sa: moves_per_step must be a whole number >= 1, "
+                f"got {self.moves_per_step!r}"
+            )
+
+    def assign(self, problem: AssignmentProblem) -> dict[str, str]:
+        """Anneal from the Munkres assignment over all vehicles, then X_t (idle ones only)."""
+        if not problem.idle_vehicles or not problem.missions:
+            return {}
+        table = CostTable(problem)
+        costs = table.matrix(problem.vehicles, problem.missions)
+        state = _Annealing(problem, RouteBook(table), costs, optimal_pairs(costs))
+        best = self._anneal(state)
+        pairs = [(i, j) for i, j in enumerate(best) if j != _NONE]
+        return decision(problem, pairs, costs)
+
+    def _anneal(self, state: _Annealing) -> list[int]:
+        rng = random.Random(self.seed)
+        best, best_total = list(state.assigned), state.total
+        temperature = self.T
+        for _ in range(self.I_max):
+            for _ in range(self.moves_per_step):
+                before = state.total
+                undo = state.propose(rng)
+                increase = state.total - before
+                if increase > 0.0 and rng.random() >= math.exp(-increase / temperature):
+                    undo()
+                elif state.total < best_total - _RELATIVE_TOLERANCE * max(1.0, abs(best_total)):
+                    best, best_total = list(state.assigned), state.total
+            temperature *= self.alpha
+        return best
+
+
+class _Annealing:
+    """A current assignment with its cost kept up to date move by move."""
+
+    def __init__(
+        self,
+        problem: AssignmentProblem,
+        book: RouteBook,
+        costs: npt.NDArray[np.float64],
+        start: list[tuple[int, int]],
+    ) -> None:
+        self._problem = problem
+        self._book = book
+        self._costs: list[list[float]] = with_ceiling(costs).tolist()
+        self._load = LaneLoad()
+        self._distance = 0.0
+        self.assigned = [_NONE] * len(problem.vehicles)
+        for i, j in start:
+            self._set(i, j)
+        taken = set(self.assigned)
+        self._free = [j for j in range(len(problem.missions)) if j not in taken]
+
+    @property
+    def total(self) -> float:
+        """Distance plus overlap of the current assignment."""
+        return self._distance + self._load.cost
+
+    def propose(self, rng: random.Random) -> _Undo:
+        """Move to a random neighbour; the returned callable moves back."""
+        can_swap = len(self.assigned) >= 2
+        if self._free and (not can_swap or rng.random() < 0.5):
+            return self._give_free_mission(rng)
+        if can_swap:
+            return self._swap(rng)
+        return _nothing
+
+    def _give_free_mission(self, rng: random.Random) -> _Undo:
+        i = rng.randrange(len(self.assigned))
+        k = rng.randrange(len(self._free))
+        old, new = self.assigned[i], self._free[k]
+        self._set(i, new)
+        if old == _NONE:
+            self._free.pop(k)
+        else:
+            self._free[k] = old
+
+        def undo() -> None:
+            self._set(i, old)
+            if old == _NONE:
+                self._free.insert(k, new)
+            else:
+                self._free[k] = new
+
+        return undo
+
+    def _swap(self, rng: random.Random) -> _Undo:
+        i, j = rng.sample(range(len(self.assigned)), 2)
+        mi, mj = self.assigned[i], self.assigned[j]
+        self._set(i, mj)
+        self._set(j, mi)
+
+        def undo() -> None:
+            self._set(i, mi)
+            self._set(j, mj)
+
+        return undo
+
+    def _set(self, i: int, j: int) -> None:
+        old = self.assigned[i]
+        if old == j:
+            return
+        vehicle = self._problem.vehicles[i]
+        if old != _NONE:
+            self._distance -= self._costs[i][old]
+            self._load.remove(self._book.route(vehicle, self._problem.missions[old]))
+        self.assigned[i] = j
+        if j != _NONE:
+            self._distance += self._costs[i][j]
+            self._load.add(self._book.route(vehicle, self._problem.missions[j]))
+
+
+def _is_count(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _nothing() -> None:
+    """Undo for a problem with no neighbour (one vehicle, no spare mission)."""

@@ -1,0 +1,48 @@
+"""Routes over the lane graph (paper section VI): current position -> next station -> own dock.
+
+The scheduler decides which candidate is safe; this module only proposes them, shortest first
+(Yen's k shortest simple paths via networkx). Results are cached: the graph never changes.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from itertools import islice
+
+import networkx as nx
+
+from warehouse.model import Warehouse
+
+Route = tuple[str, ...]
+
+
+class Router:
+    def __init__(self, warehouse: Warehouse, k: int = 3) -> None:
+        self.warehouse = warehouse
+        self.k = k
+        self._lengths = lru_cache(maxsize=None)(self._lengths_from)
+        self._k_shortest = lru_cache(maxsize=4096)(self._k_shortest_uncached)
+
+    def _lengths_from(self, source: str) -> dict[str, float]:
+        return dict(nx.single_source_dijkstra_path_length(self.warehouse.graph, source))
+
+    def distance(self, source: str, target: str) -> float:
+        """Shortest lane-graph distance in metres (inf if unreachable)."""
+        return self._lengths(source).get(target, float("inf"))
+
+    def shortest_path(self, source: str, target: str) -> Route:
+        return self._k_shortest(source, target)[0]
+
+    def _k_shortest_uncached(self, source: str, target: str) -> tuple[Route, ...]:
+        if source == target:
+            return ((source,),)
+        paths = nx.shortest_simple_paths(self.warehouse.graph, source, target, weight="weight")
+        return tuple(tuple(p) for p in islice(paths, self.k))
+
+    def candidates(self, head: str, goal: str, dock: str) -> list[Route]:
+        """Routes head -> goal -> dock, the k shortest ways to the goal first."""
+        home = self.shortest_path(goal, dock)
+        return [first + home[1:] for first in self._k_shortest(head, goal)]
+
+    def length(self, route: Route) -> float:
+        return self.warehouse.route_length(list(route))

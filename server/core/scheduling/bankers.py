@@ -1,0 +1,73 @@
+"""Banker's algorithm for lane graphs: a state is safe if the vehicles can finish one by one.
+
+"Finish" means drive the whole remaining route to the own dock while every other vehicle that
+has not finished yet stands still. A vehicle that stands still is in the way of anybody whose
+remaining route enters its lane or station, or who is queued behind it. So vehicle v can finish
+once everybody in its way has finished, and the state is safe exactly when the "is in the way
+of" relation has no cycle. Computing it once per vehicle makes the test O(total path length)
+instead of the O(n^2) rounds of the textbook version.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from server.core.scheduling.fleet_state import FleetState, OnLane
+
+
+def in_the_way(state: FleetState, vehicle: str) -> set[str]:
+    """The vehicles that must finish before `vehicle` can drive its route alone."""
+    blockers: set[str] = set()
+    position = state.positions[vehicle]
+    if isinstance(position, OnLane):
+        queue = state.queues[position.lane]
+        blockers.update(queue[: queue.index(vehicle)])
+    for lane_id in state.lanes_ahead(vehicle):
+        blockers.update(state.queues.get(lane_id, ()))
+    for station in state.stations_ahead(vehicle):
+        occupant = state.station_occupant(station)
+        if occupant is not None:
+            blockers.add(occupant)
+    blockers.discard(vehicle)
+    return blockers
+
+
+def finishing_order(state: FleetState) -> list[str] | None:
+    """An order in which the vehicles can finish one by one, or None if there is none."""
+    waits_for: Mapping[str, set[str]] = {v: in_the_way(state, v) for v in state.vehicles}
+    blocking: dict[str, list[str]] = {v: [] for v in waits_for}
+    pending = {v: len(blockers) for v, blockers in waits_for.items()}
+    for v, blockers in waits_for.items():
+        for b in blockers:
+            blocking[b].append(v)
+    ready = sorted(v for v, n in pending.items() if n == 0)
+    order: list[str] = []
+    while ready:
+        v = ready.pop()
+        order.append(v)
+        for w in blocking[v]:
+            pending[w] -= 1
+            if pending[w] == 0:
+                ready.append(w)
+    return order if len(order) == len(pending) else None
+
+
+def is_safe(state: FleetState) -> bool:
+    return finishing_order(state) is not None
+
+
+def blocked_vehicles(state: FleetState) -> list[str]:
+    """Vehicles that cannot finish in any one-by-one order (empty when the state is safe)."""
+    order = finishing_order(state)
+    if order is not None:
+        return []
+    waits_for = {v: in_the_way(state, v) for v in state.vehicles}
+    finished: set[str] = set()
+    progress = True
+    while progress:
+        progress = False
+        for v in state.vehicles:
+            if v not in finished and waits_for[v] <= finished:
+                finished.add(v)
+                progress = True
+    return [v for v in state.vehicles if v not in finished]

@@ -1,0 +1,202 @@
+"""The discrete state the safety policies reason about: where each vehicle is and what it claims.
+
+A vehicle is either standing at a station (`AtStation`) or on a lane heading to a node
+(`OnLane`). Intersections are never held in this abstraction: crossing one is a short,
+unconditional manoeuvre guarded by a transient node lock in the supervisor, which can delay but
+never deadlock anybody. Each vehicle's claim is its remaining route `path`, a tuple of node ids
+whose first element is its head node: the station it stands at, or the node its lane leads to.
+A route always ends at the vehicle's own dock, which nobody else ever enters.
+
+Lanes are FIFO queues: all vehicles on a lane drive the same way, nobody overtakes, and at most
+`capacity` fit. The state is a value: `advanced()` returns a new state and leaves this one as it
+was, so policies can look ahead freely.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from functools import cached_property
+
+from warehouse.model import Warehouse
+
+
+@dataclass(frozen=True)
+class AtStation:
+    node: str
+
+
+@dataclass(frozen=True)
+class OnLane:
+    lane: str
+    toward: str
+
+
+Position = AtStation | OnLane
+
+
+@dataclass(frozen=True)
+class FleetState:
+    """Positions, claims and lane queues of the vehicles that are out of their docks.
+
+    `queues[lane]` lists the vehicles on that lane, front first; they all head to the same node.
+    Vehicles idle in their own dock are not part of the state: nobody can ever need their dock.
+    """
+
+    warehouse: Warehouse
+    positions: Mapping[str, Position]
+    paths: Mapping[str, tuple[str, ...]]
+    queues: Mapping[str, tuple[str, ...]]
+
+    @classmethod
+    def build(
+        cls,
+        warehouse: Warehouse,
+        positions: Mapping[str, Position],
+        paths: Mapping[str, tuple[str, ...]],
+        lane_order: Mapping[str, tuple[str, ...]] | None = None,
+    ) -> FleetState:
+        """Make a state; `lane_order` gives the front-first order where several share a lane."""
+        queues: dict[str, tuple[str, ...]] = dict(lane_order or {})
+        for vehicle, position in sorted(positions.items()):
+            if isinstance(position, OnLane) and vehicle not in queues.get(position.lane, ()):
+                queues[position.lane] = (*queues.get(position.lane, ()), vehicle)
+        state = cls(warehouse, dict(positions), dict(paths), queues)
+        state.check()
+        return state
+
+    # --- reading -------------------------------------------------------------------------
+    @property
+    def vehicles(self) -> list[str]:
+        return sorted(self.positions)
+
+    def head(self, vehicle: str) -> str:
+        return self.paths[vehicle][0]
+
+    @cached_property
+    def _station_occupants(self) -> dict[str, str]:
+        return {p.node: v for v, p in self.positions.items() if isinstance(p, AtStation)}
+
+    def station_occupant(self, node: str) -> str | None:
+        return self._station_occupants.get(node)
+
+    def is_front(self, vehicle: str) -> bool:
+        position = self.positions[vehicle]
+        return isinstance(position, AtStation) or self.queues[position.lane][0] == vehicle
+
+    def is_finished(self, vehicle: str) -> bool:
+        return len(self.paths[vehicle]) == 1 and isinstance(self.positions[vehicle], AtStation)
+
+    def lanes_ahead(self, vehicle: str) -> Iterator[str]:
+        """Lanes the vehicle still has to enter, in order (its current lane excluded)."""
+        path = self.paths[vehicle]
+        for u, v in zip(path, path[1:], strict=False):
+            yield self.warehouse.lane_between(u, v).id
+
+    def stations_ahead(self, vehicle: str) -> Iterator[str]:
+        """Stations the vehicle still has to enter (the one it stands at excluded)."""
+        skip_first = isinstance(self.positions[vehicle], AtStation)
+        for index, node in enumerate(self.paths[vehicle]):
+            if index == 0 and skip_first:
+                continue
+            if self.warehouse.nodes[node].is_station:
+                yield node
+
+    def can_enter_lane(self, lane_id: str, toward: str, ignoring: str | None = None) -> bool:
+        """Room on the lane and nobody on it driving the other way."""
+        queue = [v for v in self.queues.get(lane_id, ()) if v != ignoring]
+        if not queue:
+            return True
+        first = self.positions[queue[0]]
+        assert isinstance(first, OnLane)
+        capacity = self.warehouse.lanes[lane_id].capacity
+        return first.toward == toward and len(queue) < capacity
+
+    # --- moving --------------------------------------------------------------------------
+    def next_step(self, vehicle: str) -> Position | None:
+        """Where the vehicle's next move along its path would take it (None: path ends)."""
+        position = self.positions[vehicle]
+        path = self.paths[vehicle]
+        if isinstance(position, OnLane) and self.warehouse.nodes[position.toward].is_station:
+            return AtStation(position.toward)
+        if len(path) < 2:
+            return None
+        lane = self.warehouse.lane_between(path[0], path[1])
+        return OnLane(lane.id, path[1])
+
+    def step_is_possible(self, vehicle: str) -> bool:
+        """The next move is physically allowed now: front of its lane, room where it goes."""
+        target = self.next_step(vehicle)
+        if target is None or not self.is_front(vehicle):
+            return False
+        if isinstance(target, AtStation):
+            return self.station_occupant(target.node) is None
+        return self.can_enter_lane(target.lane, target.toward, ignoring=vehicle)
+
+    def advanced(self, vehicle: str) -> FleetState:
+        """The state after `vehicle` makes its next move. The caller checks it is possible."""
+        target = self.next_step(vehicle)
+        if target is None:
+            raise ValueError(f"{vehicle} has nowhere to go")
+        position = self.positions[vehicle]
+        queues = dict(self.queues)
+        if isinstance(position, OnLane):
+            queues[position.lane] = tuple(v for v in queues[position.lane] if v != vehicle)
+            if not queues[position.lane]:
+                del queues[position.lane]
+        path = self.paths[vehicle]
+        if isinstance(target, OnLane):
+            queues[target.lane] = (*queues.get(target.lane, ()), vehicle)
+            path = path[1:]
+        positions = {**self.positions, vehicle: target}
+        paths = {**self.paths, vehicle: path}
+        return FleetState(self.warehouse, positions, paths, queues)
+
+    def with_path(self, vehicle: str, path: tuple[str, ...], position: Position) -> FleetState:
+        """The state with `vehicle` placed at `position` and claiming `path` (a new route)."""
+        queues = dict(self.queues)
+        old = self.positions.get(vehicle)
+        if isinstance(old, OnLane) and old != position:
+            queues[old.lane] = tuple(v for v in queues[old.lane] if v != vehicle)
+            if not queues[old.lane]:
+                del queues[old.lane]
+        if isinstance(position, OnLane) and vehicle not in queues.get(position.lane, ()):
+            queues[position.lane] = (*queues.get(position.lane, ()), vehicle)
+        positions = {**self.positions, vehicle: position}
+        paths = {**self.paths, vehicle: path}
+        return FleetState(self.warehouse, positions, paths, queues)
+
+    def without(self, vehicle: str) -> FleetState:
+        """The state once `vehicle` is parked in its dock and out of everybody's way."""
+        queues = {
+            lane: tuple(v for v in queue if v != vehicle) for lane, queue in self.queues.items()
+        }
+        positions = {v: p for v, p in self.positions.items() if v != vehicle}
+        paths = {v: p for v, p in self.paths.items() if v != vehicle}
+        return FleetState(self.warehouse, positions, paths, {k: q for k, q in queues.items() if q})
+
+    # --- integrity -----------------------------------------------------------------------
+    def check(self) -> None:
+        """Raise ValueError if the state breaks the lane, station or path rules."""
+        seen_stations: dict[str, str] = {}
+        for vehicle, position in self.positions.items():
+            path = self.paths[vehicle]
+            if not path:
+                raise ValueError(f"{vehicle} has an empty path")
+            if isinstance(position, AtStation):
+                if path[0] != position.node:
+                    raise ValueError(f"{vehicle} stands at {position.node} but heads to {path[0]}")
+                if position.node in seen_stations:
+                    raise ValueError(f"{vehicle} and {seen_stations[position.node]} share a station")
+                seen_stations[position.node] = vehicle
+            elif path[0] != position.toward:
+                raise ValueError(f"{vehicle} drives to {position.toward} but heads to {path[0]}")
+            for u, v in zip(path, path[1:], strict=False):
+                self.warehouse.lane_between(u, v)
+        for lane_id, queue in self.queues.items():
+            lane = self.warehouse.lanes[lane_id]
+            if len(queue) > lane.capacity:
+                raise ValueError(f"lane {lane_id} holds {len(queue)} > capacity {lane.capacity}")
+            heads = {self.positions[v].toward for v in queue if isinstance(self.positions[v], OnLane)}
+            if len(heads) > 1:
+                raise ValueError(f"lane {lane_id} has vehicles driving both ways")

@@ -1,0 +1,131 @@
+"""Safety policies: may this vehicle make its next move, may it take this route?
+
+Every policy first checks the physical rules (front of its lane, room on the next lane, nobody
+coming the other way, station free). Then:
+- `mutex` stops there: mutual exclusion only, what openTCS's default scheduler does. It can
+  deadlock; it exists so the checkers and tests can show that avoidance matters.
+- `bankers` also requires the resulting state to be Banker's-safe (vehicles can finish one by
+  one).
+- `modified_bankers` (the paper's, after Kalinovcic et al. 2011) also admits a state from which
+  one vehicle, advancing alone along its route, reaches a Banker's-safe state: the mover first,
+  then any other vehicle. Either way the admitted state has a witness schedule that finishes
+  every route, so it is truly safe (sound by construction; the exhaustive oracle checks it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+from server.core.scheduling import bankers
+from server.core.scheduling.fleet_state import AtStation, FleetState
+
+
+@dataclass(frozen=True)
+class Verdict:
+    allowed: bool
+    reason: str
+
+
+GRANTED = Verdict(True, "granted")
+
+
+class SafetyPolicy(Protocol):
+    name: str
+
+    def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
+        """May `vehicle` make the next move of its path from `state`?"""
+        ...
+
+    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
+        """May the fleet be in `state`, where `vehicle` just took a new route?"""
+        ...
+
+
+def physical_verdict(state: FleetState, vehicle: str) -> Verdict:
+    """Why the move is physically impossible now, or GRANTED."""
+    target = state.next_step(vehicle)
+    if target is None:
+        return Verdict(False, "route ends here")
+    if not state.is_front(vehicle):
+        return Verdict(False, "queued behind another vehicle")
+    if isinstance(target, AtStation):
+        occupant = state.station_occupant(target.node)
+        if occupant is not None:
+            return Verdict(False, f"station {target.node} occupied by {occupant}")
+        return GRANTED
+    if not state.can_enter_lane(target.lane, target.toward, ignoring=vehicle):
+        others = [v for v in state.queues.get(target.lane, ()) if v != vehicle]
+        return Verdict(False, f"lane {target.lane} taken by {', '.join(others)}")
+    return GRANTED
+
+
+def _unsafe(state: FleetState) -> Verdict:
+    stuck = bankers.blocked_vehicles(state)
+    return Verdict(False, f"unsafe: {', '.join(stuck)} could not finish")
+
+
+class Mutex:
+    name = "mutex"
+
+    def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
+        return physical_verdict(state, vehicle)
+
+    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
+        return GRANTED
+
+
+class Bankers:
+    name = "bankers"
+
+    def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
+        verdict = physical_verdict(state, vehicle)
+        if not verdict.allowed:
+            return verdict
+        return self.admits_state(state.advanced(vehicle), vehicle)
+
+    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
+        return GRANTED if bankers.is_safe(state) else _unsafe(state)
+
+
+def reaches_safe_state_alone(state: FleetState, vehicle: str) -> bool:
+    """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?"""
+    while physical_verdict(state, vehicle).allowed:
+        state = state.advanced(vehicle)
+        if bankers.is_safe(state):
+            return True
+    return False
+
+
+class ModifiedBankers:
+    name = "modified_bankers"
+
+    def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
+        verdict = physical_verdict(state, vehicle)
+        if not verdict.allowed:
+            return verdict
+        return self.admits_state(state.advanced(vehicle), vehicle)
+
+    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
+        if bankers.is_safe(state):
+            return GRANTED
+        candidates = [vehicle, *(v for v in state.vehicles if v != vehicle)]
+        for mover in candidates:
+            if reaches_safe_state_alone(state, mover):
+                return Verdict(True, f"granted: safe once {mover} advances")
+        return _unsafe(state)
+
+
+POLICIES: dict[str, type[Mutex] | type[Bankers] | type[ModifiedBankers]] = {
+    "modified_bankers": ModifiedBankers,
+    "bankers": Bankers,
+    "mutex": Mutex,
+}
+POLICY_NAMES = tuple(POLICIES)
+
+
+def make_policy(name: str) -> SafetyPolicy:
+    try:
+        return POLICIES[name]()
+    except KeyError:
+        raise ValueError(f"unknown policy {name!r}; choose one of {', '.join(POLICY_NAMES)}") from None

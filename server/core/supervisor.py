@@ -1,0 +1,445 @@
+"""The supervisor: a pure state machine from events to commands (sans-I/O).
+
+`handle(event)` applies one event stamped with simulation time and returns what follows from
+it: grants (`Proceed`), `Lift`/`Drop`, and notices for logs and views. It never sleeps, reads a
+clock or touches a socket, so WAREHOUSim and the live service run exactly the same decisions.
+
+Each call runs the same cycle: apply the event, fire due timers, assign missions to idle
+vehicles (planner), find safe routes for vehicles that need one (router + policy), then decide
+every waiting vehicle's next move (policy), oldest request first.
+
+Besides the policy's abstract state the supervisor keeps two transient physical locks that can
+delay but never deadlock: the node a vehicle is crossing (or the station it is leaving), and the
+lane its tail is still on, both freed by `Cleared`.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+from server.core import commands as cmd
+from server.core import events as ev
+from server.core.config import SupervisorConfig
+from server.core.metrics import FleetMetrics
+from server.core.missions import MissionBook
+from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
+from server.core.planning import planner_parameters as _planner_parameters
+from server.core.routing import Route, Router
+from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Position
+from server.core.scheduling.policies import Verdict, make_policy
+from warehouse.model import NodeKind, Warehouse
+from warehouse.orders.missions import Mission
+
+
+class Phase(StrEnum):
+    PARKED = "parked"  # in its dock, no mission
+    TO_PICKUP = "to_pickup"
+    LOADING = "loading"  # at the loading station: waiting for a pallet or lifting
+    TO_DROP = "to_drop"
+    UNLOADING = "unloading"
+    HOMING = "homing"  # no mission, on its way to the dock
+
+
+@dataclass
+class VehicleRecord:
+    id: str
+    dock: str
+    phase: Phase = Phase.PARKED
+    mission: Mission | None = None
+    carrying: str | None = None
+    ready: bool = False  # waiting at a node for the next grant
+    ready_since: float = 0.0
+    busy: bool = False  # lifting or dropping
+    needs_route: bool = False
+    held: Verdict | None = None
+    held_since: float | None = None
+    lost_since: float | None = None
+    parked_since: float | None = None
+    lifted_pallet: bool = False  # the mission's pallet was taken from the loading station
+
+    @property
+    def goal(self) -> str:
+        if self.phase in (Phase.TO_PICKUP, Phase.LOADING) and self.mission:
+            return self.mission.loading_station
+        if self.phase in (Phase.TO_DROP, Phase.UNLOADING) and self.mission:
+            return self.mission.truck
+        return self.dock
+
+
+@dataclass(order=True)
+class _Timer:
+    time: float
+    seq: int
+    kind: str = field(compare=False)
+    subject: str = field(compare=False)
+
+
+class Supervisor:
+    def __init__(self, warehouse: Warehouse, config: SupervisorConfig | None = None) -> None:
+        self.warehouse = warehouse
+        self.config = config or SupervisorConfig()
+        self.router = Router(warehouse, k=self.config.k_routes)
+        self.policy = make_policy(self.config.policy)
+        self.planner = make_planner(self.config.planner, seed=self.config.seed, **self.config.planner_params)
+        self.fleet = FleetState.build(warehouse, {}, {})
+        self.vehicles: dict[str, VehicleRecord] = {}
+        self.book = MissionBook()
+        self.metrics = FleetMetrics()
+        self.now = 0.0
+        self.pallet_ready: dict[str, bool] = {n.id: True for n in warehouse.loading_stations}
+        self.node_locks: dict[str, str] = {}  # node -> vehicle crossing it / leaving it
+        self.tails: dict[str, tuple[str, str]] = {}  # vehicle -> (lane its tail is on, node)
+        self.decisions: list[dict[str, Any]] = []
+        self._timers: list[_Timer] = []
+        self._timer_seq = 0
+        self._out: list[cmd.Output] = []
+        self._unproductive_plan: object = None
+
+    # --- public ------------------------------------------------------------------------
+    def handle(self, event: ev.Event) -> list[cmd.Output]:
+        if event.time < self.now:
+            raise ValueError(f"event at {event.time} is older than the supervisor clock {self.now}")
+        self._advance_clock(event.time)
+        self._apply(event)
+        self._fire_timers()
+        self._assign_missions()
+        self._route_vehicles()
+        self._decide_moves()
+        out, self._out = self._out, []
+        return out
+
+    def next_deadline(self) -> float | None:
+        """When the next timer fires: a shell must send a Tick by then."""
+        return self._timers[0].time if self._timers else None
+
+    @property
+    def parameters(self) -> dict[str, Any]:
+        """Everything needed to reproduce a run's decisions."""
+        return {
+            "planner": _planner_parameters(self.planner),
+            "policy": self.policy.name,
+            "seed": self.config.seed,
+            **self.config.recorded(),
+        }
+
+    def position_of(self, vehicle: str) -> Position:
+        if vehicle in self.fleet.positions:
+            return self.fleet.positions[vehicle]
+        return AtStation(self.vehicles[vehicle].dock)
+
+    def route_of(self, vehicle: str) -> Route:
+        return tuple(self.fleet.paths.get(vehicle, (self.vehicles[vehicle].dock,)))
+
+    # --- events ------------------------------------------------------------------------
+    def _apply(self, event: ev.Event) -> None:
+        match event:
+            case ev.OrderAdded():
+                self.book.add(event.order_id, event.groups, event.delivered)
+            case ev.OrderWithdrawn():
+                started = {v.mission.id for v in self.vehicles.values() if v.mission}
+                self.book.withdraw(event.order_id, started)
+            case ev.VehicleRegistered():
+                self._register(event)
+            case ev.InFront():
+                self._on_in_front(event.vehicle)
+            case ev.Cleared():
+                self._on_cleared(event.vehicle, event.node)
+            case ev.Arrived():
+                self._on_arrived(event.vehicle, event.station)
+            case ev.Lifted():
+                self._on_lifted(event.vehicle)
+            case ev.Dropped():
+                self._on_dropped(event.vehicle)
+            case ev.VehicleLost():
+                self._on_lost(event.vehicle)
+            case ev.VehicleBack():
+                self.vehicles[event.vehicle].lost_since = None
+            case ev.Tick():
+                pass
+
+    def _register(self, event: ev.VehicleRegistered) -> None:
+        if event.vehicle in self.vehicles:
+            raise ValueError(f"vehicle {event.vehicle} is registered already")
+        if self.warehouse.nodes[event.dock].kind != NodeKind.DOCK:
+            raise ValueError(f"{event.dock} is not a dock")
+        if any(v.dock == event.dock for v in self.vehicles.values()):
+            raise ValueError(f"dock {event.dock} belongs to another vehicle")
+        record = VehicleRecord(event.vehicle, event.dock, parked_since=self.now)
+        self.vehicles[event.vehicle] = record
+        self.metrics.add_vehicle(event.vehicle, self.now)
+        if event.position is not None and event.position != AtStation(event.dock):
+            record.phase, record.parked_since = Phase.HOMING, None
+            head = event.position.node if isinstance(event.position, AtStation) else event.position.toward
+            path = self.router.shortest_path(head, event.dock)
+            self.fleet = self.fleet.with_path(event.vehicle, path, event.position)
+            record.ready = isinstance(event.position, AtStation)
+            self.metrics.parked(event.vehicle, False)
+
+    def _on_in_front(self, vehicle: str) -> None:
+        record = self.vehicles[vehicle]
+        if not record.ready:
+            record.ready, record.ready_since = True, self.now
+
+    def _on_cleared(self, vehicle: str, node: str) -> None:
+        if self.node_locks.get(node) == vehicle:
+            del self.node_locks[node]
+        tail = self.tails.get(vehicle)
+        if tail is not None and tail[1] == node:
+            del self.tails[vehicle]
+
+    def _on_arrived(self, vehicle: str, station: str) -> None:
+        record = self.vehicles[vehicle]
+        self.tails.pop(vehicle, None)
+        if self.fleet.positions.get(vehicle) != AtStation(station):
+            raise ValueError(f"{vehicle} reports arrival at {station} but was not sent there")
+        if record.mission and station == record.mission.loading_station and record.phase == Phase.TO_PICKUP:
+            record.phase = Phase.LOADING
+            self._try_lift(record)
+        elif record.mission and station == record.mission.truck and record.phase == Phase.TO_DROP:
+            record.phase, record.busy = Phase.UNLOADING, True
+            self._out.append(cmd.Drop(vehicle, station))
+        elif station == record.dock and self.fleet.is_finished(vehicle) and record.mission is None:
+            self._park(record)
+        else:
+            record.ready, record.ready_since = True, self.now
+
+    def _try_lift(self, record: VehicleRecord) -> None:
+        assert record.mission is not None
+        station = record.mission.loading_station
+        if not self.pallet_ready[station]:
+            return
+        self.pallet_ready[station] = False
+        self._start_timer(self.now + self.config.pallet_respawn_s, "pallet", station)
+        record.busy, record.lifted_pallet = True, True
+        self._out.append(cmd.Lift(record.id, station))
+
+    def _on_lifted(self, vehicle: str) -> None:
+        record = self.vehicles[vehicle]
+        assert record.mission is not None
+        record.busy, record.carrying = False, record.mission.pallet
+        record.phase, record.needs_route = Phase.TO_DROP, True
+        record.ready, record.ready_since = True, self.now
+
+    def _on_dropped(self, vehicle: str) -> None:
+        record = self.vehicles[vehicle]
+        mission = record.mission
+        assert mission is not None
+        delivery = self.book.deliver(mission.id)
+        self.metrics.delivered(self.now, delivery.in_order)
+        self._out.append(
+            cmd.Delivered(
+                vehicle, mission.id, mission.order_id, mission.truck, mission.pallet,
+                mission.stop, delivery.sequence, delivery.in_order,
+            )
+        )
+        if delivery.order_done:
+            self._out.append(cmd.OrderCompleted(mission.order_id))
+        record.busy, record.carrying, record.mission = False, None, None
+        record.phase, record.lifted_pallet = Phase.HOMING, False
+        record.ready, record.ready_since = True, self.now
+
+    def _on_lost(self, vehicle: str) -> None:
+        record = self.vehicles[vehicle]
+        record.lost_since = self.now
+        if record.mission is not None:
+            self._start_timer(self.now + self.config.lost_reassign_s, "lost", vehicle)
+
+    def _park(self, record: VehicleRecord) -> None:
+        self.fleet = self.fleet.without(record.id)
+        record.phase, record.ready, record.parked_since = Phase.PARKED, False, self.now
+        self.metrics.parked(record.id, True)
+        self._out.append(cmd.Parked(record.id, record.dock))
+
+    # --- timers ------------------------------------------------------------------------
+    def _start_timer(self, time: float, kind: str, subject: str) -> None:
+        self._timer_seq += 1
+        heapq.heappush(self._timers, _Timer(time, self._timer_seq, kind, subject))
+
+    def _fire_timers(self) -> None:
+        while self._timers and self._timers[0].time <= self.now:
+            timer = heapq.heappop(self._timers)
+            if timer.kind == "pallet":
+                self.pallet_ready[timer.subject] = True
+                for record in self._waiting_for_pallet(timer.subject):
+                    self._try_lift(record)
+                    break
+            elif timer.kind == "lost":
+                self._hand_over_mission(self.vehicles[timer.subject])
+
+    def _waiting_for_pallet(self, station: str) -> Iterator[VehicleRecord]:
+        for record in self.vehicles.values():
+            if record.phase == Phase.LOADING and not record.busy and record.mission:
+                if record.mission.loading_station == station:
+                    yield record
+
+    def _hand_over_mission(self, record: VehicleRecord) -> None:
+        """A vehicle lost for too long gives its mission back (its pallet, if any, is lost)."""
+        if record.lost_since is None or record.mission is None:
+            return
+        self.metrics.mission_handed_over(record.lifted_pallet)
+        record.mission, record.carrying, record.lifted_pallet = None, None, False
+        record.phase, record.needs_route = Phase.HOMING, True
+
+    def _advance_clock(self, time: float) -> None:
+        for record in self.vehicles.values():
+            if record.held_since is not None:
+                self.metrics.waited(record.id, time - self.now)
+        self.metrics.advance(self.now, time)
+        self.now = time
+
+    # --- planning ----------------------------------------------------------------------
+    def _available(self, record: VehicleRecord) -> bool:
+        return record.mission is None and record.lost_since is None
+
+    def _assign_missions(self) -> None:
+        idle = [r for r in self.vehicles.values() if self._available(r)]
+        taken = {r.mission.id for r in self.vehicles.values() if r.mission}
+        open_missions = [m for m in self.book.active_missions() if m.id not in taken]
+        if not idle or not open_missions:
+            return
+        slots = tuple(
+            VehicleSlot(r.id, self._start_node(r), self._available(r))
+            for r in sorted(self.vehicles.values(), key=lambda r: r.id)
+            if r.lost_since is None
+        )
+        problem = AssignmentProblem(
+            vehicles=slots,
+            missions=tuple(MissionSlot(m.id, m.loading_station, m.truck) for m in open_missions),
+            distance=self.router.distance,
+            path=self.router.shortest_path,
+        )
+        key = (slots, problem.missions)
+        if key == self._unproductive_plan:
+            return  # same question as last time, and the planner kept every mission back
+        by_id = {m.id: m for m in open_missions}
+        decision = self.planner.assign(problem)
+        self._unproductive_plan = None if decision else key
+        for vehicle, mission_id in sorted(decision.items()):
+            record = self.vehicles[vehicle]
+            record.mission, record.phase, record.needs_route = by_id[mission_id], Phase.TO_PICKUP, True
+
+    def _start_node(self, record: VehicleRecord) -> str:
+        if record.mission is not None:
+            return record.mission.truck
+        if record.id in self.fleet.paths:
+            return self.fleet.head(record.id)
+        return record.dock
+
+    # --- routing -----------------------------------------------------------------------
+    def _route_vehicles(self) -> None:
+        for record in sorted(self.vehicles.values(), key=lambda r: r.id):
+            if record.needs_route and not record.busy and record.lost_since is None:
+                self._route(record)
+
+    def _route(self, record: VehicleRecord) -> None:
+        position = self.position_of(record.id)
+        head = position.node if isinstance(position, AtStation) else position.toward
+        for route in self.router.candidates(head, record.goal, record.dock):
+            candidate = self.fleet.with_path(record.id, route, position)
+            verdict = self.policy.admits_state(candidate, record.id)
+            self._record_decision("route", record.id, head, verdict, route)
+            if verdict.allowed:
+                was_parked = record.id not in self.fleet.positions
+                self.fleet = candidate
+                record.needs_route = False
+                if was_parked:
+                    record.ready, record.ready_since = True, self.now
+                    self.metrics.parked(record.id, False)
+                if record.mission is not None and record.phase == Phase.TO_PICKUP:
+                    self._out.append(cmd.MissionAssigned(record.id, record.mission.id, route))
+                else:
+                    self._out.append(cmd.Rerouted(record.id, route))
+                return
+
+    # --- scheduling --------------------------------------------------------------------
+    def _decide_moves(self) -> None:
+        waiting = [
+            r
+            for r in self.vehicles.values()
+            if r.ready and not r.busy and r.id in self.fleet.positions and r.lost_since is None
+        ]
+        for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):
+            if self.fleet.next_step(record.id) is None:
+                continue
+            verdict = self._transient_verdict(record.id)
+            if verdict.allowed:
+                verdict = self.policy.admits_move(self.fleet, record.id)
+            if verdict.allowed:
+                self._grant(record, verdict)
+            else:
+                self._hold(record, verdict)
+
+    def _transient_verdict(self, vehicle: str) -> Verdict:
+        """The physical locks the policy does not model: nodes being crossed, tails on lanes."""
+        position = self.fleet.positions[vehicle]
+        target = self.fleet.next_step(vehicle)
+        crossing = target.node if isinstance(target, AtStation) else (
+            position.node if isinstance(position, AtStation) else position.toward
+        )
+        holder = self.node_locks.get(crossing)
+        if holder is not None and holder != vehicle:
+            return Verdict(False, f"{crossing} is being cleared by {holder}")
+        if isinstance(target, OnLane):
+            lane = self.warehouse.lanes[target.lane]
+            tails = [v for v, (l, _) in self.tails.items() if l == target.lane and v != vehicle]
+            queued = len(self.fleet.queues.get(target.lane, ()))
+            if tails and queued + len(tails) >= lane.capacity:
+                return Verdict(False, f"lane {target.lane} is being cleared by {', '.join(tails)}")
+        return Verdict(True, "")
+
+    def _grant(self, record: VehicleRecord, verdict: Verdict) -> None:
+        position = self.fleet.positions[record.id]
+        target = self.fleet.next_step(record.id)
+        assert target is not None
+        self._record_decision("move", record.id, self._here(position), verdict, None)
+        self.fleet = self.fleet.advanced(record.id)
+        record.ready, record.held, record.held_since = False, None, None
+        if isinstance(target, AtStation):
+            assert isinstance(position, OnLane)
+            self.tails[record.id] = (position.lane, target.node)
+            self._out.append(cmd.Proceed(record.id, "enter", target.node, None, target.node))
+            return
+        lane = self.warehouse.lanes[target.lane]
+        self.metrics.drove(record.id, lane.length_m)
+        if isinstance(position, AtStation):
+            self.node_locks[position.node] = record.id
+            self._out.append(cmd.Proceed(record.id, "depart", position.node, lane.id, target.toward))
+        else:
+            self.node_locks[position.toward] = record.id
+            self.tails[record.id] = (position.lane, position.toward)
+            self._out.append(cmd.Proceed(record.id, "cross", position.toward, lane.id, target.toward))
+
+    def _hold(self, record: VehicleRecord, verdict: Verdict) -> None:
+        if record.held is None:
+            record.held_since = self.now
+            self.metrics.hold_started(record.id)
+        if record.held != verdict:
+            node = self._here(self.fleet.positions[record.id])
+            self._record_decision("move", record.id, node, verdict, None)
+            self._out.append(cmd.Hold(record.id, node, verdict.reason))
+        record.held = verdict
+
+    @staticmethod
+    def _here(position: Position) -> str:
+        return position.node if isinstance(position, AtStation) else position.toward
+
+    def _record_decision(
+        self, kind: str, vehicle: str, node: str, verdict: Verdict, route: Route | None
+    ) -> None:
+        self.metrics.decision(verdict.allowed)
+        if self.config.keep_decisions:
+            self.decisions.append(
+                {
+                    "time": self.now,
+                    "kind": kind,
+                    "vehicle": vehicle,
+                    "node": node,
+                    "allowed": verdict.allowed,
+                    "reason": verdict.reason,
+                    "route": list(route) if route else None,
+                }
+            )

@@ -1,0 +1,317 @@
+"""Read a MapInfo MIF/MID floorplan into a `Floorplan` in metres.
+
+GDAL's "MapInfo File" driver (through pyogrio) parses the files; this module only interprets
+the objects. Two conventions are recognised by their columns (see maps/README.md):
+
+- NIST USARSim World Generator: columns `Description` and `Name`. Regions described `Room` are
+  the floor, every other Region/Line is an obstacle (`Wall`, shelves, ...). Points named
+  `Loading-<pallet>`, `Truck-<n>` or `Dock-<n>` (any case) are stations.
+- Ours: a column `kind` (`floor`, `wall`, `obstacle`, `loading`, `unloading`, `dock`, `lane`),
+  a column `name` and an optional column `pallet`.
+
+Every problem becomes a `MapError` naming the file and, where known, the object number
+(1-based, equal to the MID row). GDAL messages and warnings never reach stderr.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import re
+import warnings
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+import pyogrio.raw
+import shapely
+from shapely import affinity
+from shapely.geometry.base import BaseGeometry
+
+from warehouse.errors import MapError
+from warehouse.floorplan import Floorplan, StationMark
+from warehouse.model import NodeKind
+
+WALL_LINE_HALF_THICKNESS_M = 0.05
+"""A wall drawn as a Line/Pline has no thickness; we give it 10 cm."""
+
+_NIST_STATION = re.compile(r"^(loading|truck|dock)-(.+)$", re.IGNORECASE)
+_NIST_KIND = {"loading": NodeKind.LOADING, "truck": NodeKind.UNLOADING, "dock": NodeKind.DOCK}
+_PREFIX = {NodeKind.LOADING: "Loading", NodeKind.UNLOADING: "Truck", NodeKind.DOCK: "Dock"}
+_OUR_KINDS = {"floor", "wall", "obstacle", "loading", "unloading", "dock", "lane"}
+_OUR_STATION = {"loading": NodeKind.LOADING, "unloading": NodeKind.UNLOADING, "dock": NodeKind.DOCK}
+
+
+def normalise(value: object) -> str:
+    """A MID value without the stray spaces and quotes GDAL keeps (` "CSG"` -> `CSG`)."""
+    if value is None:
+        return ""
+    return str(value).strip().strip('"').strip()
+
+
+def read_floorplan(path: Path) -> Floorplan:
+    """Read `path` (.mif, or its .mid) into metres; raise `MapError` for anything unusable."""
+    where = str(path)
+    meta, geometries, rows = _read_raw(path)
+    scale = _unit_scale(meta.get("crs"), where)
+    columns = [normalise(c).casefold() for c in meta["fields"]]
+    geoms = [_scaled(shapely.from_wkb(g) if g is not None else None, scale) for g in geometries]
+    if "kind" in columns:
+        objects = _our_objects(columns, rows, geoms, where)
+    elif "description" in columns and "name" in columns:
+        objects = _nist_objects(columns, rows, geoms, where)
+    else:
+        raise MapError(
+            where,
+            "not a floorplan: needs a column 'kind' (our convention) or columns "
+            "'Description' and 'Name' (NIST World Generator), see maps/README.md",
+        )
+    return _assemble(where, *objects)
+
+
+# --- GDAL --------------------------------------------------------------------------------
+@contextmanager
+def _gdal_quiet(where: str) -> Iterator[list[str]]:
+    """Collect pyogrio's log records and Python warnings instead of letting them print."""
+    messages: list[str] = []
+
+    class _Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            if record.levelno >= logging.WARNING:
+                messages.append(record.getMessage())
+
+    logger = logging.getLogger("pyogrio")
+    handler = _Collect()
+    old_propagate = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield messages
+        messages.extend(str(w.message) for w in caught)
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = old_propagate
+
+
+def _read_raw(path: Path) -> tuple[dict, Sequence[bytes | None], list[list[object]]]:
+    where = str(path)
+    if not path.is_file():
+        raise MapError(where, "no such file")
+    with _gdal_quiet(where) as messages:
+        try:
+            meta, _fids, geometries, fields = pyogrio.raw.read(str(path))
+        except Exception as error:  # GDAL reports through many exception types
+            raise MapError(where, _gdal_reason(error, path)) from None
+    if messages:
+        raise MapError(where, f"GDAL: {messages[0]}")
+    if geometries is None:
+        raise MapError(where, "has no geometry")
+    count = len(geometries)
+    rows = [[col[i] for col in fields] for i in range(count)]
+    _check_mid_rows(path, count)
+    return meta, geometries, rows
+
+
+def _gdal_reason(error: Exception, path: Path) -> str:
+    text = " ".join(str(error).replace(str(path), "").split()).strip(" :;'")
+    if "reading Record" in text:
+        mid = _mid_path(path)
+        rows = _count_mid_rows(mid) if mid else None
+        if rows is not None:
+            return f"unreadable: the MID has {rows} rows, so object {rows + 1} has no row ({text})"
+    return f"unreadable MIF/MID: {text}"
+
+
+def _mid_path(path: Path) -> Path | None:
+    for suffix in (".mid", ".MID", ".Mid"):
+        candidate = path.with_suffix(suffix)
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _delimiter(path: Path) -> str:
+    mif = path.with_suffix(".mif") if path.suffix.lower() == ".mid" else path
+    try:
+        header = mif.read_bytes()[:4096].decode("latin-1")
+    except OSError:
+        return "\t"
+    found = re.search(r'^\s*delimiter\s+"(.)"', header, re.IGNORECASE | re.MULTILINE)
+    return found.group(1) if found else "\t"
+
+
+def _count_mid_rows(mid: Path) -> int:
+    """Rows of a MID file; a quoted value may span lines. Trailing blank lines are padding."""
+    text = mid.read_bytes().decode("latin-1")
+    records = list(csv.reader(io.StringIO(text, newline=""), delimiter=_delimiter(mid)))
+    while records and not records[-1]:
+        records.pop()
+    return len(records)
+
+
+def _check_mid_rows(path: Path, objects: int) -> None:
+    """GDAL silently ignores surplus MID rows; a surplus row means the files do not match."""
+    mid = _mid_path(path)
+    if mid is None:
+        return
+    rows = _count_mid_rows(mid)
+    if rows > objects:
+        raise MapError(str(path), f"the MID has {rows} rows but the MIF has {objects} objects")
+
+
+_TOP_UNIT = re.compile(r'UNIT\["([^"]*)",\s*([0-9.eE+-]+)')
+
+
+def _unit_scale(crs: str | None, where: str) -> float:
+    """Metres per file unit, from the CRS GDAL derived from `CoordSys` (none: metres)."""
+    if not crs:
+        return 1.0
+    if crs.startswith("EPSG:") or crs.startswith("GEOGCS") or crs.startswith("GEOGCRS"):
+        if crs.startswith("EPSG:"):
+            return 1.0
+        raise MapError(where, "coordinates are in degrees; use CoordSys NonEarth Units \"m\"")
+    depth = 0
+    for i, char in enumerate(crs):
+        if char == "[":
+            depth += 1
+        elif char == "]":
+            depth -= 1
+        elif depth == 1 and crs.startswith("UNIT[", i):
+            found = _TOP_UNIT.match(crs, i)
+            if found:
+                return float(found.group(2))
+    return 1.0
+
+
+def _scaled(geom: BaseGeometry | None, scale: float) -> BaseGeometry | None:
+    if geom is None or scale == 1.0:
+        return geom
+    return affinity.scale(geom, scale, scale, origin=(0, 0))
+
+
+# --- the two conventions -----------------------------------------------------------------
+Objects = tuple[list[BaseGeometry], list[BaseGeometry], list[StationMark], list[BaseGeometry]]
+
+
+def _column(columns: list[str], rows: list[list[object]], name: str) -> list[str]:
+    if name not in columns:
+        return ["" for _ in rows]
+    index = columns.index(name)
+    return [normalise(row[index]) for row in rows]
+
+
+def _nist_objects(
+    columns: list[str], rows: list[list[object]], geoms: list[BaseGeometry | None], where: str
+) -> Objects:
+    floors: list[BaseGeometry] = []
+    obstacles: list[BaseGeometry] = []
+    stations: list[StationMark] = []
+    names = _column(columns, rows, "name")
+    descriptions = _column(columns, rows, "description")
+    for number, (geom, name, description) in enumerate(
+        zip(geoms, names, descriptions, strict=True), start=1
+    ):
+        if geom is None or geom.is_empty:
+            continue
+        station = _NIST_STATION.match(name)
+        if geom.geom_type in ("Point", "MultiPoint"):
+            if station:
+                kind = _NIST_KIND[station.group(1).casefold()]
+                suffix = station.group(2).strip()
+                pallet = suffix if kind == NodeKind.LOADING else None
+                stations.append(_mark(f"{_PREFIX[kind]}-{suffix}", kind, geom, pallet, number, where))
+        elif description.casefold() == "room":
+            floors.append(_area(geom, number, where))
+        else:
+            obstacles.append(_solid(geom))
+    return floors, obstacles, stations, []
+
+
+def _our_objects(
+    columns: list[str], rows: list[list[object]], geoms: list[BaseGeometry | None], where: str
+) -> Objects:
+    floors: list[BaseGeometry] = []
+    obstacles: list[BaseGeometry] = []
+    stations: list[StationMark] = []
+    lanes: list[BaseGeometry] = []
+    kinds = _column(columns, rows, "kind")
+    names = _column(columns, rows, "name")
+    pallets = _column(columns, rows, "pallet")
+    for number, (geom, kind, name, pallet) in enumerate(
+        zip(geoms, kinds, names, pallets, strict=True), start=1
+    ):
+        kind = kind.casefold()
+        if kind not in _OUR_KINDS:
+            raise MapError(f"{where}, object {number}", f"unknown kind {kind!r}")
+        if geom is None or geom.is_empty:
+            raise MapError(f"{where}, object {number}", f"a {kind} object without geometry")
+        if kind == "floor":
+            floors.append(_area(geom, number, where))
+        elif kind in ("wall", "obstacle"):
+            obstacles.append(_solid(geom))
+        elif kind == "lane":
+            if geom.geom_type not in ("LineString", "MultiLineString"):
+                raise MapError(f"{where}, object {number}", "a lane must be a Line or Pline")
+            lanes.extend(shapely.get_parts(geom))
+        else:
+            station_kind = _OUR_STATION[kind]
+            if not name:
+                raise MapError(f"{where}, object {number}", f"{kind} station without a name")
+            if station_kind == NodeKind.LOADING and not pallet:
+                found = _NIST_STATION.match(name)
+                pallet = found.group(2) if found else name
+            stations.append(
+                _mark(name, station_kind, geom, pallet or None, number, where)
+            )
+    return floors, obstacles, stations, lanes
+
+
+def _mark(
+    name: str, kind: NodeKind, geom: BaseGeometry, pallet: str | None, number: int, where: str
+) -> StationMark:
+    if geom.geom_type != "Point":
+        raise MapError(f"{where}, object {number}", f"station {name} must be a Point")
+    return StationMark(name, kind, float(geom.x), float(geom.y), pallet, number)
+
+
+def _area(geom: BaseGeometry, number: int, where: str) -> BaseGeometry:
+    if geom.geom_type not in ("Polygon", "MultiPolygon"):
+        raise MapError(f"{where}, object {number}", f"the floor must be a Region, not {geom.geom_type}")
+    return shapely.make_valid(geom)
+
+
+def _solid(geom: BaseGeometry) -> BaseGeometry:
+    """Areas as they are, lines and points as thin walls."""
+    if geom.geom_type in ("Polygon", "MultiPolygon"):
+        return shapely.make_valid(geom)
+    return geom.buffer(WALL_LINE_HALF_THICKNESS_M, cap_style="square", join_style="mitre")
+
+
+def _assemble(
+    where: str,
+    floors: list[BaseGeometry],
+    obstacles: list[BaseGeometry],
+    stations: list[StationMark],
+    lanes: list[BaseGeometry],
+) -> Floorplan:
+    if not floors:
+        raise MapError(where, "no floor: needs a Region described 'Room' or of kind 'floor'")
+    seen: dict[str, int] = {}
+    for mark in stations:
+        key = mark.name.casefold()
+        if key in seen:
+            raise MapError(
+                f"{where}, object {mark.object_no}",
+                f"station {mark.name} already defined by object {seen[key]}",
+            )
+        seen[key] = mark.object_no
+    return Floorplan(
+        source=where,
+        floor=shapely.union_all(floors),
+        obstacles=shapely.union_all(obstacles) if obstacles else shapely.Polygon(),
+        stations=tuple(stations),
+        lanes=tuple(lanes),
+    )

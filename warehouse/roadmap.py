@@ -1,0 +1,109 @@
+"""Corridor-centre roadmaps as chains: polylines that meet only at their end points.
+
+`skeleton_chains` finds the centres of the corridors automatically: the Voronoi diagram of
+densely sampled boundary points of the (eroded) free space approximates its medial axis; edges
+that lie inside the free space are kept, short dangling spurs (toward corners) are pruned and
+degree-2 runs are merged into chains. `explicit_chains` does the same noding for lanes drawn in
+the file. The lane-graph builder turns chains into lanes.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+import shapely
+import shapely.ops
+from shapely.geometry import LineString
+from shapely.geometry.base import BaseGeometry
+
+SAMPLE_SPACING_M = 0.25
+"""Boundary sampling for the Voronoi skeleton; finer costs time, coarser bends corridors."""
+SPUR_LENGTH_M = 2.5
+"""Dead ends shorter than this are artefacts of room corners, not corridors."""
+SNAP_M = 0.3
+"""Explicit lane end points closer than this are one node."""
+
+
+def skeleton_chains(space: BaseGeometry) -> list[LineString]:
+    """Chains along the medial axis of `space` (a polygon or multipolygon)."""
+    if space.is_empty:
+        return []
+    points = shapely.get_coordinates(shapely.segmentize(space.boundary, SAMPLE_SPACING_M))
+    edges = shapely.get_parts(
+        shapely.voronoi_polygons(shapely.MultiPoint(points), only_edges=True)
+    )
+    shapely.prepare(space)
+    inside = edges[shapely.contains_properly(space, edges)]
+    return _prune_spurs(_merge(list(inside)), space)
+
+
+def explicit_chains(lanes: tuple[BaseGeometry, ...]) -> list[LineString]:
+    """Drawn lanes noded at crossings, end points snapped within `SNAP_M` to other ends or
+    onto other lanes (a T drawn slightly short still joins)."""
+    if not lanes:
+        return []
+    ends = np.array([c for line in lanes for c in (line.coords[0], line.coords[-1])])
+    snapped = [_snap_ends(line, ends) for line in lanes]
+    result = []
+    for index, line in enumerate(snapped):
+        others = shapely.union_all(snapped[:index] + snapped[index + 1 :])
+        result.append(_snap_onto(line, others))
+    return _merge(list(shapely.get_parts(shapely.union_all(result))))
+
+
+def _snap_ends(line: BaseGeometry, ends: np.ndarray) -> LineString:
+    coords = [tuple(c) for c in line.coords]
+    for index in (0, -1):
+        near = ends[np.linalg.norm(ends - np.array(coords[index]), axis=1) <= SNAP_M]
+        first = near[np.lexsort((near[:, 1], near[:, 0]))][0]
+        coords[index] = (float(first[0]), float(first[1]))
+    return LineString(coords)
+
+
+def _snap_onto(line: LineString, others: BaseGeometry) -> LineString:
+    coords = list(line.coords)
+    if others.is_empty:
+        return line
+    for index in (0, -1):
+        end = shapely.Point(coords[index])
+        if 0 < others.distance(end) <= SNAP_M:
+            target = shapely.ops.nearest_points(others, end)[0]
+            if index == 0:
+                coords.insert(0, (target.x, target.y))
+            else:
+                coords.append((target.x, target.y))
+    return LineString(coords)
+
+
+def _merge(pieces: list[BaseGeometry]) -> list[LineString]:
+    if not pieces:
+        return []
+    merged = shapely.line_merge(shapely.union_all(pieces))
+    return [line for line in shapely.get_parts(merged) if line.length > 1e-9]
+
+
+def _prune_spurs(chains: list[LineString], space: BaseGeometry) -> list[LineString]:
+    """Drop dead ends shorter than `SPUR_LENGTH_M` or than 1.5 x the corridor half-width at
+    their junction: those run into room corners, not along corridors."""
+    boundary = space.boundary
+    while True:
+        degree: dict[tuple[float, float], int] = defaultdict(int)
+        for chain in chains:
+            degree[chain.coords[0]] += 1
+            degree[chain.coords[-1]] += 1
+        keep = [c for c in chains if not _is_spur(c, degree, boundary)]
+        if len(keep) == len(chains):
+            return chains
+        chains = _merge(keep)
+
+
+def _is_spur(
+    chain: LineString, degree: dict[tuple[float, float], int], boundary: BaseGeometry
+) -> bool:
+    first, last = chain.coords[0], chain.coords[-1]
+    if min(degree[first], degree[last]) != 1 or max(degree[first], degree[last]) < 3:
+        return False
+    junction = first if degree[first] >= 3 else last
+    half_width = boundary.distance(shapely.Point(junction))
+    return bool(chain.length < max(SPUR_LENGTH_M, 1.5 * half_width))

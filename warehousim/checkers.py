@@ -1,0 +1,127 @@
+"""Independent checkers: they watch WAREHOUSim's physical vehicles, not the scheduler's beliefs.
+
+- `LaneOccupancy`: who is physically on each lane (from entry to clearing its end), never
+  more than the capacity, never two directions at once.
+- `FootprintChecker`: the 0.762 m x 0.635 m rectangles of two AGVs never overlap (separating
+  axis test on oriented rectangles, sampled along the exact motion).
+- `LoadingOrderChecker`: each truck's pallets arrive stop group by stop group, last stop first.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+from warehouse.agv import AgvSpec
+from warehouse.model import Warehouse
+from warehouse.orders.missions import Mission
+
+Pose = tuple[float, float, float]
+
+
+@dataclass
+class Violation:
+    time: float
+    kind: str
+    detail: str
+
+
+@dataclass
+class LaneOccupancy:
+    warehouse: Warehouse
+    on_lane: dict[str, list[tuple[str, str]]] = field(default_factory=dict)  # lane -> (vehicle, toward)
+    violations: list[Violation] = field(default_factory=list)
+
+    def enter(self, time: float, vehicle: str, lane: str, toward: str) -> None:
+        occupants = [(v, t) for v, t in self.on_lane.get(lane, []) if v != vehicle]
+        occupants.append((vehicle, toward))
+        self.on_lane[lane] = occupants
+        capacity = self.warehouse.lanes[lane].capacity
+        if len(occupants) > capacity:
+            self.violations.append(
+                Violation(time, "lane-capacity", f"{lane} holds {len(occupants)} > {capacity}")
+            )
+        if len({t for _, t in occupants}) > 1:
+            who = ", ".join(f"{v}->{t}" for v, t in occupants)
+            self.violations.append(Violation(time, "lane-direction", f"{lane}: {who}"))
+
+    def leave(self, vehicle: str, lane: str) -> None:
+        self.on_lane[lane] = [(v, t) for v, t in self.on_lane.get(lane, []) if v != vehicle]
+
+    def ahead_of(self, vehicle: str, lane: str) -> int:
+        names = [v for v, _ in self.on_lane.get(lane, [])]
+        return names.index(vehicle) if vehicle in names else 0
+
+    def occupants(self, lane: str) -> list[str]:
+        return [v for v, _ in self.on_lane.get(lane, [])]
+
+
+def _corners(pose: Pose, agv: AgvSpec) -> list[tuple[float, float]]:
+    x, y, h = pose
+    c, s = math.cos(h), math.sin(h)
+    hl, hw = agv.length_m / 2, agv.width_m / 2
+    return [(x + c * dx - s * dy, y + s * dx + c * dy) for dx, dy in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]
+
+
+def footprints_overlap(a: Pose, b: Pose, agv: AgvSpec, tolerance: float = 1e-3) -> bool:
+    """Separating axis test on two AGV rectangles; touching within `tolerance` is no overlap."""
+    if math.dist(a[:2], b[:2]) >= 2 * agv.half_diagonal_m:
+        return False
+    ca, cb = _corners(a, agv), _corners(b, agv)
+    for heading in (a[2], a[2] + math.pi / 2, b[2], b[2] + math.pi / 2):
+        ax, ay = math.cos(heading), math.sin(heading)
+        pa = [px * ax + py * ay for px, py in ca]
+        pb = [px * ax + py * ay for px, py in cb]
+        if max(pa) <= min(pb) + tolerance or max(pb) <= min(pa) + tolerance:
+            return False
+    return True
+
+
+@dataclass
+class FootprintChecker:
+    agv: AgvSpec
+    violations: list[Violation] = field(default_factory=list)
+    min_gap_m: float = math.inf  # smallest centre distance seen between two AGVs
+    _reported: set[tuple[str, str]] = field(default_factory=set)
+
+    def check(self, time: float, poses: dict[str, Pose]) -> None:
+        names = sorted(poses)
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                distance = math.dist(poses[a][:2], poses[b][:2])
+                self.min_gap_m = min(self.min_gap_m, distance)
+                if footprints_overlap(poses[a], poses[b], self.agv):
+                    if (a, b) not in self._reported:
+                        self._reported.add((a, b))
+                        self.violations.append(
+                            Violation(time, "collision", f"{a} and {b} overlap at {distance:.2f} m")
+                        )
+                elif (a, b) in self._reported:
+                    self._reported.discard((a, b))
+
+
+@dataclass
+class LoadingOrderChecker:
+    """Checks deliveries against the order's stop groups, independently of the mission book."""
+
+    groups: dict[str, list[Counter[str]]] = field(default_factory=dict)  # order -> per group
+    progress: dict[str, int] = field(default_factory=dict)
+    violations: list[Violation] = field(default_factory=list)
+
+    def add_order(self, order_id: str, groups: tuple[tuple[Mission, ...], ...]) -> None:
+        self.groups[order_id] = [Counter(m.pallet for m in g) for g in groups if g]
+        self.progress[order_id] = 0
+
+    def delivered(self, time: float, order_id: str, pallet: str) -> None:
+        groups = self.groups[order_id]
+        index = self.progress[order_id]
+        while index < len(groups) and sum(groups[index].values()) == 0:
+            index += 1
+        if index >= len(groups) or groups[index][pallet] <= 0:
+            self.violations.append(
+                Violation(time, "loading-order", f"{order_id}: pallet {pallet} out of sequence")
+            )
+            return
+        groups[index][pallet] -= 1
+        self.progress[order_id] = index

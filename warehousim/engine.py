@@ -1,0 +1,266 @@
+"""WAREHOUSim's engine: a virtual clock and virtual vehicles driving the supervisor core.
+
+An event heap orders vehicle wake-ups and supervisor timers. Each wake-up turns what a vehicle
+passed (node cleared, in front of a node, arrived, lifted, dropped) into core events, and the
+core's answers into releases and actions for the vehicles: the same `Supervisor.handle` the
+live service calls. The checkers sample the exact motion between events.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time as wallclock
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from server.core import commands as cmd
+from server.core import events as ev
+from server.core.config import SupervisorConfig
+from server.core.supervisor import Supervisor
+from warehouse.agv import AGV, AgvSpec
+from warehouse.model import Warehouse
+from warehouse.orders.missions import Mission
+from warehousim.checkers import FootprintChecker, LaneOccupancy, LoadingOrderChecker, Violation
+from warehousim.track import Track, heading_of
+from warehousim.vehicle import SimTiming, SimVehicle
+
+LogSink = Callable[[dict[str, Any]], None]
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
+    timing: SimTiming = field(default_factory=SimTiming)
+    agv: AgvSpec = AGV
+    sample_dt: float = 0.2  # footprint checker and pose log period, simulated seconds
+    pose_log_dt: float = 0.5
+    max_time_s: float = 4 * 3600.0
+    stall_s: float = 1200.0  # no delivery and no lane cleared for this long: a deadlock
+
+
+@dataclass
+class SimOutcome:
+    makespan_s: float
+    end_s: float
+    finished: bool
+    deadlock: bool
+    deadlock_detail: str
+    violations: list[Violation]
+    min_center_distance_m: float
+    wall_s: float
+
+
+@dataclass(frozen=True)
+class TruckOrder:
+    order_id: str
+    groups: tuple[tuple[Mission, ...], ...]
+
+
+class Engine:
+    def __init__(
+        self,
+        warehouse: Warehouse,
+        orders: list[TruckOrder],
+        docks: list[str],
+        config: SimConfig | None = None,
+        log: LogSink | None = None,
+    ) -> None:
+        self.warehouse = warehouse
+        self.config = config or SimConfig()
+        self.supervisor = Supervisor(warehouse, self.config.supervisor)
+        self.orders = orders
+        self.log = log
+        self.occupancy = LaneOccupancy(warehouse)
+        self.footprints = FootprintChecker(self.config.agv)
+        self.loading = LoadingOrderChecker()
+        self.vehicles: dict[str, SimVehicle] = {}
+        self.current_lane: dict[str, str] = {}
+        self.previous_lane: dict[str, str] = {}
+        self.now = 0.0
+        self._heap: list[tuple[float, int, str]] = []
+        self._seq = 0
+        self._scheduled: dict[str, float] = {}
+        self._last_progress = 0.0
+        self._next_sample = 0.0
+        self._next_pose_log = 0.0
+        for index, dock in enumerate(docks, start=1):
+            self.vehicles[f"agv-{index}"] = self._make_vehicle(f"agv-{index}", dock)
+
+    def _make_vehicle(self, vehicle_id: str, dock: str) -> SimVehicle:
+        node = self.warehouse.nodes[dock]
+        lane = self.warehouse.access_lane(dock)
+        outward = lane.path_from(dock)
+        track = Track(node.position, heading_of(outward[0], outward[1]))
+        return SimVehicle(vehicle_id, dock, track, self.config.agv, self.config.timing)
+
+    # --- running -----------------------------------------------------------------------
+    def run(self) -> SimOutcome:
+        started = wallclock.perf_counter()
+        for vehicle in self.vehicles.values():
+            self._feed(ev.VehicleRegistered(0.0, vehicle.id, vehicle.dock))
+        for order in self.orders:
+            self.loading.add_order(order.order_id, order.groups)
+            self._feed(ev.OrderAdded(0.0, order.order_id, order.groups))
+        self._reschedule()
+        deadlock, detail = False, ""
+        while not self._finished():
+            if not self._heap:
+                deadlock, detail = True, self._describe_stuck("no vehicle can move")
+                break
+            at, _, subject = heapq.heappop(self._heap)
+            if subject != "tick" and self._scheduled.get(subject) != at:
+                continue
+            if at > self.config.max_time_s:
+                deadlock, detail = True, self._describe_stuck("time limit reached")
+                break
+            if at - self._last_progress > self.config.stall_s:
+                deadlock, detail = True, self._describe_stuck("no progress")
+                break
+            self._sample_until(at)
+            self.now = at
+            if subject == "tick":
+                self._feed(ev.Tick(at))
+            else:
+                self._scheduled.pop(subject, None)
+                self._wake(self.vehicles[subject])
+            self._reschedule()
+        metrics = self.supervisor.metrics
+        violations = self.occupancy.violations + self.footprints.violations + self.loading.violations
+        return SimOutcome(
+            makespan_s=metrics.last_delivery_s,
+            end_s=self.now,
+            finished=self._finished(),
+            deadlock=deadlock,
+            deadlock_detail=detail,
+            violations=violations,
+            min_center_distance_m=self.footprints.min_gap_m,
+            wall_s=wallclock.perf_counter() - started,
+        )
+
+    def _finished(self) -> bool:
+        book = self.supervisor.book
+        parked = all(self.supervisor.vehicles[v].phase == "parked" for v in self.vehicles)
+        return book.all_done and parked
+
+    def _describe_stuck(self, why: str) -> str:
+        held = [
+            f"{r.id} at {self.supervisor.position_of(r.id)}: {r.held.reason}"
+            for r in self.supervisor.vehicles.values()
+            if r.held is not None
+        ]
+        return f"{why} at t={self.now:.1f}s; " + ("; ".join(held) or "nobody held")
+
+    # --- vehicles ----------------------------------------------------------------------
+    def _wake(self, vehicle: SimVehicle) -> None:
+        for kind, node in vehicle.wake(self.now):
+            if kind == "cleared":
+                self._left_lane(vehicle, self.previous_lane.pop(vehicle.id, None))
+                self._feed(ev.Cleared(self.now, vehicle.id, node))
+            elif kind == "in_front":
+                self._feed(ev.InFront(self.now, vehicle.id, node))
+            elif kind == "arrived":
+                self._left_lane(vehicle, self.current_lane.pop(vehicle.id, None))
+                self._feed(ev.Arrived(self.now, vehicle.id, node))
+            elif kind == "lifted":
+                self._feed(ev.Lifted(self.now, vehicle.id))
+            elif kind == "dropped":
+                self._feed(ev.Dropped(self.now, vehicle.id))
+
+    def _left_lane(self, vehicle: SimVehicle, lane: str | None) -> None:
+        if lane is None:
+            return
+        self._last_progress = self.now
+        self.occupancy.leave(vehicle.id, lane)
+        for other in self.occupancy.occupants(lane):
+            follower = self.vehicles[other]
+            if self.current_lane.get(other) == lane:
+                follower.ahead = self.occupancy.ahead_of(other, lane)
+                follower.retarget(self.now)
+
+    def _reschedule(self) -> None:
+        for vehicle in self.vehicles.values():
+            at = vehicle.next_wake(self.now)
+            if at is not None and self._scheduled.get(vehicle.id) != at:
+                self._scheduled[vehicle.id] = at
+                self._push(at, vehicle.id)
+            elif at is None:
+                self._scheduled.pop(vehicle.id, None)
+
+    def _push(self, at: float, subject: str) -> None:
+        self._seq += 1
+        heapq.heappush(self._heap, (at, self._seq, subject))
+
+    # --- the core ------------------------------------------------------------------------
+    def _feed(self, event: ev.Event) -> None:
+        if self.log:
+            self.log({"t": round(event.time, 3), "event": type(event).__name__, **_fields(event)})
+        for output in self.supervisor.handle(event):
+            if self.log:
+                self.log({"t": round(self.now, 3), "output": type(output).__name__, **_fields(output)})
+            self._execute(output)
+        deadline = self.supervisor.next_deadline()
+        if deadline is not None and deadline > self.now:
+            self._push(deadline, "tick")
+
+    def _execute(self, output: cmd.Output) -> None:
+        match output:
+            case cmd.Proceed():
+                self._proceed(output)
+            case cmd.Lift():
+                self.vehicles[output.vehicle].start_action(self.now, "lift")
+            case cmd.Drop():
+                self.vehicles[output.vehicle].start_action(self.now, "drop")
+            case cmd.Delivered():
+                self._last_progress = self.now
+                self.loading.delivered(self.now, output.order_id, output.pallet)
+            case _:
+                pass
+
+    def _proceed(self, grant: cmd.Proceed) -> None:
+        vehicle = self.vehicles[grant.vehicle]
+        agv = self.config.agv
+        nodes = self.warehouse.nodes
+        if grant.kind == "enter":
+            vehicle.release(self.now, [], 0.0, grant.to, True, None)
+            return
+        assert grant.lane is not None
+        lane = self.warehouse.lanes[grant.lane]
+        points = list(lane.path_from(grant.via))
+        stop_back = nodes[grant.to].radius_m + agv.length_m / 2
+        clear = nodes[grant.via].radius_m + agv.length_m / 2
+        if self.current_lane.get(vehicle.id, lane.id) != lane.id:
+            self.previous_lane[vehicle.id] = self.current_lane[vehicle.id]
+        self.current_lane[vehicle.id] = lane.id
+        self.occupancy.enter(self.now, vehicle.id, lane.id, grant.to)
+        vehicle.ahead = self.occupancy.ahead_of(vehicle.id, lane.id)
+        vehicle.release(self.now, points, stop_back, grant.to, False, (grant.via, clear))
+
+    # --- sampling ------------------------------------------------------------------------
+    def _sample_until(self, until: float) -> None:
+        while self._next_sample <= until:
+            t = self._next_sample
+            poses = {v.id: v.pose(t) for v in self.vehicles.values()}
+            self.footprints.check(t, poses)
+            if self.log and t >= self._next_pose_log - 1e-9:
+                self._next_pose_log = t + self.config.pose_log_dt
+                self.log({"t": round(t, 3), "poses": {k: [round(c, 3) for c in p] for k, p in poses.items()}})
+            self._next_sample += self.config.sample_dt
+
+
+def _fields(obj: object) -> dict[str, Any]:
+    data: dict[str, Any] = {}
+    for key, value in vars(obj).items():
+        if key == "time":
+            continue
+        if key == "groups":
+            data[key] = [[m.id for m in group] for group in value]
+        elif isinstance(value, frozenset):
+            data[key] = sorted(value)
+        elif isinstance(value, tuple):
+            data[key] = list(value)
+        elif hasattr(value, "__dataclass_fields__"):
+            data[key] = {type(value).__name__: vars(value)}
+        else:
+            data[key] = value
+    return data

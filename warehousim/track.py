@@ -1,0 +1,85 @@
+"""A vehicle's driven path as one growing polyline, addressed by distance from its start.
+
+Each grant appends the lane geometry it releases. Vertices where the heading turns by more than
+`SPOT_TURN` are places where a differential-drive AGV stops and turns on the spot; milder bends
+are driven through.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+from warehouse.model import Point
+
+SPOT_TURN = math.radians(45)
+
+
+def heading_of(p: Point, q: Point) -> float:
+    return math.atan2(q[1] - p[1], q[0] - p[0])
+
+
+def turn_between(a: float, b: float) -> float:
+    """Signed smallest rotation from heading a to heading b, in (-pi, pi]."""
+    d = (b - a + math.pi) % (2 * math.pi) - math.pi
+    return math.pi if d == -math.pi else d
+
+
+class Track:
+    def __init__(self, start: Point, heading: float) -> None:
+        self.points: list[Point] = [start]
+        self.cumulative: list[float] = [0.0]
+        self.start_heading = heading
+        self.spot_turns: dict[float, tuple[float, float]] = {}  # s -> (heading in, heading out)
+
+    @property
+    def length(self) -> float:
+        return self.cumulative[-1]
+
+    @property
+    def end(self) -> Point:
+        return self.points[-1]
+
+    def end_heading(self) -> float:
+        if len(self.points) < 2:
+            return self.start_heading
+        return heading_of(self.points[-2], self.points[-1])
+
+    def extend(self, points: tuple[Point, ...] | list[Point]) -> None:
+        """Append points; the first may repeat the current end (it is then skipped)."""
+        for point in points:
+            if math.dist(point, self.end) < 1e-9:
+                continue
+            incoming = self.end_heading()
+            outgoing = heading_of(self.end, point)
+            if abs(turn_between(incoming, outgoing)) > SPOT_TURN:
+                self.spot_turns[self.length] = (incoming, outgoing)
+            self.cumulative.append(self.length + math.dist(self.end, point))
+            self.points.append(point)
+
+    def next_spot_turn(self, after: float) -> float | None:
+        """The first spot-turn distance at or beyond `after` (None if there is none)."""
+        candidates = [s for s in self.spot_turns if s >= after - 1e-9]
+        return min(candidates) if candidates else None
+
+    def pose_at(self, s: float) -> tuple[float, float, float]:
+        """(x, y, heading) at distance s; heading is the segment's direction."""
+        if len(self.points) < 2:
+            return (*self.points[0], self.start_heading)
+        s = min(max(s, 0.0), self.length)
+        i = max(1, bisect.bisect_left(self.cumulative, s))
+        i = min(i, len(self.points) - 1)
+        p, q = self.points[i - 1], self.points[i]
+        seg = self.cumulative[i] - self.cumulative[i - 1]
+        f = 0.0 if seg <= 0 else (s - self.cumulative[i - 1]) / seg
+        x = p[0] + f * (q[0] - p[0])
+        y = p[1] + f * (q[1] - p[1])
+        return (x, y, heading_of(p, q))
+
+    def distance_of(self, point: Point, from_s: float) -> float:
+        """Distance along the track of the first vertex equal to `point` at or after `from_s`."""
+        start = bisect.bisect_left(self.cumulative, from_s - 1e-9)
+        for i in range(start, len(self.points)):
+            if math.dist(self.points[i], point) < 1e-6:
+                return self.cumulative[i]
+        raise ValueError(f"{point} is not on the track after {from_s}")

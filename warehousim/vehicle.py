@@ -1,0 +1,192 @@
+"""A virtual vehicle of WAREHOUSim: follows released lanes with an exact speed profile.
+
+It drives only what the supervisor released, stops where a differential drive would turn on
+the spot, keeps one slot behind the vehicle ahead on its lane, and tells the engine when it
+passes the marks the supervisor cares about (node cleared, in front of a node, arrived).
+All times are simulation seconds; the engine asks `next_wake()` and calls `wake(t)`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from warehouse.agv import AgvSpec
+from warehousim.kinematics import Profile
+from warehousim.track import Track, turn_between
+
+
+@dataclass(frozen=True)
+class SimTiming:
+    """Vehicle-side durations and limits (assumptions where the paper gives none)."""
+
+    turn_rate_rad_s: float = 1.5  # spot turns; the wheels could do 8 rad/s, a controller less
+    lift_s: float = 10.0
+    drop_s: float = 10.0
+    approach_margin_m: float = 0.5  # ask for the next lane this far before braking must start
+
+
+@dataclass
+class Mark:
+    s: float
+    kind: str  # "cleared" | "arrived"
+    node: str
+
+
+@dataclass
+class SimVehicle:
+    id: str
+    dock: str
+    track: Track
+    agv: AgvSpec
+    timing: SimTiming
+    profile: Profile = field(init=False)
+    release_end: float = 0.0
+    release_node: str = ""  # node the released path leads to (stop in front of it / enter it)
+    release_enters_station: bool = False
+    ahead: int = 0  # vehicles physically ahead on the current lane
+    marks: list[Mark] = field(default_factory=list)
+    turns_done: set[float] = field(default_factory=set)
+    turning: tuple[float, float, float, float] | None = None  # (t0, t1, heading from, to)
+    action: tuple[str, float] | None = None  # ("lift" | "drop", end time)
+    in_front_sent: bool = True
+    arrived_sent: bool = True
+    carrying: bool = False
+    settled: bool = True  # the end of the current profile has been dealt with
+
+    def __post_init__(self) -> None:
+        self.profile = Profile(0.0, 0.0, 0.0, ())
+
+    # --- state at time t ---------------------------------------------------------------
+    def s(self, t: float) -> float:
+        return self.profile.s(t)
+
+    def pose(self, t: float) -> tuple[float, float, float]:
+        s = self.s(t)
+        x, y, heading = self.track.pose_at(s)
+        if self.turning is not None:
+            t0, t1, h0, h1 = self.turning
+            f = min(1.0, max(0.0, (t - t0) / max(t1 - t0, 1e-9)))
+            heading = h0 + f * turn_between(h0, h1)
+        elif s in self.turns_done:
+            heading = self.track.spot_turns[s][1]
+        return x, y, heading
+
+    @property
+    def approach_distance(self) -> float:
+        v = self.agv.max_speed_m_s
+        return v * v / (2 * self.agv.max_accel_m_s2) + self.timing.approach_margin_m
+
+    @property
+    def stop_target(self) -> float:
+        return self.release_end - self.ahead * self.agv.slot_m
+
+    # --- commands ----------------------------------------------------------------------
+    def release(self, t: float, points: list[tuple[float, float]], stop_back: float, node: str,
+                enters_station: bool, cleared: tuple[str, float] | None) -> None:
+        """Extend the track by `points` and release it up to `stop_back` before its end."""
+        s_before = self.s(t)
+        start_of_new = self.track.length
+        self.track.extend(points)
+        self.release_end = self.track.length - stop_back
+        self.release_node = node
+        self.release_enters_station = enters_station
+        self.in_front_sent = enters_station
+        self.arrived_sent = not enters_station
+        if cleared is not None:
+            node_id, clear_distance = cleared
+            self.marks.append(Mark(start_of_new + clear_distance, "cleared", node_id))
+        self.retarget(t, s_before)
+
+    def start_action(self, t: float, kind: str) -> None:
+        duration = self.timing.lift_s if kind == "lift" else self.timing.drop_s
+        self.action = (kind, t + duration)
+
+    def retarget(self, t: float, s_now: float | None = None) -> None:
+        """Recompute the profile from the current motion towards the nearest stop."""
+        if self.turning is not None:
+            return
+        s_now = self.s(t) if s_now is None else s_now
+        v_now = self.profile.v(t)
+        target = max(s_now, self.stop_target)
+        turn = self._pending_turn(s_now)
+        if turn is not None and abs(turn - s_now) < 1e-6 and v_now < 1e-6 and target > s_now:
+            self._start_turn(t, turn)
+            return
+        if turn is not None:
+            target = min(target, turn)
+        self.profile = Profile.stop_at(
+            t, s_now, v_now, target, self.agv.max_speed_m_s, self.agv.max_accel_m_s2
+        )
+        self.settled = not self.profile.phases
+
+    def _start_turn(self, t: float, at: float) -> None:
+        incoming, outgoing = self.track.spot_turns[at]
+        duration = abs(turn_between(incoming, outgoing)) / self.timing.turn_rate_rad_s
+        self.turning = (t, t + duration, incoming, outgoing)
+        self.turns_done.add(at)
+        self.profile = Profile(t, at, at, ())
+        self.settled = True
+
+    def _pending_turn(self, s_now: float) -> float | None:
+        for s in sorted(self.track.spot_turns):
+            if s >= s_now - 1e-6 and s not in self.turns_done:
+                return s
+        return None
+
+    # --- events ------------------------------------------------------------------------
+    def next_wake(self, t: float) -> float | None:
+        times: list[float] = []
+        if self.action is not None:
+            times.append(self.action[1])
+        if self.turning is not None:
+            times.append(self.turning[1])
+        elif not self.settled:
+            times.append(self.profile.end_time)
+        for mark in self.marks:
+            at = self.profile.time_at(mark.s)
+            if at is not None:
+                times.append(at)
+                break
+        if not self.in_front_sent and self.ahead == 0 and not self.marks:
+            at = self.profile.time_at(self.release_end - self.approach_distance)
+            times.append(t if at is None else at)
+        future = [x for x in times if x >= t - 1e-9]
+        return max(t, min(future)) if future else None
+
+    def wake(self, t: float) -> list[tuple[str, str]]:
+        """Advance to time t; returns (kind, node) marks passed: cleared, in_front, arrived,
+        lifted, dropped."""
+        out: list[tuple[str, str]] = []
+        if self.action is not None and self.action[1] <= t + 1e-9:
+            kind, _ = self.action
+            self.action = None
+            self.carrying = kind == "lift"
+            out.append(("lifted" if kind == "lift" else "dropped", ""))
+        if self.turning is not None and self.turning[1] <= t + 1e-9:
+            self.turning = None
+            self.retarget(t)
+        s_now = self.s(t)
+        while self.marks and self.marks[0].s <= s_now + 1e-6:
+            mark = self.marks.pop(0)
+            out.append((mark.kind, mark.node))
+        stopped = not self.profile.phases or self.profile.end_time <= t + 1e-9
+        if stopped:
+            self.settled = True
+            self.retarget(t)
+        if (
+            not self.arrived_sent
+            and self.turning is None
+            and abs(s_now - self.release_end) < 1e-6
+            and not self.marks
+        ):
+            self.arrived_sent = True
+            out.append(("arrived", self.release_node))
+        if not self.in_front_sent and self.ahead == 0 and not self.marks:
+            if s_now >= self.release_end - self.approach_distance - 1e-6:
+                self.in_front_sent = True
+                out.append(("in_front", self.release_node))
+        return out
+
+    def stopped_at_release(self, t: float) -> bool:
+        return math.isclose(self.s(t), self.release_end, abs_tol=1e-6)
