@@ -32,11 +32,13 @@ class LaneOccupancy:
     warehouse: Warehouse
     on_lane: dict[str, list[tuple[str, str]]] = field(default_factory=dict)  # lane -> (vehicle, toward)
     violations: list[Violation] = field(default_factory=list)
+    peak: dict[str, int] = field(default_factory=dict)  # lane -> most vehicles on it at once
 
     def enter(self, time: float, vehicle: str, lane: str, toward: str) -> None:
         occupants = [(v, t) for v, t in self.on_lane.get(lane, []) if v != vehicle]
         occupants.append((vehicle, toward))
         self.on_lane[lane] = occupants
+        self.peak[lane] = max(self.peak.get(lane, 0), len(occupants))
         capacity = self.warehouse.lanes[lane].capacity
         if len(occupants) > capacity:
             self.violations.append(

@@ -31,12 +31,15 @@ class OrderWithdrawn:
 @dataclass(frozen=True)
 class VehicleRegistered:
     """A vehicle joins. `position` None means parked in its dock (the usual start);
-    otherwise where it stands (a restarted supervisor learning it from the vehicle's pose)."""
+    otherwise where it stands (a restarted supervisor learning it from the vehicle's pose),
+    possibly with the mission it was doing, restored from the supervisor's database."""
 
     time: float
     vehicle: str
     dock: str
     position: Position | None = None
+    mission: str | None = None  # a mission it had before a supervisor restart
+    carrying: bool = False  # it holds that mission's pallet
 
 
 @dataclass(frozen=True)

@@ -178,6 +178,12 @@ class Supervisor:
             self.fleet = self.fleet.with_path(event.vehicle, path, event.position)
             record.ready = isinstance(event.position, AtStation)
             self.metrics.parked(event.vehicle, False)
+        if event.mission is not None:
+            mission = self.book.mission(event.mission)
+            record.mission, record.needs_route = mission, True
+            record.phase = Phase.TO_DROP if event.carrying else Phase.TO_PICKUP
+            record.carrying = mission.pallet if event.carrying else None
+            record.lifted_pallet = event.carrying
 
     def _on_in_front(self, vehicle: str) -> None:
         record = self.vehicles[vehicle]

@@ -1,0 +1,294 @@
+"""The vehicle agent's asyncio shell: one TCP connection to the supervisor, a physics clock.
+
+Two tasks share one `VehicleDriver`. The clock steps the simulated AGV in scaled real time
+(every `tick_s` of wall time it advances `scale * tick_s` simulated seconds) and sends what the
+driver reports, plus a POSE heartbeat when idle. The connection task connects, says HELLO,
+waits for WELCOME, feeds received bytes to a `VehicleSide` session and hands its commands to the
+driver; when the supervisor goes away it reconnects with exponential backoff. The vehicle's
+physical state outlives connections: it drives on to the end of what was released and stops.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import time
+from dataclasses import dataclass
+
+from agents.driver import VehicleDriver
+from agents.vehicle import SimulatedVehicle
+from protocol.messages import (
+    BAD_TOKEN,
+    BAD_VERSION,
+    Bye,
+    Drop,
+    Error,
+    GoTo,
+    Lift,
+    Stop,
+    VehicleMessage,
+    Welcome,
+)
+from protocol.session import ProtocolViolation, VehicleSide
+from warehouse.errors import MapError
+from warehouse.floorplan import Floorplan
+
+log = logging.getLogger("loadmaster.agent")
+
+_FATAL_CODES = frozenset({BAD_TOKEN, BAD_VERSION})
+_READ_CHUNK = 65536
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """Who the agent is, where its supervisor listens, and its timing (wall seconds)."""
+
+    vehicle_id: str
+    host: str
+    port: int
+    dock: str
+    token: str | None = None
+    tick_s: float = 0.02
+    heartbeat_s: float = 0.5  # the protocol asks for a POSE at least every wall second idle
+    backoff_min_s: float = 0.2
+    backoff_max_s: float = 5.0
+    connect_timeout_s: float = 5.0
+    write_timeout_s: float = 5.0
+    lost_after_s: float = 5.0
+    max_lag_s: float = 0.5  # wall seconds of physics the clock catches up at most
+
+
+class AgentRefused(Exception):
+    """The supervisor refused the vehicle for good (wrong token or protocol version)."""
+
+
+class _Link:
+    """One live, welcomed connection: its session and its writer."""
+
+    def __init__(self, session: VehicleSide, writer: asyncio.StreamWriter) -> None:
+        self.session = session
+        self.writer = writer
+        self.last_sent = time.monotonic()
+
+    def send(self, messages: list[VehicleMessage]) -> None:
+        if self.session.should_close:
+            return
+        for message in messages:
+            self.session.send(message)
+        self.flush()
+
+    def flush(self) -> None:
+        data = self.session.data_to_send()
+        if data and not self.writer.is_closing():
+            self.writer.write(data)
+            self.last_sent = time.monotonic()
+
+
+class Agent:
+    """A simulated AGV that obeys a supervisor over the GoTo protocol until `stop()`."""
+
+    def __init__(self, config: AgentConfig, floorplan: Floorplan) -> None:
+        self._config = config
+        self._floorplan = floorplan
+        self._driver: VehicleDriver | None = None
+        self._link: _Link | None = None
+        self._scale = 1.0
+        self._sim_base = 0.0
+        self._wall_base = time.monotonic()
+        self._stopping = asyncio.Event()
+        self._welcomed = asyncio.Event()
+
+    @property
+    def driver(self) -> VehicleDriver | None:
+        """The vehicle's driver, once the first WELCOME has placed the vehicle."""
+        return self._driver
+
+    def stop(self) -> None:
+        """Ask `run()` to say BYE and return."""
+        self._stopping.set()
+
+    async def run(self) -> None:
+        """Connect, drive and reconnect until `stop()`; raises AgentRefused or MapError."""
+        clock = asyncio.create_task(self._clock())
+        connection = asyncio.create_task(self._connect_forever())
+        stopping = asyncio.create_task(self._wait_stopping())
+        try:
+            await asyncio.wait({clock, connection, stopping}, return_when=asyncio.FIRST_COMPLETED)
+            for task in (clock, connection):
+                if task.done():
+                    task.result()
+        finally:
+            for task in (clock, connection, stopping):
+                task.cancel()
+            await asyncio.gather(clock, connection, stopping, return_exceptions=True)
+            await self._say_bye()
+
+    async def _wait_stopping(self) -> None:
+        await self._stopping.wait()
+
+    async def _say_bye(self) -> None:
+        link, self._link = self._link, None
+        if link is None:
+            return
+        try:
+            link.send([Bye("shutting down")])
+            async with asyncio.timeout(self._config.write_timeout_s):
+                await link.writer.drain()
+        except (OSError, TimeoutError, ValueError):
+            pass
+        finally:
+            await _close(link.writer)
+
+    async def _connect_forever(self) -> None:
+        config = self._config
+        backoff = config.backoff_min_s
+        while True:
+            try:
+                welcomed = await self._connection()
+            except (OSError, TimeoutError) as error:
+                log.info("supervisor %s:%s unreachable: %s", config.host, config.port, error)
+                welcomed = False
+            if welcomed:
+                backoff = config.backoff_min_s
+            await asyncio.sleep(backoff)
+            backoff = min(backoff * 2, config.backoff_max_s)
+
+    async def _connection(self) -> bool:
+        """One connection from connect to close; True if it got as far as WELCOME."""
+        config = self._config
+        async with asyncio.timeout(config.connect_timeout_s):
+            reader, writer = await asyncio.open_connection(config.host, config.port)
+        session = VehicleSide(
+            config.vehicle_id,
+            config.token,
+            config.dock,
+            lost_after=config.lost_after_s,
+            now=time.monotonic(),
+        )
+        try:
+            writer.write(session.hello())
+            await writer.drain()
+            welcomed = False
+            while not session.should_close:
+                data = await reader.read(_READ_CHUNK)
+                for event in session.receive(data, time.monotonic()):
+                    if isinstance(event, Welcome):
+                        self._welcome(event, session, writer)
+                        welcomed = True
+                    else:
+                        self._handle(event)
+                if self._link is not None and self._link.session is session:
+                    self._link.flush()
+                elif not session.should_close:
+                    writer.write(session.data_to_send())
+            return welcomed
+        finally:
+            if self._link is not None and self._link.session is session:
+                self._link = None
+                log.info("connection to the supervisor closed")
+            data = session.data_to_send()
+            if data and not writer.is_closing():
+                writer.write(data)
+            await _close(writer)
+
+    def _welcome(
+        self, welcome: Welcome, session: VehicleSide, writer: asyncio.StreamWriter
+    ) -> None:
+        """Place the vehicle on the first WELCOME; on later ones keep it where it is."""
+        if self._driver is None:
+            pose = self._start_pose(welcome)
+            vehicle = SimulatedVehicle(self._floorplan, pose)
+            self._driver = VehicleDriver(vehicle, self._floorplan.stations)
+        else:
+            self._driver.forget_commands()
+        self._set_scale(welcome.scale)
+        log.info("welcomed by the supervisor: scale %s, dock %s", welcome.scale, welcome.dock)
+        self._link = _Link(session, writer)
+        self._link.send([self._driver.pose(), self._driver.contact()])
+        self._welcomed.set()
+
+    def _start_pose(self, welcome: Welcome) -> tuple[float, float, float]:
+        if welcome.x is not None and welcome.y is not None and welcome.theta is not None:
+            return (welcome.x, welcome.y, welcome.theta)
+        for station in self._floorplan.stations:
+            if station.name == welcome.dock:
+                return (station.x, station.y, 0.0)
+        raise MapError(
+            self._floorplan.source,
+            f"dock {welcome.dock!r} from the supervisor's WELCOME is not a station of this map",
+        )
+
+    def _set_scale(self, scale: float) -> None:
+        driver = self._driver
+        self._sim_base = driver.vehicle.time if driver is not None else 0.0
+        self._wall_base = time.monotonic()
+        self._scale = scale
+
+    def _handle(self, event: object) -> None:
+        match event:
+            case GoTo() | Lift() | Drop() | Stop():
+                if self._driver is not None and self._link is not None:
+                    self._link.send(self._driver.accept(event))
+            case Error(code=code, text=text):
+                log.warning("supervisor says ERROR %s %s", code, text)
+                if code in _FATAL_CODES and self._link is None:
+                    raise AgentRefused(f"supervisor refused {self._config.vehicle_id}: {text}")
+            case Bye(reason=reason):
+                log.info("supervisor said BYE %s", reason)
+            case ProtocolViolation(error=error, line=line):
+                log.warning("supervisor line %s broke the protocol: %s", line, error.detail)
+
+    async def _clock(self) -> None:
+        """Step the physics in scaled real time and keep the supervisor informed."""
+        config = self._config
+        await self._welcomed.wait()
+        while True:
+            await asyncio.sleep(config.tick_s)
+            driver = self._driver
+            if driver is None:
+                continue
+            now = time.monotonic()
+            target = self._sim_base + self._scale * (now - self._wall_base)
+            if target - driver.vehicle.time > self._scale * config.max_lag_s:
+                self._sim_base = driver.vehicle.time
+                self._wall_base = now
+                target = driver.vehicle.time + self._scale * config.tick_s
+            messages = driver.advance(target)
+            link = self._link
+            if link is None:
+                continue
+            if link.session.is_lost(now):
+                log.warning("nothing heard from the supervisor: braking, reconnecting")
+                driver.hold()
+                link.writer.close()
+                continue
+            if not messages and now - link.last_sent >= config.heartbeat_s:
+                messages = [driver.pose()]
+            await self._send(link, messages)
+
+    async def _send(self, link: _Link, messages: list[VehicleMessage]) -> None:
+        try:
+            link.send(messages)
+            async with asyncio.timeout(self._config.write_timeout_s):
+                await link.writer.drain()
+        except (OSError, TimeoutError) as error:
+            log.warning("cannot write to the supervisor (%s): reconnecting", error)
+            link.writer.close()
+
+
+async def _close(writer: asyncio.StreamWriter) -> None:
+    writer.close()
+    with contextlib.suppress(OSError):
+        await writer.wait_closed()
+
+
+def parse_address(text: str) -> tuple[str, int]:
+    """'HOST:PORT' (or '[v6]:PORT') -> (host, port); ValueError says what is wrong."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ValueError(f"supervisor address {text!r} is not HOST:PORT")
+    return host.strip("[]"), int(port)
+
+
+__all__ = ["Agent", "AgentConfig", "AgentRefused", "parse_address"]

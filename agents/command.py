@@ -1,0 +1,50 @@
+"""`loadmaster agent`: one vehicle agent process driving a pymunk AGV for a supervisor.
+
+Reads the floorplan (only its walls and stations: the agent needs no lane graph), then runs the
+`Agent` until SIGINT or SIGTERM, when it says BYE and exits 0. Exit 2 for a bad map or address
+and for a supervisor that refuses the vehicle for good (wrong token or protocol version).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import logging
+import signal
+import sys
+
+from agents.client import Agent, AgentConfig, AgentRefused, parse_address
+from warehouse.errors import InputError
+from warehouse.mif import read_floorplan
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(
+        level=logging.INFO,
+        format=f"loadmaster agent {args.id}: %(message)s",
+        stream=sys.stderr,
+    )
+    try:
+        host, port = parse_address(args.supervisor)
+    except ValueError as error:
+        raise InputError("--supervisor", str(error)) from None
+    floorplan = read_floorplan(args.map)
+    config = AgentConfig(args.id, host, port, args.dock, args.token)
+    try:
+        asyncio.run(_serve(Agent(config, floorplan)))
+    except AgentRefused as refused:
+        print(f"loadmaster agent: {refused}", file=sys.stderr)
+        return 2
+    return 0
+
+
+async def _serve(agent: Agent) -> None:
+    """Run the agent; the first SIGINT or SIGTERM ends it cleanly."""
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        loop.add_signal_handler(sig, agent.stop)
+    try:
+        await agent.run()
+    finally:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            loop.remove_signal_handler(sig)

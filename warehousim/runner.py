@@ -1,0 +1,153 @@
+"""Run WAREHOUSim on files (a map, truck orders) and report the paper's Table III as a dict.
+
+This is what `loadmaster sim`, the benchmarks and the demo's comparison call. The result
+records everything needed to reproduce the run: map, orders, vehicles, planner (with its
+parameters), policy, seed and the simulator's timing assumptions.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import IO, Any
+
+from server.core.planning import PLANNER_NAMES
+from server.core.scheduling.policies import POLICY_NAMES
+from warehouse.errors import InputError
+from warehouse.mapfile import load_map
+from warehouse.model import Warehouse
+from warehouse.orders import load_order_file
+from warehouse.orders.missions import plan_missions
+from warehousim.bounds import makespan_lower_bound
+from warehousim.engine import Engine, SimConfig, TruckOrder
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ("s1", "s2", "s3")
+REFERENCE_MAP = REPO_ROOT / "maps" / "vmac2011.mif"
+
+
+def scenario_files(name: str) -> tuple[Path, list[Path]]:
+    """The reference warehouse and the order files of paper scenario `name` (s1, s2, s3)."""
+    if name not in SCENARIOS:
+        raise InputError(name, f"unknown scenario; choose one of {', '.join(SCENARIOS)}")
+    folder = REPO_ROOT / "orders" / name
+    return REFERENCE_MAP, sorted(folder.glob("*.xml"))
+
+
+def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[TruckOrder]:
+    orders: list[TruckOrder] = []
+    seen: set[str] = set()
+    for path in paths:
+        order = load_order_file(path)
+        order_id = order.id or path.stem
+        if order_id in seen:
+            raise InputError(str(path), f"order id {order_id!r} is used by another file")
+        seen.add(order_id)
+        groups = plan_missions(order, order_id, warehouse)
+        orders.append(TruckOrder(order_id, tuple(tuple(g) for g in groups)))
+    return orders
+
+
+def run_simulation(
+    map_path: Path,
+    order_paths: Sequence[Path],
+    vehicles: int | None = None,
+    planner: str = "munkres_sa",
+    policy: str = "modified_bankers",
+    seed: int = 0,
+    log: IO[str] | None = None,
+    config: SimConfig | None = None,
+) -> dict[str, Any]:
+    if planner not in PLANNER_NAMES:
+        raise InputError("--planner", f"unknown planner {planner!r}; choose one of {', '.join(PLANNER_NAMES)}")
+    if policy not in POLICY_NAMES:
+        raise InputError("--policy", f"unknown policy {policy!r}; choose one of {', '.join(POLICY_NAMES)}")
+    bundle = load_map(map_path)
+    warehouse = bundle.warehouse
+    orders = load_truck_orders(order_paths, warehouse)
+    docks = [d.id for d in warehouse.docks]
+    count = len(docks) if vehicles is None else vehicles
+    if not 1 <= count <= len(docks):
+        raise InputError(str(map_path), f"{count} vehicles asked for, the map has {len(docks)} docks")
+    config = config or SimConfig()
+    config = replace(
+        config,
+        supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
+    )
+    writer = (lambda record: log.write(json.dumps(record) + "\n")) if log else None
+    header = {
+        "header": "loadmaster-run",
+        "source": "warehousim",
+        "map": str(map_path),
+        "orders": [str(p) for p in order_paths],
+        "vehicles": count,
+        "config": _jsonable(asdict(config)),
+    }
+    if writer:
+        writer(header)
+    engine = Engine(warehouse, orders, docks[:count], config, log=writer)
+    outcome = engine.run()
+    supervisor = engine.supervisor
+    metrics = supervisor.metrics
+    row = metrics.table_row(outcome.makespan_s, at_last_delivery=True)
+    lower = makespan_lower_bound(
+        [o.groups for o in orders],
+        docks[:count],
+        supervisor.router.distance,
+        config.agv.max_speed_m_s,
+        config.timing.lift_s,
+        config.timing.drop_s,
+    )
+    collisions = [v for v in outcome.violations if v.kind == "collision"]
+    result: dict[str, Any] = {
+        "map": str(map_path),
+        "orders": [str(p) for p in order_paths],
+        "vehicles": count,
+        "planner": planner,
+        "policy": policy,
+        "seed": seed,
+        **row,
+        "pallets_delivered": metrics.pallets_delivered,
+        "pallets_ordered": supervisor.book.pallets_ordered,
+        "collisions": len(collisions),
+        "deadlock": outcome.deadlock,
+        "deadlock_detail": outcome.deadlock_detail,
+        "order_violations": metrics.order_violations
+        + sum(1 for v in outcome.violations if v.kind == "loading-order"),
+        "safety_violations": [asdict(v) for v in outcome.violations],
+        "lower_bound_s": round(lower, 2),
+        "gap_to_lower_bound_pct": round(100 * (outcome.makespan_s / lower - 1), 2) if lower else None,
+        "decisions": metrics.decisions,
+        "moves_held": metrics.moves_held,
+        "min_center_distance_m": round(outcome.min_center_distance_m, 3),
+        "simulated_end_s": round(outcome.end_s, 2),
+        "wall_s": round(outcome.wall_s, 4),
+        "parameters": supervisor.parameters,
+        "timing": asdict(config.timing),
+    }
+    if writer:
+        writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
+    return result
+
+
+def run_scenario(name: str, **kwargs: Any) -> dict[str, Any]:
+    map_path, order_paths = scenario_files(name)
+    result = run_simulation(map_path, order_paths, **kwargs)
+    result["scenario"] = name
+    return result
+
+
+def is_clean(result: dict[str, Any]) -> bool:
+    """Every pallet delivered, in order, without a collision, deadlock or other violation."""
+    return (
+        not result["deadlock"]
+        and not result["safety_violations"]
+        and result["order_violations"] == 0
+        and result["pallets_delivered"] == result["pallets_ordered"]
+    )
+
+
+def _jsonable(value: Any) -> Any:
+    return json.loads(json.dumps(value, default=str))
