@@ -22,8 +22,11 @@ from protocol.messages import (
     BAD_TOKEN,
     BAD_VERSION,
     Bye,
+    Contact,
+    Done,
     Drop,
     Error,
+    Fail,
     GoTo,
     Lift,
     Stop,
@@ -119,10 +122,10 @@ class Agent:
                 if task.done():
                     task.result()
         finally:
+            await self._say_bye()
             for task in (clock, connection, stopping):
                 task.cancel()
             await asyncio.gather(clock, connection, stopping, return_exceptions=True)
-            await self._say_bye()
 
     async def _wait_stopping(self) -> None:
         await self._stopping.wait()
@@ -228,6 +231,7 @@ class Agent:
     def _handle(self, event: object) -> None:
         match event:
             case GoTo() | Lift() | Drop() | Stop():
+                log.debug("received %s", event)
                 if self._driver is not None and self._link is not None:
                     self._link.send(self._driver.accept(event))
             case Error(code=code, text=text):
@@ -255,6 +259,12 @@ class Agent:
                 self._wall_base = now
                 target = driver.vehicle.time + self._scale * config.tick_s
             messages = driver.advance(target)
+            for message in messages:
+                if isinstance(message, Done | Fail):
+                    log.debug("t=%.2f %s", driver.vehicle.time, message)
+                if isinstance(message, Contact):
+                    x, y, _ = driver.vehicle.pose
+                    log.warning("wall contact %d at (%.2f, %.2f)", message.count, x, y)
             link = self._link
             if link is None:
                 continue

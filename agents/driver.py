@@ -114,12 +114,20 @@ class VehicleDriver:
         self._released.clear()
 
     def advance(self, until_s: float) -> list[VehicleMessage]:
-        """Step the physics up to simulated time `until_s`; returns what happened, in order."""
+        """Step the physics towards simulated time `until_s`; returns what happened, in order.
+
+        Returns early, right after a step that finished a command (DONE or FAIL): the owner
+        should let the supervisor answer (say, release the next lane) before it calls again,
+        so a vehicle stepped in large batches still gets its extensions in time.
+        """
         out: list[VehicleMessage] = []
         while self._vehicle.time < until_s - 1e-9:
             self._vehicle.step()
             self._stepped_since_release = True
-            out.extend(self._after_step())
+            messages = self._after_step()
+            out.extend(messages)
+            if any(isinstance(m, Done | Fail) for m in messages):
+                break
         return out
 
     def _after_step(self) -> list[VehicleMessage]:

@@ -32,7 +32,8 @@ def write_mif(
         "Version 300",
         'Charset "Neutral"',
         'Delimiter ","',
-        f'CoordSys NonEarth Units "{units}" Bounds ({x0 - 10:g}, {y0 - 10:g}) ({x1 + 10:g}, {y1 + 10:g})',
+        f'CoordSys NonEarth Units "{units}" '
+        f"Bounds ({x0 - 10:g}, {y0 - 10:g}) ({x1 + 10:g}, {y1 + 10:g})",
         f"Columns {len(columns)}",
         *(f"  {name} Char(32)" for name in columns),
         "Data",
@@ -62,7 +63,7 @@ def vmac2011() -> None:
         (17.0, 0.0, 19.5, 10.0),
         (17.0, 13.0, 19.5, 24.0 - 2.5),
         (22.5, 4.0, 27.0, 19.0),
-        (30.0, 5.0, 30.3, 24.0),
+        (30.0, 4.0, 30.3, 17.0),
     ]
     stations = {
         "Dock-1": (3.0, 1.0),
@@ -72,8 +73,8 @@ def vmac2011() -> None:
         "Loading-A": (1.0, 11.0),
         "Loading-B": (1.0, 16.0),
         "Loading-C": (1.0, 21.0),
-        "Truck-1": (35.0, 10.0),
-        "Truck-2": (35.0, 19.0),
+        "Truck-1": (35.4, 10.0),
+        "Truck-2": (35.4, 19.0),
     }
     objects = [Obj(("Room", "Floor"), rect=room)]
     objects += [Obj(("Wall", f"Wall-{i}"), rect=w) for i, w in enumerate(walls, start=1)]
@@ -82,25 +83,44 @@ def vmac2011() -> None:
 
 
 def narrow() -> None:
-    """Single-lane corridors (1.5 m) in a ladder: head-on, crossing and bottleneck conflicts."""
-    room = (0.0, 0.0, 24.0, 14.0)
-    blocks = [(2.5, 2.5, 10.5, 5.5), (12.0, 2.5, 21.5, 5.5), (2.5, 7.0, 10.5, 11.5)]
-    blocks += [(12.0, 7.0, 21.5, 11.5)]
-    stations = [
-        ("loading", "Loading-A", "A", (0.8, 6.25)),
-        ("loading", "Loading-B", "B", (11.25, 13.2)),
-        ("loading", "Loading-C", "C", (23.2, 6.25)),
-        ("unloading", "Truck-1", "", (11.25, 0.8)),
-        ("unloading", "Truck-2", "", (23.2, 12.5)),
-        ("dock", "Dock-1", "", (0.8, 1.0)),
-        ("dock", "Dock-2", "", (0.8, 13.0)),
-        ("dock", "Dock-3", "", (23.2, 1.0)),
-        ("dock", "Dock-4", "", (6.5, 13.2)),
+    """A grid of 1.5 m corridors between 1.5 m pillars: one AGV wide, driven both ways, with
+    junctions every 3 m, so most lanes hold one AGV. Routes meet head-on, cross at every
+    junction and queue at the stubs; every station sits at the end of its own 3.5 m stub."""
+    room = (0.0, 0.0, 22.5, 13.5)
+    blocks = [
+        (1.5 + 3 * i, 1.5 + 3 * j, 3.0 + 3 * i, 3.0 + 3 * j) for i in range(7) for j in range(4)
     ]
+
+    def stub(side: str, centre: float) -> tuple[Rect, tuple[float, float]]:
+        lo, hi = centre - 0.75, centre + 0.75
+        if side == "left":
+            return (-3.5, lo, 0.0, hi), (-2.7, centre)
+        if side == "right":
+            return (22.5, lo, 26.0, hi), (25.2, centre)
+        if side == "top":
+            return (lo, 13.5, hi, 17.0), (centre, 16.2)
+        return (lo, -3.5, hi, 0.0), (centre, -2.7)
+
+    stubs = {
+        "Loading-A": stub("left", 6.75),
+        "Loading-B": stub("top", 9.75),
+        "Loading-C": stub("right", 6.75),
+        "Truck-1": stub("bottom", 12.75),
+        "Truck-2": stub("top", 18.75),
+        "Dock-1": stub("bottom", 3.75),
+        "Dock-2": stub("bottom", 18.75),
+        "Dock-3": stub("left", 12.75 - 3),
+        "Dock-4": stub("top", 3.75),
+    }
+    kinds = {"Loading": "loading", "Truck": "unloading", "Dock": "dock"}
     objects = [Obj(("floor", "hall", ""), rect=room)]
+    objects += [Obj(("floor", f"bay-{name}", ""), rect=r) for name, (r, _) in stubs.items()]
     objects += [Obj(("obstacle", f"rack-{i}", ""), rect=b) for i, b in enumerate(blocks, 1)]
-    objects += [Obj((k, n, p), point=xy) for k, n, p, xy in stations]
-    write_mif("narrow", ["kind", "name", "pallet"], room, objects)
+    for name, (_, point) in stubs.items():
+        prefix, suffix = name.split("-")
+        pallet = suffix if prefix == "Loading" else ""
+        objects.append(Obj((kinds[prefix], name, pallet), point=point))
+    write_mif("narrow", ["kind", "name", "pallet"], (-3.5, -3.5, 26.0, 17.0), objects)
 
 
 def large() -> None:

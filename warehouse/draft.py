@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import shapely
 import shapely.ops
 from shapely.geometry import LineString
+from shapely.geometry.base import BaseGeometry
 
 from warehouse.floorplan import StationMark
 from warehouse.model import Point
@@ -73,15 +75,50 @@ class Draft:
         self.add_edge(node, b, shapely.ops.substring(line, distance, line.length))
         return node
 
-    def contract(self, edge: int, keep: str) -> None:
-        """Remove `edge` and move its other end into `keep`, lengthening that end's lanes."""
+    def contract(self, edge: int, keep: str, clear: BaseGeometry) -> None:
+        """Remove `edge` and move its other end into `keep`. The moved lanes run straight from
+        `keep` to their second point where `clear` covers that, else along the removed lane
+        (two lanes sharing their first metres would need a huge clear zone)."""
         a, b, _line = self.edges[edge]
         gone = b if keep == a else a
         bridge = self.path_from(edge, keep)
         del self.edges[edge]
+        moved = []
         for other in self.incident(gone):
             tail = self.path_from(other, gone)
             far = self.edges[other][1] if self.edges[other][0] == gone else self.edges[other][0]
             del self.edges[other]
-            self.add_edge(keep, far, LineString(bridge + tail[1:]))
+            moved.append((far, tail))
         del self.pos[gone]
+        new = [self.add_edge(keep, far, LineString(bridge + tail[1:])) for far, tail in moved]
+        for added, (far, tail) in zip(new, moved, strict=True):
+            direct = LineString([self.pos[keep], *tail[1:]])
+            saved = self.edges.pop(added)
+            if self._fits(direct, clear):
+                self.edges[added] = (keep, far, direct)
+            else:
+                self.edges[added] = saved
+
+    def _fits(self, line: LineString, clear: BaseGeometry) -> bool:
+        """Inside `clear` and touching no other lane except at its ends."""
+        if line.length < 0.05 or not clear.covers(line):
+            return False
+        inner = shapely.ops.substring(line, 0.02, line.length - 0.02)
+        others = multi_lines([edge[2] for edge in self.edges.values()])
+        return not shapely.intersects(others, inner)
+
+    def detour(self, edge: int, start: float, end: float, via: Point) -> str:
+        """Replace the part of `edge` between `start` and `end` (distances along it) by two
+        straight legs through a new node at `via`; return that node."""
+        a, b, line = self.edges.pop(edge)
+        node = self.new_node(via)
+        head = list(shapely.ops.substring(line, 0, start).coords)
+        tail = list(shapely.ops.substring(line, end, line.length).coords)
+        self.add_edge(a, node, LineString([*head, via]))
+        self.add_edge(node, b, LineString([via, *tail]))
+        return node
+
+
+def multi_lines(lines: list[LineString]) -> BaseGeometry:
+    """The lines as one geometry (empty for none), for one vectorised intersects test."""
+    return shapely.multilinestrings(lines) if lines else shapely.MultiLineString()

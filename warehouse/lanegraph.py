@@ -11,33 +11,26 @@ re-attached further away. Ids are deterministic: stations keep their names, junc
 
 from __future__ import annotations
 
-import math
-
 import networkx as nx
-import numpy as np
 import shapely
-from shapely.geometry import LineString, Point
+import shapely.ops
+from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 
+from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
 from warehouse.clearance import lane_direction, minimum_radius, node_radius
 from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import Lane, Node, NodeKind, Warehouse, lane_capacity
-from warehouse.roadmap import SNAP_M, explicit_chains, skeleton_chains
+from warehouse.roadmap import explicit_chains, skeleton_chains
 
 MARGIN_M = 0.15
 """Extra clearance between a roadmap lane and any wall, beyond half the AGV's width."""
 SIMPLIFY_M = 0.1
 """Lane simplification tolerance; smaller than MARGIN_M, so lanes stay clear of walls."""
-CANDIDATE_STEP_M = 0.25
-MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.8
-"""A new junction is put at least this far from an existing one (else the existing is used)."""
 ATTEMPTS = 6
-DEAD_END_SNAP_M = 1.5
-"""A station this close to the dead end of an automatic corridor takes that corridor over."""
 
 
 def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
@@ -59,14 +52,14 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         draft = Draft.from_chains(chains)
         clear = free.buffer(-agv.width_m / 2)
         shapely.prepare(clear)
-        _attach_stations(draft, floorplan, clear, reach, agv)
-        short = _settle(draft, agv)
+        attach_stations(draft, floorplan, clear, reach, agv)
+        short = _settle(draft, clear, agv, where)
         if not short:
             warehouse = _freeze(draft, floorplan, agv)
             _check_reachable(warehouse, floorplan)
             return warehouse
         for name, needed in short.items():
-            reach[name] = max(reach[name] + 0.5, needed + 0.1)
+            reach[name] = max(reach[name] + 0.5, min(needed, reach[name] + 3.0) + 0.1)
     name, needed = next(iter(short.items()))
     mark = draft.stations[name]
     raise MapError(
@@ -92,7 +85,9 @@ def _check_station_place(
     where = f"{floorplan.source}, object {mark.object_no}"
     point = Point(mark.x, mark.y)
     if not floorplan.floor.covers(point):
-        raise MapError(where, f"station {mark.name} at ({mark.x:g}, {mark.y:g}) is outside the floor")
+        raise MapError(
+            where, f"station {mark.name} at ({mark.x:g}, {mark.y:g}) is outside the floor"
+        )
     if floorplan.obstacles.intersects(point):
         raise MapError(
             where, f"station {mark.name} at ({mark.x:g}, {mark.y:g}) is inside a wall or obstacle"
@@ -106,137 +101,10 @@ def _check_station_place(
         )
 
 
-def _attach_stations(
-    draft: Draft,
-    floorplan: Floorplan,
-    clear: BaseGeometry,
-    reach: dict[str, float],
-    agv: AgvSpec,
-) -> None:
-    marks = sorted(floorplan.stations, key=lambda m: (str(m.kind), m.name))
-    snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
-    for mark in marks:
-        if _take_over_dead_end(draft, mark, clear, snap, reach[mark.name]):
-            continue
-        others = [Point(m.x, m.y) for m in marks if m is not mark]
-        _attach(draft, mark, clear, others, reach[mark.name], agv, floorplan.source)
-
-
-def _take_over_dead_end(
-    draft: Draft, mark: StationMark, clear: BaseGeometry, snap: float, reach: float
-) -> bool:
-    """A lane that dead-ends at the station (within `snap`) becomes its access lane."""
-    here = (mark.x, mark.y)
-    for key, pos in sorted(draft.pos.items(), key=lambda kv: math.dist(kv[1], here)):
-        if math.dist(pos, here) > snap:
-            return False
-        edges = draft.incident(key)
-        if key in draft.stations or len(edges) != 1:
-            continue
-        (edge,) = edges
-        a, b, line = draft.edges[edge]
-        link = LineString([here, pos]) if math.dist(pos, here) > 1e-9 else None
-        if line.length < reach or (link is not None and not clear.covers(link)):
-            continue
-        far = b if a == key else a
-        path = draft.path_from(edge, key)
-        if link is not None:
-            path = [here, *path]
-        del draft.edges[edge]
-        del draft.pos[key]
-        draft.add_edge(draft.add_station(mark), far, LineString(path))
-        return True
-    return False
-
-
-def _attach(
-    draft: Draft,
-    mark: StationMark,
-    clear: BaseGeometry,
-    others: list[Point],
-    reach: float,
-    agv: AgvSpec,
-    where: str,
-) -> None:
-    origin = np.array([mark.x, mark.y])
-    points, targets = _candidates(draft)
-    if len(points):
-        distance = np.linalg.norm(points - origin, axis=1)
-        order = [i for i in np.argsort(distance, kind="stable") if distance[i] >= reach]
-    else:
-        order = []
-    lines = shapely.union_all([line for _, _, line in draft.edges.values()])
-    keep_out = shapely.union_all([lines] + [p.buffer(minimum_radius(agv)) for p in others])
-    shapely.prepare(keep_out)
-    for start in range(0, len(order), 64):
-        batch = order[start : start + 64]
-        segments = shapely.linestrings([[origin, points[i]] for i in batch])
-        approach = shapely.linestrings(
-            [[origin, origin + (points[i] - origin) * (1 - 0.3 / distance[i])] for i in batch]
-        )
-        ok = shapely.covers(clear, segments) & ~shapely.intersects(keep_out, approach)
-        for i, good in zip(batch, ok, strict=True):
-            if good and _angle_ok(draft, targets[i], origin, points[i]):
-                _connect(draft, mark, targets[i])
-                return
-    raise MapError(
-        f"{where}, object {mark.object_no}",
-        f"station {mark.name} cannot be joined to the lanes: no clear straight access lane of "
-        f"at least {reach:.2f} m",
-    )
-
-
-def _candidates(draft: Draft) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
-    """Junctions and points along roadmap lanes where an access lane may join."""
-    coords: list[tuple[float, float]] = []
-    targets: list[tuple[str, object, float]] = []
-    for key, pos in draft.pos.items():
-        if key not in draft.stations and draft.incident(key):
-            coords.append(pos)
-            targets.append(("node", key, 0.0))
-    for edge, (a, b, line) in draft.edges.items():
-        if a in draft.stations or b in draft.stations:
-            continue
-        for t in np.arange(JUNCTION_GAP_M, line.length - JUNCTION_GAP_M, CANDIDATE_STEP_M):
-            p = line.interpolate(float(t))
-            coords.append((p.x, p.y))
-            targets.append(("edge", edge, float(t)))
-    return np.array(coords).reshape(-1, 2), targets
-
-
-def _angle_ok(
-    draft: Draft, target: tuple[str, object, float], origin: np.ndarray, point: np.ndarray
-) -> bool:
-    heading = math.atan2(origin[1] - point[1], origin[0] - point[0])
-    if target[0] == "node":
-        key = str(target[1])
-        others = [lane_direction(draft.path_from(e, key)) for e in draft.incident(key)]
-    else:
-        _a, _b, line = draft.edges[int(str(target[1]))]
-        t = target[2]
-        p0, p1 = line.interpolate(max(0.0, t - 0.5)), line.interpolate(min(line.length, t + 0.5))
-        along = math.atan2(p1.y - p0.y, p1.x - p0.x)
-        others = [along, along + math.pi]
-    return all(_angle_between(heading, h) >= MIN_ACCESS_ANGLE for h in others)
-
-
-def _angle_between(a: float, b: float) -> float:
-    d = abs(a - b) % (2 * math.pi)
-    return min(d, 2 * math.pi - d)
-
-
-def _connect(draft: Draft, mark: StationMark, target: tuple[str, object, float]) -> None:
-    junction = (
-        str(target[1]) if target[0] == "node" else draft.split(int(str(target[1])), target[2])
-    )
-    station = draft.add_station(mark)
-    draft.add_edge(station, junction, LineString([(mark.x, mark.y), draft.pos[junction]]))
-
-
 # --- making the graph simple and every lane long enough ---------------------------------
-def _settle(draft: Draft, agv: AgvSpec) -> dict[str, float]:
+def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict[str, float]:
     """Contract short junction lanes; return stations whose access lane is still too short."""
-    while True:
+    for _ in range(4 * len(draft.edges) + 10):
         _make_simple(draft, agv)
         radius = _radii(draft, agv)
         short = sorted(
@@ -253,7 +121,7 @@ def _settle(draft: Draft, agv: AgvSpec) -> dict[str, float]:
             edge = junction_lanes[0]
             a, b, _ = draft.edges[edge]
             keep = a if len(draft.incident(a)) >= len(draft.incident(b)) else b
-            draft.contract(edge, keep)
+            draft.contract(edge, keep, clear)
             continue
         result: dict[str, float] = {}
         for _, edge in short:
@@ -261,20 +129,23 @@ def _settle(draft: Draft, agv: AgvSpec) -> dict[str, float]:
             station = a if a in draft.stations else b
             result[station] = radius[a] + radius[b] + agv.slot_m
         return result
+    raise MapError(where, "the lane graph does not settle: lanes keep getting too short")
 
 
 def _make_simple(draft: Draft, agv: AgvSpec) -> None:
-    """Split loops and parallel lanes with intermediate nodes so two nodes share one lane."""
-    shortest = 2 * minimum_radius(agv) + agv.slot_m
-    seen: dict[frozenset[str], int] = {}
-    for edge in sorted(draft.edges, key=lambda e: draft.edges[e][2].length):
+    """Split loops and parallel lanes with intermediate nodes so two nodes share one lane;
+    where the pieces would be too short to hold an AGV, drop the longer duplicate instead."""
+    radius = _radii(draft, agv)
+    seen: set[frozenset[str]] = set()
+    for edge in sorted(draft.edges, key=lambda e: (draft.edges[e][2].length, e)):
         a, b, line = draft.edges[edge]
         ends = frozenset((a, b))
         if a != b and ends not in seen:
-            seen[ends] = edge
+            seen.add(ends)
             continue
         pieces = 3 if a == b else 2
-        if line.length < pieces * (shortest + 0.5):
+        piece = max(radius[a], radius[b]) + minimum_radius(agv) + agv.slot_m + 0.3
+        if line.length < pieces * piece:
             del draft.edges[edge]
             continue
         first = draft.split(edge, line.length / pieces)

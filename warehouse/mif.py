@@ -172,7 +172,7 @@ def _unit_scale(crs: str | None, where: str) -> float:
     if crs.startswith("EPSG:") or crs.startswith("GEOGCS") or crs.startswith("GEOGCRS"):
         if crs.startswith("EPSG:"):
             return 1.0
-        raise MapError(where, "coordinates are in degrees; use CoordSys NonEarth Units \"m\"")
+        raise MapError(where, 'coordinates are in degrees; use CoordSys NonEarth Units "m"')
     depth = 0
     for i, char in enumerate(crs):
         if char == "[":
@@ -222,7 +222,9 @@ def _nist_objects(
                 kind = _NIST_KIND[station.group(1).casefold()]
                 suffix = station.group(2).strip()
                 pallet = suffix if kind == NodeKind.LOADING else None
-                stations.append(_mark(f"{_PREFIX[kind]}-{suffix}", kind, geom, pallet, number, where))
+                stations.append(
+                    _mark(f"{_PREFIX[kind]}-{suffix}", kind, geom, pallet, number, where)
+                )
         elif description.casefold() == "room":
             floors.append(_area(geom, number, where))
         else:
@@ -263,9 +265,7 @@ def _our_objects(
             if station_kind == NodeKind.LOADING and not pallet:
                 found = _NIST_STATION.match(name)
                 pallet = found.group(2) if found else name
-            stations.append(
-                _mark(name, station_kind, geom, pallet or None, number, where)
-            )
+            stations.append(_mark(name, station_kind, geom, pallet or None, number, where))
     return floors, obstacles, stations, lanes
 
 
@@ -279,7 +279,9 @@ def _mark(
 
 def _area(geom: BaseGeometry, number: int, where: str) -> BaseGeometry:
     if geom.geom_type not in ("Polygon", "MultiPolygon"):
-        raise MapError(f"{where}, object {number}", f"the floor must be a Region, not {geom.geom_type}")
+        raise MapError(
+            f"{where}, object {number}", f"the floor must be a Region, not {geom.geom_type}"
+        )
     return shapely.make_valid(geom)
 
 

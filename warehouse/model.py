@@ -101,6 +101,9 @@ class Warehouse:
     name: str = "warehouse"
     graph: nx.Graph = field(init=False, repr=False, compare=False)
     _lane_by_ends: dict[frozenset[str], str] = field(init=False, repr=False, compare=False)
+    _path_cache: dict[tuple[str, ...], tuple[frozenset[str], frozenset[str]]] = field(
+        init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         graph = nx.Graph()
@@ -122,6 +125,7 @@ class Warehouse:
                 )
         object.__setattr__(self, "graph", graph)
         object.__setattr__(self, "_lane_by_ends", by_ends)
+        object.__setattr__(self, "_path_cache", {})
 
     def _check_lane(self, lane: Lane) -> None:
         if lane.a not in self.nodes or lane.b not in self.nodes:
@@ -139,6 +143,15 @@ class Warehouse:
             return self.lanes[self._lane_by_ends[frozenset((u, v))]]
         except KeyError:
             raise KeyError(f"no lane between {u} and {v}") from None
+
+    def path_resources(self, path: tuple[str, ...]) -> tuple[frozenset[str], frozenset[str]]:
+        """The lanes and the stations a node path uses; cached, the scheduler asks often."""
+        cached = self._path_cache.get(path)
+        if cached is None:
+            lanes = frozenset(self.lane_between(u, v).id for u, v in zip(path, path[1:], strict=False))
+            stations = frozenset(n for n in path if self.nodes[n].is_station)
+            cached = self._path_cache[path] = (lanes, stations)
+        return cached
 
     def stations(self, kind: NodeKind) -> list[Node]:
         return sorted((n for n in self.nodes.values() if n.kind == kind), key=lambda n: n.id)

@@ -30,9 +30,7 @@ def skeleton_chains(space: BaseGeometry) -> list[LineString]:
     if space.is_empty:
         return []
     points = shapely.get_coordinates(shapely.segmentize(space.boundary, SAMPLE_SPACING_M))
-    edges = shapely.get_parts(
-        shapely.voronoi_polygons(shapely.MultiPoint(points), only_edges=True)
-    )
+    edges = shapely.get_parts(shapely.voronoi_polygons(shapely.MultiPoint(points), only_edges=True))
     shapely.prepare(space)
     inside = edges[shapely.contains_properly(space, edges)]
     return _prune_spurs(_merge(list(inside)), space)

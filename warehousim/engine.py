@@ -9,6 +9,7 @@ live service calls. The checkers sample the exact motion between events.
 from __future__ import annotations
 
 import heapq
+import math
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ class SimConfig:
     timing: SimTiming = field(default_factory=SimTiming)
     agv: AgvSpec = AGV
     sample_dt: float = 0.2  # footprint checker and pose log period, simulated seconds
+    follow_dt: float = 0.25  # how often a follower looks again at a leader that is moving
     pose_log_dt: float = 0.5
     max_time_s: float = 4 * 3600.0
     stall_s: float = 1200.0  # no delivery and no lane cleared for this long: a deadlock
@@ -77,6 +79,7 @@ class Engine:
         self.vehicles: dict[str, SimVehicle] = {}
         self.current_lane: dict[str, str] = {}
         self.previous_lane: dict[str, str] = {}
+        self.lane_end_s: dict[tuple[str, str], float] = {}  # (vehicle, lane) -> track distance
         self.now = 0.0
         self._heap: list[tuple[float, int, str]] = []
         self._seq = 0
@@ -178,7 +181,31 @@ class Engine:
                 follower.ahead = self.occupancy.ahead_of(other, lane)
                 follower.retarget(self.now)
 
+    def _follow_leaders(self) -> None:
+        """Keep every follower a slot behind where the vehicle ahead of it on its lane is.
+
+        The leader only ever moves forward, so stopping a slot behind its position now is safe
+        whatever it does next; while it moves, the follower looks again every `follow_dt`.
+        """
+        slot = self.config.agv.slot_m
+        for vehicle_id, lane in self.current_lane.items():
+            follower = self.vehicles[vehicle_id]
+            occupants = self.occupancy.occupants(lane)
+            index = occupants.index(vehicle_id)
+            limit, leader = math.inf, None
+            if index > 0:
+                leader = self.vehicles[occupants[index - 1]]
+                to_end = self.lane_end_s[(leader.id, lane)] - leader.s(self.now)
+                limit = self.lane_end_s[(vehicle_id, lane)] - to_end - slot
+            if abs(limit - follower.leader_limit) > 1e-9:
+                follower.leader_limit = limit
+                follower.retarget(self.now)
+            binding = leader is not None and limit < follower.release_end
+            moving = leader is not None and (not leader.settled or leader.turning is not None)
+            follower.follow_check = self.now + self.config.follow_dt if binding and moving else None
+
     def _reschedule(self) -> None:
+        self._follow_leaders()
         for vehicle in self.vehicles.values():
             at = vehicle.next_wake(self.now)
             if at is not None and self._scheduled.get(vehicle.id) != at:
@@ -235,6 +262,7 @@ class Engine:
         self.occupancy.enter(self.now, vehicle.id, lane.id, grant.to)
         vehicle.ahead = self.occupancy.ahead_of(vehicle.id, lane.id)
         vehicle.release(self.now, points, stop_back, grant.to, False, (grant.via, clear))
+        self.lane_end_s[(vehicle.id, lane.id)] = vehicle.track.length
 
     # --- sampling ------------------------------------------------------------------------
     def _sample_until(self, until: float) -> None:

@@ -45,6 +45,8 @@ class SimVehicle:
     release_node: str = ""  # node the released path leads to (stop in front of it / enter it)
     release_enters_station: bool = False
     ahead: int = 0  # vehicles physically ahead on the current lane
+    leader_limit: float = math.inf  # a slot behind where the vehicle ahead was last seen
+    follow_check: float | None = None  # when to look at a moving leader again
     marks: list[Mark] = field(default_factory=list)
     turns_done: set[float] = field(default_factory=set)
     turning: tuple[float, float, float, float] | None = None  # (t0, t1, heading from, to)
@@ -79,7 +81,7 @@ class SimVehicle:
 
     @property
     def stop_target(self) -> float:
-        return self.release_end - self.ahead * self.agv.slot_m
+        return min(self.release_end, self.leader_limit)
 
     # --- commands ----------------------------------------------------------------------
     def release(self, t: float, points: list[tuple[float, float]], stop_back: float, node: str,
@@ -137,6 +139,8 @@ class SimVehicle:
     # --- events ------------------------------------------------------------------------
     def next_wake(self, t: float) -> float | None:
         times: list[float] = []
+        if self.follow_check is not None:
+            times.append(self.follow_check)
         if self.action is not None:
             times.append(self.action[1])
         if self.turning is not None:
@@ -149,8 +153,10 @@ class SimVehicle:
                 times.append(at)
                 break
         if not self.in_front_sent and self.ahead == 0 and not self.marks:
-            at = self.profile.time_at(self.release_end - self.approach_distance)
-            times.append(t if at is None else at)
+            approach = self.release_end - self.approach_distance
+            at = t if self.s(t) >= approach - 1e-6 else self.profile.time_at(approach)
+            if at is not None:
+                times.append(at)
         future = [x for x in times if x >= t - 1e-9]
         return max(t, min(future)) if future else None
 
@@ -158,6 +164,8 @@ class SimVehicle:
         """Advance to time t; returns (kind, node) marks passed: cleared, in_front, arrived,
         lifted, dropped."""
         out: list[tuple[str, str]] = []
+        if self.follow_check is not None and self.follow_check <= t + 1e-9:
+            self.follow_check = None
         if self.action is not None and self.action[1] <= t + 1e-9:
             kind, _ = self.action
             self.action = None

@@ -98,6 +98,8 @@ class Supervisor:
         self._timer_seq = 0
         self._out: list[cmd.Output] = []
         self._unproductive_plan: object = None
+        self._verdicts_for: FleetState | None = None
+        self._verdicts: dict[str, Verdict] = {}
 
     # --- public ------------------------------------------------------------------------
     def handle(self, event: ev.Event) -> list[cmd.Output]:
@@ -373,11 +375,20 @@ class Supervisor:
                 continue
             verdict = self._transient_verdict(record.id)
             if verdict.allowed:
-                verdict = self.policy.admits_move(self.fleet, record.id)
+                verdict = self._policy_verdict(record.id)
             if verdict.allowed:
                 self._grant(record, verdict)
             else:
                 self._hold(record, verdict)
+
+    def _policy_verdict(self, vehicle: str) -> Verdict:
+        """The policy's answer, remembered until the fleet state changes (it is a pure function
+        of the state, and most events leave the state as it was)."""
+        if self._verdicts_for is not self.fleet:
+            self._verdicts_for, self._verdicts = self.fleet, {}
+        if vehicle not in self._verdicts:
+            self._verdicts[vehicle] = self.policy.admits_move(self.fleet, vehicle)
+        return self._verdicts[vehicle]
 
     def _transient_verdict(self, vehicle: str) -> Verdict:
         """The physical locks the policy does not model: nodes being crossed, tails on lanes."""

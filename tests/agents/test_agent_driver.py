@@ -8,7 +8,7 @@ from shapely.geometry import box
 
 from agents.driver import POSE_PERIOD_S, UNKNOWN_PALLET, VehicleDriver
 from agents.vehicle import SimulatedVehicle
-from protocol.messages import Contact, Done, Drop, Fail, GoTo, Lift, Pose, Stop
+from protocol.messages import Contact, Done, Drop, Fail, GoTo, Lift, Pose, Stop, VehicleMessage
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import NodeKind
 
@@ -22,6 +22,14 @@ HALL = Floorplan(
 
 def _driver(start: tuple[float, float, float] = (1.0, 1.0, 0.0)) -> VehicleDriver:
     return VehicleDriver(SimulatedVehicle(HALL, start), HALL.stations)
+
+
+def _run(driver: VehicleDriver, until_s: float) -> list[VehicleMessage]:
+    """Advance through every DONE up to `until_s`, as the agent's clock does over many ticks."""
+    out: list[VehicleMessage] = []
+    while driver.vehicle.time < until_s - 1e-9:
+        out.extend(driver.advance(until_s))
+    return out
 
 
 def _not_poses(messages: list) -> list:
@@ -47,7 +55,7 @@ def test_two_gotos_are_done_in_order_and_the_vehicle_drives_through_the_first_en
 def test_done_for_a_goto_comes_when_its_last_waypoint_is_reached() -> None:
     driver = _driver()
     driver.accept(GoTo(1, ((6.0, 1.0), (6.0, 4.0))))
-    for message in driver.advance(30.0):
+    for message in _run(driver, 30.0):
         if isinstance(message, Done):
             assert math.dist(driver.vehicle.pose[:2], (6.0, 4.0)) < 0.02
             return
@@ -57,7 +65,7 @@ def test_done_for_a_goto_comes_when_its_last_waypoint_is_reached() -> None:
 def test_poses_come_at_least_ten_times_per_simulated_second_while_moving() -> None:
     driver = _driver()
     driver.accept(GoTo(1, ((9.0, 1.0),)))
-    times = [m.t for m in driver.advance(10.0) if isinstance(m, Pose)]
+    times = [m.t for m in _run(driver, 10.0) if isinstance(m, Pose)]
     assert len(times) > 20
     assert max(b - a for a, b in zip(times, times[1:], strict=False)) <= POSE_PERIOD_S + 1e-6
     assert times == sorted(times)
@@ -67,7 +75,7 @@ def test_lift_waits_for_the_vehicle_to_arrive_then_carries_the_station_pallet() 
     driver = _driver()
     driver.accept(GoTo(1, ((6.0, 1.0), (6.0, 5.0))))
     driver.accept(Lift(2))
-    events = driver.advance(40.0)
+    events = _run(driver, 40.0)
     assert _not_poses(events) == [Done(1), Done(2)]
     done_lift = events.index(Done(2))
     pose_before = events[done_lift - 1]
@@ -81,12 +89,12 @@ def test_lift_away_from_any_station_still_carries_an_unknown_pallet_and_drop_emp
     driver = _driver()
     driver.accept(Lift(1))
     driver.accept(Drop(2))
-    events = _not_poses(driver.advance(25.0))
+    events = _not_poses(_run(driver, 25.0))
     assert events == [Done(1), Done(2)]
     assert driver.load is None
     lifted = _driver()
     lifted.accept(Lift(1))
-    lifted.advance(11.0)
+    _run(lifted, 11.0)
     assert lifted.load == UNKNOWN_PALLET
 
 
@@ -100,10 +108,10 @@ def test_stop_brakes_and_fails_every_goto_it_cancels_then_is_done_at_rest() -> N
     driver = _driver()
     driver.accept(GoTo(1, ((9.0, 1.0),)))
     driver.accept(GoTo(2, ((12.0, 1.0),)))
-    driver.advance(3.0)
+    _run(driver, 3.0)
     cancelled = driver.accept(Stop(3))
     assert [m.seq for m in cancelled if isinstance(m, Fail)] == [1, 2]
-    events = driver.advance(10.0)
+    events = _run(driver, 10.0)
     assert _not_poses(events) == [Done(3)]
     assert abs(driver.vehicle.speed) < 0.01
     assert driver.vehicle.pose[0] < 8.0
@@ -112,7 +120,7 @@ def test_stop_brakes_and_fails_every_goto_it_cancels_then_is_done_at_rest() -> N
 def test_wall_contacts_are_reported_when_the_count_changes() -> None:
     driver = _driver((13.0, 5.0, 0.0))
     driver.accept(GoTo(1, ((17.0, 5.0),)))
-    contacts = [m for m in driver.advance(10.0) if isinstance(m, Contact)]
+    contacts = [m for m in _run(driver, 10.0) if isinstance(m, Contact)]
     assert contacts and contacts[0] == Contact(1)
     assert [c.count for c in contacts] == sorted({c.count for c in contacts})
 
@@ -120,7 +128,15 @@ def test_wall_contacts_are_reported_when_the_count_changes() -> None:
 def test_after_forget_commands_the_released_path_is_driven_but_not_reported() -> None:
     driver = _driver()
     driver.accept(GoTo(1, ((6.0, 1.0),)))
-    driver.advance(1.0)
+    _run(driver, 1.0)
     driver.forget_commands()
-    assert _not_poses(driver.advance(20.0)) == []
+    assert _not_poses(_run(driver, 20.0)) == []
     assert math.dist(driver.vehicle.pose[:2], (6.0, 1.0)) < 0.05
+
+
+def test_advance_pauses_right_after_a_done_so_the_supervisor_can_answer() -> None:
+    driver = _driver()
+    driver.accept(GoTo(1, ((6.0, 1.0),)))
+    messages = driver.advance(30.0)
+    assert messages[-1] == Done(1)
+    assert driver.vehicle.time < 30.0

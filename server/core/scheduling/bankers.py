@@ -22,12 +22,12 @@ def in_the_way(state: FleetState, vehicle: str) -> set[str]:
     if isinstance(position, OnLane):
         queue = state.queues[position.lane]
         blockers.update(queue[: queue.index(vehicle)])
-    for lane_id in state.lanes_ahead(vehicle):
-        blockers.update(state.queues.get(lane_id, ()))
-    for station in state.stations_ahead(vehicle):
-        occupant = state.station_occupant(station)
-        if occupant is not None:
-            blockers.add(occupant)
+    lanes, stations = state.warehouse.path_resources(state.paths[vehicle])
+    for lane_id in lanes & state.queues.keys():
+        blockers.update(state.queues[lane_id])
+    occupants = state.station_occupants
+    for station in stations & occupants.keys():
+        blockers.add(occupants[station])
     blockers.discard(vehicle)
     return blockers
 

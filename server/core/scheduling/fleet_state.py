@@ -14,7 +14,7 @@ was, so policies can look ahead freely.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -74,11 +74,12 @@ class FleetState:
         return self.paths[vehicle][0]
 
     @cached_property
-    def _station_occupants(self) -> dict[str, str]:
+    def station_occupants(self) -> dict[str, str]:
+        """Station -> the vehicle standing at it."""
         return {p.node: v for v, p in self.positions.items() if isinstance(p, AtStation)}
 
     def station_occupant(self, node: str) -> str | None:
-        return self._station_occupants.get(node)
+        return self.station_occupants.get(node)
 
     def is_front(self, vehicle: str) -> bool:
         position = self.positions[vehicle]
@@ -86,21 +87,6 @@ class FleetState:
 
     def is_finished(self, vehicle: str) -> bool:
         return len(self.paths[vehicle]) == 1 and isinstance(self.positions[vehicle], AtStation)
-
-    def lanes_ahead(self, vehicle: str) -> Iterator[str]:
-        """Lanes the vehicle still has to enter, in order (its current lane excluded)."""
-        path = self.paths[vehicle]
-        for u, v in zip(path, path[1:], strict=False):
-            yield self.warehouse.lane_between(u, v).id
-
-    def stations_ahead(self, vehicle: str) -> Iterator[str]:
-        """Stations the vehicle still has to enter (the one it stands at excluded)."""
-        skip_first = isinstance(self.positions[vehicle], AtStation)
-        for index, node in enumerate(self.paths[vehicle]):
-            if index == 0 and skip_first:
-                continue
-            if self.warehouse.nodes[node].is_station:
-                yield node
 
     def can_enter_lane(self, lane_id: str, toward: str, ignoring: str | None = None) -> bool:
         """Room on the lane and nobody on it driving the other way."""

@@ -11,6 +11,8 @@ The map used throughout:
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import pytest
 
 from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane
@@ -31,9 +33,11 @@ LANES = [
 ]
 TRIP_1 = ("Dock-1", "a", "Loading-A", "a", "b", "Truck-1", "b", "a", "Dock-1")
 
+MapBuilder = Callable[..., Warehouse]
+
 
 @pytest.fixture
-def hall(make_map) -> Warehouse:
+def hall(make_map: MapBuilder) -> Warehouse:
     return make_map(LANES, STATIONS)
 
 
@@ -62,9 +66,7 @@ def test_leaving_a_station_enters_its_access_lane_and_consumes_the_station(hall:
 
 
 def test_entering_a_station_keeps_it_as_the_head_and_frees_the_lane(hall: Warehouse) -> None:
-    state = FleetState.build(
-        hall, {"v1": OnLane("la", "Loading-A")}, {"v1": TRIP_1[2:]}
-    )
+    state = FleetState.build(hall, {"v1": OnLane("la", "Loading-A")}, {"v1": TRIP_1[2:]})
     moved = state.advanced("v1")
     assert moved.positions["v1"] == AtStation("Loading-A")
     assert moved.paths["v1"] == TRIP_1[2:]

@@ -1,0 +1,63 @@
+"""Live run against WAREHOUSim: the same scenario's makespan, in simulated seconds, both ways.
+
+The live run is the whole stack on loopback (`loadmaster serve`, one pymunk agent per dock over
+TCP) at one or more speed-ups; WAREHOUSim runs in-process. The ratio live / WAREHOUSim is what
+the paper measured as USARSim / WHSim (about 3 for S1); ours should stay near 1 (aim <= 1.3)
+while the speed-up is low enough for the agents to keep up: compare the ratio across speeds to
+find the fastest faithful one. Run `python -m bench.live_vs_sim [--speed 10 --speed 50]`;
+prints JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from server.demo import PAPER_RATIO, follow, live_stack, post_orders
+from warehousim.runner import SCENARIOS, run_scenario
+
+_KEYS = ("makespan_s", "distance_m", "idle_pct", "waiting_pct", "pallets_delivered")
+
+
+def live(scenario: str, speed: float) -> dict[str, Any]:
+    """One live run at `speed` simulated seconds per wall second; its /status and wall time."""
+    started = time.perf_counter()
+    with live_stack(scenario, speed) as stack:
+        post_orders(stack.service, stack.order_paths)
+        status = follow(stack)
+    wall_s = time.perf_counter() - started
+    return {"speed": speed, "wall_s": round(wall_s, 2), **status}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", choices=SCENARIOS, default="s1")
+    parser.add_argument("--speed", type=float, action="append", help="repeatable; default 10")
+    args = parser.parse_args(argv)
+    sim = run_scenario(args.scenario)
+    runs = []
+    for speed in args.speed or [10.0]:
+        result = live(args.scenario, speed)
+        result["makespan_ratio"] = (
+            round(result["makespan_s"] / sim["makespan_s"], 3) if sim["makespan_s"] else None
+        )
+        runs.append(result)
+    report = {
+        "benchmark": "live_vs_sim",
+        "scenario": args.scenario,
+        "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
+        "warehousim": {**{k: sim[k] for k in _KEYS}, "wall_s": sim["wall_s"]},
+        "live": runs,
+        "paper_ratio_usarsim_over_whsim": round(PAPER_RATIO, 3),
+    }
+    print(json.dumps(report, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

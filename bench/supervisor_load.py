@@ -1,0 +1,214 @@
+"""Load on the live supervisor: 200 vehicle connections on loopback, POSE at 10 Hz, ~10 s.
+
+Run `python -m bench.supervisor_load [--vehicles 200] [--seconds 10]`; prints JSON. The
+supervisor runs in a child process (this script with `--serve`), so its CPU time and resident
+memory are its own (read from /proc). The map is synthetic: a row of intersections 4 m apart
+with two docks hung off each (one per vehicle, so every vehicle registers with its own dock;
+the real maps have far fewer docks), four loading stations and two trucks. The vehicles are
+scripted: they jump to each GOTO's end and answer DONE at once, LIFT/DROP too. Latency is the
+wall time from a vehicle's DONE to the next command line it receives, counted when that comes
+within 1 s (DONEs that release nothing, such as a cleared node, have no reply).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from warehouse.model import Lane, Node, NodeKind, Warehouse
+
+
+def comb_warehouse(docks: int) -> Warehouse:
+    """A corridor of intersections with docks above and below, loading and trucks at the ends."""
+    columns = (docks + 1) // 2 + 2
+    nodes: dict[str, Node] = {}
+    lanes: dict[str, Lane] = {}
+
+    def add(node: Node, anchor: str | None, capacity: int = 1) -> None:
+        nodes[node.id] = node
+        if anchor is not None:
+            a = nodes[anchor]
+            lane_id = f"l{len(lanes) + 1}"
+            lanes[lane_id] = Lane(lane_id, anchor, node.id, (a.position, node.position), capacity)
+
+    for c in range(columns):
+        add(Node(f"n{c}", NodeKind.INTERSECTION, 4.0 * c, 0.0), f"n{c - 1}" if c else None, 2)
+    for i in range(docks):
+        c, side = 1 + i // 2, 1 if i % 2 == 0 else -1
+        add(
+            Node(f"Dock-{i + 1}", NodeKind.DOCK, 4.0 * c, 3.0 * side, name=f"Dock-{i + 1}"), f"n{c}"
+        )
+    for k, pallet in enumerate("ABCD"):
+        add(Node(f"Loading-{pallet}", NodeKind.LOADING, -3.0, 4.0 * k - 6.0, pallet=pallet), "n0")
+    last = f"n{columns - 1}"
+    for k in (1, 2):
+        x = 4.0 * (columns - 1) + 3.0
+        add(Node(f"Truck-{k}", NodeKind.UNLOADING, x, 3.0 * (2 * k - 3)), last)
+    return Warehouse(nodes, lanes, name=f"comb-{docks}")
+
+
+async def _serve(vehicles: int, db: Path) -> None:
+    import uvicorn
+
+    from server.api import create_app
+    from server.runtime import Service, ServiceSettings
+    from server.store import Store
+
+    warehouse = comb_warehouse(vehicles)
+    settings = ServiceSettings(speed=20.0, planner="munkres", lost_after_s=30.0)
+    app = create_app(lambda: Service(warehouse, None, Store(db), settings), "127.0.0.1", 0)
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
+    task = asyncio.create_task(server.serve())
+    while not server.started:
+        await asyncio.sleep(0.02)
+    http = server.servers[0].sockets[0].getsockname()[1]
+    print(json.dumps({"http": http, "tcp": app.state.fleet.address[1]}), flush=True)
+    await task
+
+
+class Client:
+    def __init__(self, index: int, latencies: list[float]) -> None:
+        self.id, self.latencies = f"agv-{index}", latencies
+        self.x = self.y = 0.0
+        self.t, self.done_at = 0.0, None  # type: float, float | None
+        self.sent = 0
+
+    async def run(self, port: int, until: float) -> None:
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        writer.write(f"HELLO {self.id} 1\n".encode())
+        welcome = (await reader.readline()).decode().split()
+        fields = dict(f.split("=", 1) for f in welcome if "=" in f)
+        self.x, self.y = float(fields.get("x", 0)), float(fields.get("y", 0))
+        poser = asyncio.create_task(self._poses(writer, until))
+        try:
+            while time.monotonic() < until:
+                try:
+                    line = await asyncio.wait_for(reader.readline(), until - time.monotonic())
+                except TimeoutError:
+                    break
+                if not line:
+                    break
+                self._answer(line.decode().split(), writer)
+                await writer.drain()
+        finally:
+            poser.cancel()
+            writer.close()
+            await asyncio.gather(poser, return_exceptions=True)
+
+    def _answer(self, words: list[str], writer: asyncio.StreamWriter) -> None:
+        if not words:
+            return
+        verb, rest = words[0], words[1:]
+        if verb in ("GOTO", "LIFT", "DROP"):
+            if self.done_at is not None and time.monotonic() - self.done_at < 1.0:
+                self.latencies.append(time.monotonic() - self.done_at)
+            if verb == "GOTO":
+                self.x, self.y = (float(c) for c in [p for p in rest if "," in p][-1].split(","))
+            writer.write(f"ACK {rest[0]}\nDONE {rest[0]}\n".encode())
+            self.done_at = time.monotonic()
+        elif verb == "PING":
+            writer.write(f"PONG {rest[0]}\n".encode())
+
+    async def _poses(self, writer: asyncio.StreamWriter, until: float) -> None:
+        while time.monotonic() < until:
+            self.t += 0.1
+            writer.write(f"POSE {self.t:.1f} {self.x:.3f} {self.y:.3f} 0\n".encode())
+            self.sent += 1
+            await asyncio.sleep(0.1)
+
+
+def _proc(pid: int) -> tuple[float, int]:
+    """(CPU seconds, resident bytes) of a process, from /proc."""
+    stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    ticks = os.sysconf("SC_CLK_TCK")
+    rss_pages = int(Path(f"/proc/{pid}/statm").read_text().split()[1])
+    return (int(stat[11]) + int(stat[12])) / ticks, rss_pages * os.sysconf("SC_PAGE_SIZE")
+
+
+async def _drive(vehicles: int, seconds: float, pallets: int) -> dict[str, object]:
+    import httpx
+
+    with tempfile.TemporaryDirectory() as tmp:
+        child = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "bench.supervisor_load",
+                "--serve",
+                "--vehicles",
+                str(vehicles),
+                "--db",
+                str(Path(tmp) / "bench.db"),
+            ],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            assert child.stdout is not None
+            ports = json.loads(child.stdout.readline())
+            cpu0, _ = _proc(child.pid)
+            latencies: list[float] = []
+            clients = [Client(i + 1, latencies) for i in range(vehicles)]
+            until = time.monotonic() + seconds
+            runs = [asyncio.create_task(c.run(ports["tcp"], until)) for c in clients]
+            await asyncio.sleep(0.5)
+            order = {
+                "truck": "Truck-1",
+                "stops": [{"pallets": {"A": pallets // 2, "B": pallets - pallets // 2}}],
+            }
+            async with httpx.AsyncClient(
+                base_url=f"http://127.0.0.1:{ports['http']}", timeout=30
+            ) as http:
+                await http.post("/orders", json=order)
+                await asyncio.gather(*runs)
+                status = (await http.get("/status")).json()
+            cpu1, rss = _proc(child.pid)
+        finally:
+            child.terminate()
+            child.wait(10)
+    ordered = sorted(latencies)
+    p = (
+        (lambda q: round(1000 * ordered[min(len(ordered) - 1, int(q * len(ordered)))], 3))
+        if ordered
+        else (lambda q: None)
+    )
+    return {
+        "vehicles": vehicles,
+        "seconds": seconds,
+        "poses_sent": sum(c.sent for c in clients),
+        "replies_measured": len(ordered),
+        "reply_p50_ms": p(0.50),
+        "reply_p99_ms": p(0.99),
+        "reply_mean_ms": round(1000 * statistics.fmean(ordered), 3) if ordered else None,
+        "supervisor_cpu_s": round(cpu1 - cpu0, 3),
+        "supervisor_cpu_pct": round(100 * (cpu1 - cpu0) / seconds, 1),
+        "supervisor_rss_mib": round(rss / 2**20, 1),
+        "pallets_delivered": status["pallets_delivered"],
+        "decisions": status["decisions"],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vehicles", type=int, default=200)
+    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--pallets", type=int, default=40)
+    parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--db", type=Path, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.serve:
+        asyncio.run(_serve(args.vehicles, args.db))
+        return
+    print(json.dumps(asyncio.run(_drive(args.vehicles, args.seconds, args.pallets)), indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+"""Paper Table III beside ours: scenarios S1-S3 in WAREHOUSim with the default strategies.
+
+`python -m bench.table3` prints JSON. The paper's WAREHOUSim numbers come from its own layout
+(VMAC 2011, Fig. 1), which was never published; maps/vmac2011.mif is modelled on its description,
+so distances and times are comparable in size, not equal. Ratios are ours / paper's.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+
+from warehousim.runner import is_clean, run_scenario
+
+PAPER_WHSIM = {
+    "s1": {"distance_m": 818, "makespan_s": 6 * 60 + 51, "idle_pct": 0.0, "waiting_pct": 11.64},
+    "s2": {"distance_m": 793, "makespan_s": 7 * 60 + 56, "idle_pct": 1.78, "waiting_pct": 14.74},
+    "s3": {"distance_m": 814, "makespan_s": 7 * 60 + 33, "idle_pct": 3.43, "waiting_pct": 15.33},
+}
+KEYS = ("distance_m", "makespan_s", "idle_pct", "waiting_pct")
+
+
+def s1_wall_seconds(repeats: int = 5) -> dict[str, float]:
+    """Wall time of one whole S1 run (map cached after the first), median of `repeats`."""
+    run_scenario("s1")
+    samples = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        run_scenario("s1")
+        samples.append(time.perf_counter() - started)
+    return {"median_s": round(statistics.median(samples), 4), "max_s": round(max(samples), 4)}
+
+
+def main() -> None:
+    rows = {}
+    for name, paper in PAPER_WHSIM.items():
+        ours = run_scenario(name)
+        rows[name] = {
+            "ours": {k: ours[k] for k in (*KEYS, "pallets_delivered", "lower_bound_s", "moves_held")},
+            "paper": paper,
+            "ratio": {
+                k: round(ours[k] / paper[k], 3) if paper[k] else None for k in KEYS
+            },
+            "clean": is_clean(ours),
+            "parameters": ours["parameters"],
+            "timing": ours["timing"],
+        }
+    s1 = rows["s1"]["ours"]["makespan_s"]
+    print(
+        json.dumps(
+            {
+                "benchmark": "table3",
+                "note": "layouts differ: ours is modelled on the paper's description of Fig. 1",
+                "map": "maps/vmac2011.mif",
+                "scenarios": rows,
+                "s1_run_wall": s1_wall_seconds(),
+                "s1_simulated_s": s1,
+            },
+            indent=2,
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,84 @@
+# Loadmaster on one host: the supervisor, four vehicle agents and a one-shot order poster.
+# Run from the repository root: docker compose -f docker/compose.yaml up --build
+# Then open http://localhost:8000/ and watch the S1 orders being loaded.
+name: loadmaster
+
+x-agent: &agent
+  image: loadmaster:latest
+  depends_on:
+    supervisor:
+      condition: service_started
+  restart: unless-stopped
+  stop_grace_period: 5s
+
+services:
+  supervisor:
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+    image: loadmaster:latest
+    command:
+      - serve
+      - --map=/app/maps/vmac2011.mif
+      - --host=0.0.0.0
+      - --http-port=8000
+      - --tcp-port=7000
+      - --db=/data/loadmaster.db
+      - --speed=10
+    ports:
+      - "8000:8000"
+    volumes:
+      - supervisor-data:/data
+    healthcheck:
+      test:
+        - CMD
+        - python
+        - -c
+        - import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/status', timeout=2)
+      interval: 2s
+      timeout: 3s
+      retries: 30
+      start_period: 5s
+    restart: unless-stopped
+
+  agv-1:
+    <<: *agent
+    command: [agent, --id, agv-1, --supervisor, supervisor:7000, --map, /app/maps/vmac2011.mif, --dock, Dock-1]
+
+  agv-2:
+    <<: *agent
+    command: [agent, --id, agv-2, --supervisor, supervisor:7000, --map, /app/maps/vmac2011.mif, --dock, Dock-2]
+
+  agv-3:
+    <<: *agent
+    command: [agent, --id, agv-3, --supervisor, supervisor:7000, --map, /app/maps/vmac2011.mif, --dock, Dock-3]
+
+  agv-4:
+    <<: *agent
+    command: [agent, --id, agv-4, --supervisor, supervisor:7000, --map, /app/maps/vmac2011.mif, --dock, Dock-4]
+
+  orders:
+    image: loadmaster:latest
+    depends_on:
+      supervisor:
+        condition: service_healthy
+    restart: "no"
+    entrypoint:
+      - python
+      - -c
+      - |
+        import pathlib, sys, urllib.request
+        for path in sorted(pathlib.Path("/app/orders/s1").glob("*.xml")):
+            request = urllib.request.Request(
+                "http://supervisor:8000/orders",
+                data=path.read_bytes(),
+                headers={"Content-Type": "application/xml"},
+                method="POST",
+            )
+            with urllib.request.urlopen(request, timeout=10) as answer:
+                print(path.name, answer.status)
+                if answer.status != 201:
+                    sys.exit(1)
+
+volumes:
+  supervisor-data:

@@ -1,0 +1,206 @@
+"""The FastAPI application around one `Service`; its lifespan starts and stops the service and
+the vehicles' TCP server in the same event loop as uvicorn.
+
+`create_app(factory, tcp_host, tcp_port)`: the factory builds the Service when the app starts
+(so the database opens in the serving loop); `app.state.service` and `app.state.fleet` are set
+while it runs.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import json
+from collections.abc import AsyncIterator, Callable
+from contextlib import asynccontextmanager
+from typing import Any
+
+from fastapi import FastAPI, Request, Response
+from fastapi.responses import StreamingResponse
+from shapely.geometry import mapping
+
+from server.api.problems import Problem, install
+from server.fleet import FleetServer
+from server.intake import IntakeError, body_format
+from server.runtime import Service
+from server.status import order_view, status, vehicle_ids, vehicle_view
+from server.web import mount_web
+from warehouse.orders import MAX_BYTES
+
+KEEPALIVE_S = 15.0
+
+
+def create_app(
+    factory: Callable[[], Service], tcp_host: str = "127.0.0.1", tcp_port: int = 0
+) -> FastAPI:
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        service = factory()
+        fleet = FleetServer(service)
+        await service.start()
+        await fleet.start(tcp_host, tcp_port)
+        app.state.service, app.state.fleet = service, fleet
+        try:
+            yield
+        finally:
+            await fleet.stop()
+            await service.stop()
+
+    app = FastAPI(title="Loadmaster supervisor", lifespan=lifespan)
+    install(app)
+    _routes(app)
+    mount_web(app)
+    return app
+
+
+def _service(request: Request) -> Service:
+    service: Service = request.app.state.service
+    return service
+
+
+def _authorise(request: Request) -> None:
+    token = _service(request).settings.api_token
+    if token is None:
+        return
+    given = request.headers.get("authorization", "")
+    scheme, _, value = given.partition(" ")
+    if scheme.lower() != "bearer" or not hmac.compare_digest(
+        value.strip().encode(), token.encode()
+    ):
+        raise Problem(401, "Unauthorized", "Authorization: Bearer <api token> is required")
+
+
+async def _read_limited(request: Request) -> bytes:
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > MAX_BYTES:
+        raise Problem(413, "Body too large", f"the body has {declared} bytes, at most {MAX_BYTES}")
+    body = bytearray()
+    async for chunk in request.stream():
+        body += chunk
+        if len(body) > MAX_BYTES:
+            raise Problem(413, "Body too large", f"the body is over {MAX_BYTES} bytes")
+    return bytes(body)
+
+
+def _routes(app: FastAPI) -> None:  # noqa: C901 - one place that lists every route
+    @app.post("/orders", status_code=201, summary="Add one truck order (XML or JSON)")
+    async def post_order(request: Request) -> dict[str, Any]:
+        service = _service(request)
+        _authorise(request)
+        fmt = body_format(request.headers.get("content-type", ""))
+        if fmt is None:
+            service.telemetry.order_requests.labels("415").inc()
+            raise Problem(
+                415, "Unsupported media type", "send application/xml, text/xml or application/json"
+            )
+        body = await _read_limited(request)
+        try:
+            planned = service.add_order(body, fmt, "request body")
+        except IntakeError as error:
+            service.telemetry.order_requests.labels(str(error.status)).inc()
+            raise Problem(
+                error.status,
+                "Bad order",
+                str(error.error),
+                where=error.error.where,
+                what=error.error.what,
+            ) from None
+        except KeyError as error:
+            service.telemetry.order_requests.labels("409").inc()
+            raise Problem(409, "Duplicate order", f"order {error.args[0]} exists already") from None
+        service.telemetry.order_requests.labels("201").inc()
+        return {
+            "id": planned.id,
+            "truck": planned.truck,
+            "missions": [[m.id for m in group] for group in planned.groups],
+        }
+
+    @app.get("/orders", summary="Every order with its progress")
+    async def get_orders(request: Request) -> list[dict[str, Any]]:
+        service = _service(request)
+        return [order_view(service, order_id) for order_id in service.orders]
+
+    @app.get("/orders/{order_id}", summary="One order: state, per-stop progress, loaded pallets")
+    async def get_order(order_id: str, request: Request) -> dict[str, Any]:
+        service = _service(request)
+        if order_id not in service.orders:
+            raise Problem(404, "No such order", f"order {order_id} is unknown")
+        return order_view(service, order_id)
+
+    @app.delete("/orders/{order_id}", summary="Withdraw what has not started")
+    async def delete_order(order_id: str, request: Request) -> dict[str, Any]:
+        service = _service(request)
+        _authorise(request)
+        if order_id not in service.orders:
+            raise Problem(404, "No such order", f"order {order_id} is unknown")
+        service.withdraw_order(order_id)
+        return order_view(service, order_id)
+
+    @app.get("/vehicles", summary="Every vehicle: pose, phase, mission, route, connection")
+    async def get_vehicles(request: Request) -> list[dict[str, Any]]:
+        service = _service(request)
+        return [vehicle_view(service, v) for v in vehicle_ids(service)]
+
+    @app.get("/vehicles/{vehicle_id}", summary="One vehicle")
+    async def get_vehicle(vehicle_id: str, request: Request) -> dict[str, Any]:
+        service = _service(request)
+        if vehicle_id not in vehicle_ids(service):
+            raise Problem(404, "No such vehicle", f"vehicle {vehicle_id} is unknown")
+        return vehicle_view(service, vehicle_id)
+
+    @app.get("/status", summary="The run's figures, as `loadmaster sim --json` reports them")
+    async def get_status(request: Request) -> dict[str, Any]:
+        return status(_service(request))
+
+    @app.get("/map", summary="The lane graph as GeoJSON, with the floorplan's walls")
+    async def get_map(request: Request) -> dict[str, Any]:
+        service = _service(request)
+        data = service.warehouse.to_geojson()
+        data["floorplan"] = _floorplan_geojson(service)
+        return data
+
+    @app.get("/map/floorplan", summary="Floor and obstacles as GeoJSON polygons")
+    async def get_floorplan(request: Request) -> dict[str, Any]:
+        return _floorplan_geojson(_service(request))
+
+    @app.get("/events", summary="Server-sent events: poses and core notices as JSON")
+    async def get_events(request: Request) -> StreamingResponse:
+        service = _service(request)
+        queue = service.hub.subscribe()
+
+        async def stream() -> AsyncIterator[str]:
+            try:
+                yield ": connected\n\n"
+                while True:
+                    try:
+                        async with asyncio.timeout(KEEPALIVE_S):
+                            item = await queue.get()
+                    except TimeoutError:
+                        yield ": keep-alive\n\n"
+                        continue
+                    yield f"event: {item['type']}\ndata: {json.dumps(item)}\n\n"
+            finally:
+                service.hub.unsubscribe(queue)
+
+        return StreamingResponse(
+            stream(), media_type="text/event-stream", headers={"Cache-Control": "no-cache"}
+        )
+
+    @app.get("/metrics", summary="Prometheus metrics")
+    async def get_metrics(request: Request) -> Response:
+        return Response(
+            _service(request).telemetry.render(),
+            media_type="text/plain; version=0.0.4; charset=utf-8",
+        )
+
+
+def _floorplan_geojson(service: Service) -> dict[str, Any]:
+    features: list[dict[str, Any]] = []
+    plan = service.floorplan
+    if plan is not None:
+        for kind, geometry in (("floor", plan.floor), ("obstacles", plan.obstacles)):
+            if not geometry.is_empty:
+                features.append(
+                    {"type": "Feature", "geometry": mapping(geometry), "properties": {"kind": kind}}
+                )
+    return {"type": "FeatureCollection", "features": features}

@@ -1,0 +1,70 @@
+"""`loadmaster serve`: the supervisor service, REST + TCP + SQLite, in one process and loop.
+
+uvicorn serves the FastAPI app; the app's lifespan starts the vehicles' TCP server and the
+service's timers in the same loop and stops them on SIGINT/SIGTERM (BYE to vehicles, tasks
+ended, database closed). Once both listen, one line gives the real addresses (ports 0 pick
+free ones): `loadmaster serve: http://HOST:PORT tcp HOST:PORT`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+
+import uvicorn
+from fastapi import FastAPI
+
+from server.api import create_app
+from server.runtime import Service, ServiceSettings, open_log
+from server.store import Store
+from warehouse.lanegraph import build_warehouse
+from warehouse.mif import read_floorplan
+
+
+def settings_from(args: argparse.Namespace) -> ServiceSettings:
+    return ServiceSettings(
+        speed=args.speed,
+        planner=args.planner,
+        policy=args.policy,
+        seed=args.seed,
+        vehicle_token=args.vehicle_token,
+        api_token=args.api_token,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    floorplan = read_floorplan(args.map)
+    warehouse = build_warehouse(floorplan)
+    settings = settings_from(args)
+    log = open_log(args.log)
+
+    def factory() -> Service:
+        return Service(
+            warehouse, floorplan, Store(args.db), settings, map_name=args.map.stem, log=log
+        )
+
+    app = create_app(factory, args.host, args.tcp_port)
+    config = uvicorn.Config(app, host=args.host, port=args.http_port, log_level="warning")
+    server = uvicorn.Server(config)
+    try:
+        asyncio.run(_serve(server, app))
+    finally:
+        if log is not None:
+            log.close()
+    return 0
+
+
+async def _serve(server: uvicorn.Server, app: FastAPI) -> None:
+    announce = asyncio.create_task(_announce(server, app))
+    try:
+        await server.serve()
+    finally:
+        announce.cancel()
+
+
+async def _announce(server: uvicorn.Server, app: FastAPI) -> None:
+    while not server.started:
+        await asyncio.sleep(0.02)
+    http_host, http_port = server.servers[0].sockets[0].getsockname()[:2]
+    tcp_host, tcp_port = app.state.fleet.address
+    print(f"loadmaster serve: http://{http_host}:{http_port} tcp {tcp_host}:{tcp_port}", flush=True)

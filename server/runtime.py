@@ -1,0 +1,469 @@
+"""The live supervisor service: owns the core, the clock, the database and the vehicle links.
+
+Thin by design: it turns protocol messages and HTTP requests into core events stamped with
+the simulation clock, and core outputs into protocol commands (via `server.releases`), stored
+records, log lines and stream events. Every decision stays in `server.core`. All methods run in
+one asyncio loop; nothing here blocks for long (SQLite writes are sub-millisecond).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, TextIO
+
+from protocol import Dock, GoTo, Hello, Lift, Pose, ProtocolError
+from protocol import Drop as DropCommand
+from protocol.messages import REFUSED, Command
+from server.clock import SimClock
+from server.core import commands as cmd
+from server.core import events as ev
+from server.core.config import SupervisorConfig
+from server.core.scheduling.fleet_state import AtStation, OnLane
+from server.core.supervisor import Supervisor
+from server.grants import Leg
+from server.hub import EventHub
+from server.intake import PlannedOrder, plan, read_body
+from server.pose_fix import position_from_pose
+from server.records import event_record, fields_of, output_record
+from server.releases import Outcome, Releases
+from server.store import Store
+from server.telemetry import Telemetry
+from warehouse.agv import AGV, AgvSpec
+from warehouse.floorplan import Floorplan
+from warehouse.model import Warehouse
+
+Item = Leg | str
+"""What a vehicle was told and has not finished: a GOTO leg, or "lift" / "drop"."""
+
+
+class Link(Protocol):
+    """A connected vehicle's command channel (a TCP connection in `server.fleet`)."""
+
+    def send(self, command: Command) -> int: ...
+
+    def close(self, reason: str) -> None: ...
+
+
+@dataclass(frozen=True)
+class ServiceSettings:
+    speed: float = 1.0
+    planner: str = "munkres_sa"
+    policy: str = "modified_bankers"
+    seed: int = 0
+    vehicle_token: str | None = None
+    api_token: str | None = None
+    lost_after_s: float = 5.0  # wall seconds of silence before VehicleLost
+    ping_after_s: float = 2.0
+    pose_stream_hz: float = 10.0
+    stall_s: float = 1200.0  # simulated seconds without progress that count as a deadlock
+    housekeeping_s: float = 0.25
+
+
+@dataclass
+class PoseRecord:
+    x: float
+    y: float
+    theta: float
+    speed: float | None
+    load: str | None
+    wall: float
+
+
+@dataclass
+class OrderInfo:
+    id: str
+    truck: str
+    fmt: str
+    added_s: float
+
+
+@dataclass
+class VehicleLinkState:
+    link: Link | None = None
+    undone: list[Item] = field(default_factory=list)
+    by_seq: dict[int, Item] = field(default_factory=dict)
+    last_heard: float = 0.0
+    contacts: int = 0
+    published_at: float = -math.inf
+
+
+class Service:
+    def __init__(
+        self,
+        warehouse: Warehouse,
+        floorplan: Floorplan | None,
+        store: Store,
+        settings: ServiceSettings | None = None,
+        *,
+        map_name: str = "",
+        agv: AgvSpec = AGV,
+        log: TextIO | None = None,
+        wall: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.settings = settings or ServiceSettings()
+        s = self.settings
+        self.warehouse, self.floorplan, self.store, self.agv = warehouse, floorplan, store, agv
+        self.map_name = map_name or warehouse.name
+        self.core = Supervisor(
+            warehouse, SupervisorConfig(planner=s.planner, policy=s.policy, seed=s.seed)
+        )
+        self.clock = SimClock(s.speed, store.clock(), wall)
+        self._wall = wall
+        self.releases = Releases(warehouse, agv)
+        self.links: dict[str, VehicleLinkState] = {}
+        self.poses: dict[str, PoseRecord] = {}
+        self.docks: dict[str, str] = store.docks()
+        self.orders: dict[str, OrderInfo] = {}
+        self.lost: set[str] = set()
+        self.hub = EventHub()
+        self.telemetry = Telemetry()
+        self._log = log
+        self._started_wall = wall()
+        self._last_progress = self.clock.now()
+        self._rearm = asyncio.Event()
+        self._tasks: list[asyncio.Task[None]] = []
+        self._restore_orders()
+
+    # --- lifecycle -------------------------------------------------------------------------
+    async def start(self) -> None:
+        self._tasks = [
+            asyncio.create_task(self._timer_loop(), name="supervisor-timers"),
+            asyncio.create_task(self._housekeeping_loop(), name="supervisor-housekeeping"),
+        ]
+
+    async def stop(self) -> None:
+        for state in self.links.values():
+            if state.link is not None:
+                state.link.close("supervisor shutting down")
+        for task in self._tasks:
+            task.cancel()
+        await asyncio.gather(*self._tasks, return_exceptions=True)
+        self._tasks = []
+        self.store.save_clock(self.now())
+        self.store.close()
+
+    def now(self) -> float:
+        return max(self.clock.now(), self.core.now)
+
+    # --- orders ----------------------------------------------------------------------------
+    def add_order(self, body: bytes, fmt: str, source: str) -> PlannedOrder:
+        """Parse, plan, store, then tell the core. Raises IntakeError or KeyError (duplicate)."""
+        sourced = read_body(body, fmt, source)
+        order_id = sourced.order.id or self._new_order_id()
+        if order_id in self.orders or self.store.has_order(order_id):
+            raise KeyError(order_id)
+        planned = plan(sourced, order_id, self.warehouse)
+        now = self.now()
+        self.store.add_order(order_id, fmt, body, now)
+        self._accept(planned, fmt, now, frozenset())
+        return planned
+
+    def withdraw_order(self, order_id: str) -> None:
+        self.store.withdraw_order(order_id)
+        self.feed(ev.OrderWithdrawn(self.now(), order_id))
+
+    def _new_order_id(self) -> str:
+        n = len(self.orders) + 1
+        while f"order-{n}" in self.orders or self.store.has_order(f"order-{n}"):
+            n += 1
+        return f"order-{n}"
+
+    def _accept(
+        self, planned: PlannedOrder, fmt: str, now: float, delivered: frozenset[str]
+    ) -> None:
+        self.orders[planned.id] = OrderInfo(planned.id, planned.truck, fmt, now)
+        self.feed(ev.OrderAdded(now, planned.id, planned.groups, delivered))
+
+    def _restore_orders(self) -> None:
+        delivered = frozenset(self.store.delivered())
+        for stored in self.store.orders():
+            sourced = read_body(stored.body, stored.format, f"stored order {stored.id}")
+            planned = plan(sourced, stored.id, self.warehouse)
+            self._accept(planned, stored.format, self.now(), delivered)
+            if stored.withdrawn:
+                self.feed(ev.OrderWithdrawn(self.now(), stored.id))
+
+    # --- vehicles: connection --------------------------------------------------------------
+    def admit(self, hello: Hello) -> Dock:
+        """Decide a connecting vehicle's dock; refuse a duplicate id or a taken dock."""
+        vehicle = hello.vehicle_id
+        state = self.links.get(vehicle)
+        if state is not None and state.link is not None:
+            raise ProtocolError(REFUSED, f"HELLO: {vehicle} is connected already")
+        dock = self.docks.get(vehicle) or hello.dock or self._free_dock(vehicle)
+        if hello.dock is not None and hello.dock != dock:
+            raise ProtocolError(REFUSED, f"HELLO: {vehicle} parks in {dock}, not {hello.dock}")
+        node = self.warehouse.nodes.get(dock)
+        if node is None or node.kind != "dock":
+            raise ProtocolError(REFUSED, f"HELLO: {dock} is not a dock on this map")
+        owner = next((v for v, d in self.docks.items() if d == dock and v != vehicle), None)
+        if owner is not None:
+            raise ProtocolError(REFUSED, f"HELLO: dock {dock} belongs to {owner}")
+        self.docks[vehicle] = dock
+        self.store.set_dock(vehicle, dock)
+        return Dock(dock, self._dock_pose(dock))
+
+    def _free_dock(self, vehicle: str) -> str:
+        taken = set(self.docks.values())
+        for node in self.warehouse.docks:
+            if node.id not in taken:
+                return node.id
+        raise ProtocolError(REFUSED, f"HELLO: no free dock for {vehicle}")
+
+    def _dock_pose(self, dock: str) -> tuple[float, float, float]:
+        node = self.warehouse.nodes[dock]
+        path = self.warehouse.access_lane(dock).path_from(dock)
+        (x0, y0), (x1, y1) = path[0], path[1]
+        return (node.x, node.y, math.atan2(y1 - y0, x1 - x0))
+
+    def connected(self, vehicle: str, link: Link) -> None:
+        state = self.links.setdefault(vehicle, VehicleLinkState())
+        state.link, state.by_seq, state.last_heard = link, {}, self._wall()
+        self.telemetry.vehicles_connected.set(self.connected_count)
+        if vehicle in self.core.vehicles:
+            self._back(vehicle)
+            for item in list(state.undone):
+                self._send(vehicle, item)
+
+    def disconnected(self, vehicle: str, link: Link) -> None:
+        state = self.links.get(vehicle)
+        if state is not None and state.link is link:
+            state.link, state.by_seq = None, {}
+        self.telemetry.vehicles_connected.set(self.connected_count)
+
+    @property
+    def connected_count(self) -> int:
+        return sum(1 for s in self.links.values() if s.link is not None)
+
+    def heard(self, vehicle: str) -> None:
+        state = self.links.get(vehicle)
+        if state is not None:
+            state.last_heard = self._wall()
+        if vehicle in self.lost:
+            self._back(vehicle)
+
+    def _back(self, vehicle: str) -> None:
+        if vehicle in self.lost:
+            self.lost.discard(vehicle)
+            self.feed(ev.VehicleBack(self.now(), vehicle))
+
+    # --- vehicles: messages ----------------------------------------------------------------
+    def pose(self, vehicle: str, pose: Pose) -> None:
+        wall = self._wall()
+        self.heard(vehicle)
+        self.poses[vehicle] = PoseRecord(pose.x, pose.y, pose.theta, pose.speed, pose.load, wall)
+        if vehicle not in self.core.vehicles:
+            self._register(vehicle, pose)
+        state = self.links[vehicle]
+        if wall - state.published_at >= 1.0 / self.settings.pose_stream_hz:
+            state.published_at = wall
+            self.hub.publish(
+                {
+                    "type": "pose",
+                    "t": round(self.now(), 3),
+                    "vehicle": vehicle,
+                    "x": pose.x,
+                    "y": pose.y,
+                    "theta": pose.theta,
+                    "load": pose.load,
+                },
+                droppable=True,
+            )
+
+    def _register(self, vehicle: str, pose: Pose) -> None:
+        """First pose of a vehicle the core does not know: register it where it stands, with
+        the mission the database says it had (after a restart)."""
+        dock = self.docks[vehicle]
+        position = position_from_pose(self.warehouse, self.agv, pose.x, pose.y)
+        mission = self.store.open_missions().get(vehicle)
+        taken = {r.mission.id for r in self.core.vehicles.values() if r.mission}
+        if mission is not None and (mission in taken or mission in self.store.delivered()):
+            mission = None
+        carrying = mission is not None and pose.load is not None
+        at_dock = position == AtStation(dock)
+        self.feed(
+            ev.VehicleRegistered(
+                self.now(), vehicle, dock, None if at_dock else position, mission, carrying
+            )
+        )
+        if isinstance(position, OnLane):
+            self.releases.place(vehicle, position.lane, position.toward)
+            self.feed(ev.InFront(self.now(), vehicle, position.toward))
+
+    def done(self, vehicle: str, seq: int) -> None:
+        self.heard(vehicle)
+        state = self.links[vehicle]
+        item = state.by_seq.pop(seq, None)
+        if item is None or item not in state.undone:
+            return
+        index = state.undone.index(item)
+        finished = [item]
+        if isinstance(item, Leg):  # motion is sequential: earlier legs were passed too
+            finished = [i for i in state.undone[: index + 1] if isinstance(i, Leg)]
+        for each in finished:
+            state.undone.remove(each)
+            self._finished(vehicle, each)
+
+    def _finished(self, vehicle: str, item: Item) -> None:
+        self._last_progress = self.now()
+        if item == "lift":
+            record = self.core.vehicles[vehicle]
+            if record.mission is not None:
+                self.store.lifted(record.mission.id, self.now())
+            self.feed(ev.Lifted(self.now(), vehicle))
+        elif item == "drop":
+            self.feed(ev.Dropped(self.now(), vehicle))
+        elif isinstance(item, Leg):
+            self._apply(self.releases.done(vehicle, item))
+
+    def _apply(self, outcome: Outcome) -> None:
+        for vehicle, (kind, node) in outcome.marks:
+            now = self.now()
+            if kind == "cleared":
+                self.feed(ev.Cleared(now, vehicle, node))
+            elif kind == "in_front":
+                self.feed(ev.InFront(now, vehicle, node))
+            elif kind == "arrived":
+                self.feed(ev.Arrived(now, vehicle, node))
+        for vehicle, leg in outcome.releases:
+            self._queue(vehicle, leg)
+
+    def failed(self, vehicle: str, seq: int, reason: str) -> None:
+        self.heard(vehicle)
+        self.hub.publish(
+            {
+                "type": "fail",
+                "t": round(self.now(), 3),
+                "vehicle": vehicle,
+                "seq": seq,
+                "reason": reason,
+            }
+        )
+
+    def contact(self, vehicle: str, count: int) -> None:
+        self.heard(vehicle)
+        self.links[vehicle].contacts = max(self.links[vehicle].contacts, count)
+
+    def protocol_error(self, vehicle: str | None, code: str, detail: str) -> None:
+        self.telemetry.protocol_errors.inc()
+        self.hub.publish(
+            {
+                "type": "protocol_error",
+                "t": round(self.now(), 3),
+                "vehicle": vehicle,
+                "code": code,
+                "detail": detail,
+            }
+        )
+
+    # --- the core --------------------------------------------------------------------------
+    def feed(self, event: ev.Event) -> None:
+        self._write(event_record(event.time, event))
+        for output in self.core.handle(event):
+            self._write(output_record(self.core.now, output))
+            self._execute(output)
+        self.telemetry.decisions.set(self.core.metrics.decisions)
+        self._rearm.set()
+
+    def _execute(self, output: cmd.Output) -> None:
+        match output:
+            case cmd.Proceed():
+                for leg in self.releases.grant(output):
+                    self._queue(output.vehicle, leg)
+            case cmd.Lift():
+                self._queue(output.vehicle, "lift")
+            case cmd.Drop():
+                self._queue(output.vehicle, "drop")
+            case cmd.MissionAssigned():
+                self.store.assign(output.mission, output.vehicle, self.core.now)
+            case cmd.Delivered():
+                self.store.deliver(
+                    output.mission, output.order_id, output.vehicle, self.core.now, output.sequence
+                )
+                self.telemetry.pallets_delivered.inc()
+            case cmd.Hold():
+                self.telemetry.holds.inc()
+            case cmd.Parked():
+                self.releases.forget(output.vehicle)
+            case _:
+                pass
+        self.hub.publish(
+            {"type": type(output).__name__, "t": round(self.core.now, 3), **fields_of(output)}
+        )
+
+    def _queue(self, vehicle: str, item: Item) -> None:
+        state = self.links.setdefault(vehicle, VehicleLinkState())
+        state.undone.append(item)
+        self._send(vehicle, item)
+
+    def _send(self, vehicle: str, item: Item) -> None:
+        state = self.links[vehicle]
+        if state.link is None:
+            return  # sent when it reconnects
+        if isinstance(item, Leg):
+            command: Command = GoTo(0, item.waypoints)
+        else:
+            command = Lift(0) if item == "lift" else DropCommand(0)
+        state.by_seq[state.link.send(command)] = item
+
+    def _write(self, record: dict[str, Any]) -> None:
+        if self._log is not None:
+            self._log.write(json.dumps(record) + "\n")
+
+    # --- timers ----------------------------------------------------------------------------
+    async def _timer_loop(self) -> None:
+        """Sleep until the core's next deadline (or until it changes), then feed a Tick."""
+        while True:
+            self._rearm.clear()
+            deadline = self.core.next_deadline()
+            delay = None if deadline is None else self.clock.wall_delay(deadline)
+            try:
+                async with asyncio.timeout(delay):
+                    await self._rearm.wait()
+            except TimeoutError:
+                assert deadline is not None
+                self.feed(ev.Tick(max(self.now(), deadline)))
+
+    async def _housekeeping_loop(self) -> None:
+        """Lost vehicles, the stored clock and the pose log, a few times a second."""
+        last_poses: dict[str, list[float]] = {}
+        while True:
+            await asyncio.sleep(self.settings.housekeeping_s)
+            wall = self._wall()
+            for vehicle, state in self.links.items():
+                silent = wall - state.last_heard >= self.settings.lost_after_s
+                if silent and vehicle in self.core.vehicles and vehicle not in self.lost:
+                    self.lost.add(vehicle)
+                    self.feed(ev.VehicleLost(self.now(), vehicle))
+            self.store.save_clock(self.now())
+            poses = {
+                v: [round(p.x, 3), round(p.y, 3), round(p.theta, 3)] for v, p in self.poses.items()
+            }
+            if poses != last_poses:
+                last_poses = poses
+                self._write({"t": round(self.now(), 3), "poses": poses})
+
+    # --- views -----------------------------------------------------------------------------
+    @property
+    def deadlock(self) -> bool:
+        busy = [r for r in self.core.vehicles.values() if r.mission is not None]
+        stalled = self.now() - self._last_progress > self.settings.stall_s
+        return bool(busy) and all(r.held is not None for r in busy) and stalled
+
+    @property
+    def collisions(self) -> int:
+        return sum(s.contacts for s in self.links.values())
+
+    @property
+    def wall_s(self) -> float:
+        return self._wall() - self._started_wall
+
+
+def open_log(path: Path | None) -> TextIO | None:
+    return path.open("a", encoding="utf-8", buffering=1) if path is not None else None

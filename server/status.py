@@ -1,0 +1,105 @@
+"""Read-only views of the service for REST and the web page: status, vehicles, orders."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from server.runtime import Service
+
+
+def status(service: Service) -> dict[str, Any]:
+    """The keys of `loadmaster sim --json`, measured live, plus `live: true`."""
+    core = service.core
+    metrics = core.metrics
+    row = metrics.table_row(core.now, at_last_delivery=False)
+    return {
+        "map": service.map_name,
+        "orders": sorted(service.orders),
+        "vehicles": len(core.vehicles),
+        "planner": core.parameters["planner"],
+        "policy": core.parameters["policy"],
+        "seed": core.parameters["seed"],
+        "distance_m": row["distance_m"],
+        "makespan_s": round(metrics.last_delivery_s, 2),
+        "pallets_delivered": core.book.pallets_delivered,
+        "pallets_ordered": core.book.pallets_ordered,
+        "idle_pct": row["idle_pct"],
+        "waiting_pct": row["waiting_pct"],
+        "collisions": service.collisions,
+        "deadlock": service.deadlock,
+        "order_violations": metrics.order_violations,
+        "lower_bound_s": None,
+        "decisions": metrics.decisions,
+        "moves_held": metrics.moves_held,
+        "wall_s": round(service.wall_s, 3),
+        "sim_s": round(service.now(), 3),
+        "live": True,
+    }
+
+
+def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:
+    core = service.core
+    record = core.vehicles.get(vehicle)
+    pose = service.poses.get(vehicle)
+    link = service.links.get(vehicle)
+    return {
+        "id": vehicle,
+        "dock": service.docks.get(vehicle),
+        "registered": record is not None,
+        "connected": link is not None and link.link is not None,
+        "lost": vehicle in service.lost,
+        "pose": None
+        if pose is None
+        else {
+            "x": pose.x,
+            "y": pose.y,
+            "theta": pose.theta,
+            "v": pose.speed,
+            "load": pose.load,
+        },
+        "phase": None if record is None else str(record.phase),
+        "mission": None if record is None or record.mission is None else record.mission.id,
+        "carrying": None if record is None else record.carrying,
+        "position": None
+        if record is None
+        else {type(p).__name__: vars(p) for p in (core.position_of(vehicle),)},
+        "route": [] if record is None else list(core.route_of(vehicle)),
+        "held": None if record is None or record.held is None else record.held.reason,
+    }
+
+
+def vehicle_ids(service: Service) -> list[str]:
+    return sorted(set(service.core.vehicles) | set(service.links))
+
+
+def order_view(service: Service, order_id: str) -> dict[str, Any]:
+    progress = service.core.book.orders[order_id]
+    info = service.orders[order_id]
+    delivered = set(progress.delivered)
+    missions = {m.id: m for group in progress.groups for m in group}
+    stops: dict[int, dict[str, int]] = {}
+    for mission in missions.values():
+        stop = stops.setdefault(mission.stop, {"stop": mission.stop, "ordered": 0, "delivered": 0})
+        if mission.id not in progress.withdrawn:
+            stop["ordered"] += 1
+        stop["delivered"] += mission.id in delivered
+    if progress.done:
+        state = (
+            "withdrawn" if progress.withdrawn and len(delivered) < len(missions) else "completed"
+        )
+    else:
+        state = "active" if progress.delivered else "waiting"
+    return {
+        "id": order_id,
+        "truck": info.truck,
+        "format": info.fmt,
+        "added_s": round(info.added_s, 3),
+        "state": state,
+        "stops": [stops[k] for k in sorted(stops)],
+        "loaded": [
+            {"sequence": i, "mission": m, "pallet": missions[m].pallet, "stop": missions[m].stop}
+            for i, m in enumerate(progress.delivered, start=1)
+        ],
+        "missions": [[m.id for m in group] for group in progress.groups],
+        "withdrawn": sorted(progress.withdrawn),
+    }

@@ -1,0 +1,93 @@
+"""Whole-fleet properties in WAREHOUSim: Banker's policies always finish, mutex can deadlock.
+
+Maps are generated grids, regular or irregular (lanes dropped), narrow (capacity 1) or not,
+with stations as leaves; 1..12 vehicles, each with its own dock; random truck orders of up
+to 12 pallets. The simulator's checkers watch the physical vehicles independently of the
+scheduler, so "no violation" is a check of the scheduler, not of its own bookkeeping.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from server.core.config import SupervisorConfig
+from warehouse.synthetic import GridSpec, grid_warehouse
+from warehousim.engine import Engine, SimConfig, SimOutcome, TruckOrder
+
+LOADING, TRUCKS = 3, 2
+
+
+@st.composite
+def fleets(draw: st.DrawFn) -> tuple[GridSpec, int]:
+    """A grid big enough for the docks on its border, and how many vehicles drive on it."""
+    vehicles = draw(st.integers(1, 12))
+    columns = draw(st.integers(3, 6))
+    rows = draw(st.integers(3, 5))
+    while 2 * (columns + rows) - 4 < vehicles + LOADING + TRUCKS:
+        columns += 1
+    spec = GridSpec(
+        columns=columns,
+        rows=rows,
+        spacing_m=8.0,
+        docks=vehicles,
+        loading=LOADING,
+        trucks=TRUCKS,
+        capacity=draw(st.integers(1, 2)),
+        drop_fraction=draw(st.sampled_from([0.0, 0.25, 0.5])),
+        seed=draw(st.integers(0, 10_000)),
+    )
+    return spec, vehicles
+
+
+def simulate(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcome:
+    warehouse = grid_warehouse(spec)
+    config = SimConfig(supervisor=SupervisorConfig(policy=policy, keep_decisions=False))
+    engine = Engine(warehouse, orders, [d.id for d in warehouse.docks], config)
+    outcome = engine.run()
+    pallets = sum(len(g) for order in orders for g in order.groups)
+    assert engine.supervisor.metrics.pallets_delivered == pallets, outcome.deadlock_detail
+    return outcome
+
+
+@pytest.mark.parametrize("policy", ["bankers", "modified_bankers"])
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(fleet=fleets(), order_seed=st.integers(0, 10_000))
+def test_bankers_policies_deliver_every_pallet_without_violation_or_deadlock(
+    make_orders: Callable[..., list[TruckOrder]],
+    policy: str,
+    fleet: tuple[GridSpec, int],
+    order_seed: int,
+) -> None:
+    spec, _ = fleet
+    orders = make_orders(grid_warehouse(spec), random.Random(order_seed), 12)
+    outcome = simulate(spec, orders, policy)
+    assert outcome.finished, outcome.deadlock_detail
+    assert not outcome.deadlock
+    assert outcome.violations == []
+
+
+def test_mutex_is_caught_deadlocking(make_orders: Callable[..., list[TruckOrder]]) -> None:
+    """Search layouts in a fixed order until mutex deadlocks, and show the checkers saw it."""
+    for seed in range(50):
+        spec = GridSpec(columns=4, rows=3, docks=4, capacity=1, drop_fraction=0.25, seed=seed)
+        orders = make_orders(grid_warehouse(spec), random.Random(seed), 12)
+        outcome = simulate_quietly(spec, orders, "mutex")
+        if outcome.deadlock:
+            assert not outcome.finished
+            assert "no vehicle can move" in outcome.deadlock_detail
+            safe = simulate(spec, orders, "modified_bankers")
+            assert safe.finished and safe.violations == []
+            return
+    pytest.fail("mutex never deadlocked on 50 narrow layouts")
+
+
+def simulate_quietly(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcome:
+    """Like `simulate`, without insisting that every pallet arrives."""
+    warehouse = grid_warehouse(spec)
+    config = SimConfig(supervisor=SupervisorConfig(policy=policy, keep_decisions=False))
+    return Engine(warehouse, orders, [d.id for d in warehouse.docks], config).run()

@@ -1,0 +1,203 @@
+"""Fixtures for the browser tests: a run log, real `loadmaster` servers, headless chromium.
+
+Servers run as real processes on ephemeral loopback ports (`--http-port 0`); the address comes
+from the line they print. Chromium is Debian's (`apt-get install chromium`): without it every
+browser test is skipped with that reason. Screenshots go to artifacts/ (gitignored).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from warehouse.orders.missions import Mission
+from warehouse.synthetic import GridSpec, grid_warehouse
+from warehousim.engine import Engine, TruckOrder
+
+REPO = Path(__file__).resolve().parents[2]
+ARTIFACTS = REPO / "artifacts"
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+START_TIMEOUT_S = 60
+
+
+def make_run_log(folder: Path) -> Path:
+    """A WAREHOUSim run on a 4x3 grid (4 AGVs, two trucks), its map saved as GeoJSON."""
+    warehouse = grid_warehouse(GridSpec(columns=4, rows=3, seed=1))
+    map_path = folder / "grid.geojson"
+    map_path.write_text(json.dumps(warehouse.to_geojson()), encoding="utf-8")
+
+    def mission(order: str, truck: str, stop: int, rank: int, pallet: str) -> Mission:
+        station = warehouse.loading_station_for(pallet)
+        assert station is not None
+        return Mission(f"{order}/s{stop}/{pallet}/1", order, truck, stop, rank, pallet, station.id)
+
+    orders = [
+        TruckOrder(
+            "T1",
+            (
+                (mission("T1", "Truck-1", 2, 0, "A"), mission("T1", "Truck-1", 2, 0, "B")),
+                (mission("T1", "Truck-1", 1, 1, "C"),),
+            ),
+        ),
+        TruckOrder("T2", ((mission("T2", "Truck-2", 1, 0, "A"),),)),
+    ]
+    log_path = folder / "run.jsonl"
+    with log_path.open("w", encoding="utf-8") as out:
+        header = {"header": "loadmaster-run", "source": "warehousim", "map": "grid.geojson"}
+        out.write(json.dumps(header) + "\n")
+        docks = [d.id for d in warehouse.docks]
+        engine = Engine(warehouse, orders, docks, log=lambda r: out.write(json.dumps(r) + "\n"))
+        assert engine.run().finished
+    return log_path
+
+
+def start_server(args: list[str], pattern: str) -> tuple[subprocess.Popen[str], re.Match[str]]:
+    """Start `loadmaster ARGS` and wait for its address line (matching `pattern`)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "loadmaster", *args],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    assert proc.stdout is not None
+    lines: list[str] = []
+    for line in proc.stdout:
+        lines.append(line)
+        found = re.search(pattern, line)
+        if found:
+            return proc, found
+        if len(lines) > 200:
+            break
+    stop(proc)
+    raise AssertionError("server did not start:\n" + "".join(lines))
+
+
+def stop(proc: subprocess.Popen[str]) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    if proc.stdout is not None:
+        proc.stdout.close()
+
+
+@pytest.fixture(scope="session")
+def chromium() -> Iterator[Any]:
+    executable = shutil.which("chromium")
+    if executable is None:
+        pytest.skip("chromium is not installed (apt-get install -y chromium)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            yield browser
+        finally:
+            browser.close()
+
+
+@pytest.fixture(scope="session")
+def run_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return make_run_log(tmp_path_factory.mktemp("replay"))
+
+
+@pytest.fixture(scope="session")
+def replay_url(run_log: Path) -> Iterator[str]:
+    log = run_log
+    proc, found = start_server(
+        ["replay", str(log), "--http-port", "0", "--no-browser"],
+        r"loadmaster replay: (http://\S+)",
+    )
+    try:
+        yield found.group(1).rstrip("/")
+    finally:
+        stop(proc)
+
+
+REFERENCE_MAP = REPO / "maps" / "vmac2011.mif"
+
+
+@pytest.fixture(scope="session")
+def live_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """`loadmaster serve` on the reference map at 5x speed, with one agent in Dock-1."""
+    folder = tmp_path_factory.mktemp("live")
+    serve, found = start_server(
+        [
+            "serve",
+            "--map",
+            str(REFERENCE_MAP),
+            "--http-port",
+            "0",
+            "--tcp-port",
+            "0",
+            "--db",
+            str(folder / "live.db"),
+            "--speed",
+            "5",
+        ],
+        r"loadmaster serve: (http://\S+?)/? tcp (\S+)",
+    )
+    agent = None
+    try:
+        agent, _ = start_server(
+            ["agent", "--id", "agv-1", "--supervisor", found.group(2), "--dock", "Dock-1"],
+            r"welcomed by the supervisor",
+        )
+        yield found.group(1)
+    finally:
+        if agent is not None:
+            stop(agent)
+        stop(serve)
+
+
+class PageWatch:
+    """A page plus every console error and uncaught exception it produced."""
+
+    def __init__(self, page: Any) -> None:
+        self.page = page
+        self.errors: list[str] = []
+        page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: self.errors.append(f"uncaught: {e}"))
+
+    def screenshot(self, name: str) -> Path:
+        ARTIFACTS.mkdir(exist_ok=True)
+        path = ARTIFACTS / f"{name}.png"
+        self.page.screenshot(path=str(path), full_page=True)
+        return path
+
+
+@pytest.fixture
+def open_page(chromium: Any) -> Iterator[Callable[..., PageWatch]]:
+    contexts: list[Any] = []
+
+    def _open(url: str, width: int = 1280, height: int = 800) -> PageWatch:
+        context = chromium.new_context(viewport={"width": width, "height": height})
+        contexts.append(context)
+        watch = PageWatch(context.new_page())
+        watch.page.goto(url)
+        return watch
+
+    try:
+        yield _open
+    finally:
+        for context in contexts:
+            context.close()

@@ -1,0 +1,280 @@
+"""Access lanes: joining each station to the roadmap as a leaf with one straight lane.
+
+Tried in order: a corridor that dead-ends at the station becomes its access lane; else the
+nearest junction or roadmap point at least `reach` away that the station sees along a clear
+straight segment meeting the roadmap at `MIN_ACCESS_ANGLE` or more; else a new junction beside
+the corridor with the roadmap lane bent through it. Access lanes never cross other lanes and
+keep clear of other stations' zones.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Any
+
+import numpy as np
+import shapely
+import shapely.ops
+from shapely.geometry import LineString, Point
+from shapely.geometry.base import BaseGeometry
+
+from warehouse.agv import AgvSpec
+from warehouse.clearance import lane_direction, minimum_radius
+from warehouse.draft import Draft, multi_lines
+from warehouse.errors import MapError
+from warehouse.floorplan import Floorplan, StationMark
+from warehouse.roadmap import SNAP_M
+
+CANDIDATE_STEP_M = 0.25
+MIN_ACCESS_ANGLE = math.radians(45)
+JUNCTION_GAP_M = 2.8
+"""A new junction is put at least this far from an existing one (else the existing is used)."""
+DEAD_END_SNAP_M = 1.5
+"""A station this close to the dead end of an automatic corridor takes that corridor over."""
+
+
+def attach_stations(
+    draft: Draft,
+    floorplan: Floorplan,
+    clear: BaseGeometry,
+    reach: dict[str, float],
+    agv: AgvSpec,
+) -> None:
+    """Join every station (in kind, name order, for determinism); `reach[name]` is the least
+    access-lane length the builder asks for, raised when a junction's zone turns out large."""
+    marks = sorted(floorplan.stations, key=lambda m: (str(m.kind), m.name))
+    snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
+    for mark in marks:
+        if _take_over_dead_end(draft, mark, clear, snap, reach[mark.name]):
+            continue
+        others = [Point(m.x, m.y) for m in marks if m is not mark]
+        _attach(draft, mark, clear, others, reach[mark.name], agv, floorplan.source)
+
+
+def _take_over_dead_end(
+    draft: Draft, mark: StationMark, clear: BaseGeometry, snap: float, reach: float
+) -> bool:
+    """A lane that dead-ends at the station (within `snap`) becomes its access lane: all of it
+    if it leads on to other roadmap lanes, else (a lone corridor) its first `reach` metres."""
+    here = (mark.x, mark.y)
+    for key, pos in sorted(draft.pos.items(), key=lambda kv: math.dist(kv[1], here)):
+        if math.dist(pos, here) > snap:
+            return False
+        edges = draft.incident(key)
+        if key in draft.stations or len(edges) != 1:
+            continue
+        (edge,) = edges
+        a, b, line = draft.edges[edge]
+        far = b if a == key else a
+        link = LineString([here, pos]) if math.dist(pos, here) > 1e-9 else None
+        if a == b or far in draft.stations or line.length < reach:
+            continue
+        if link is not None and not _clear_link(draft, edge, link, clear):
+            continue
+        onward = [
+            e
+            for e in draft.incident(far)
+            if e != edge and not {draft.edges[e][0], draft.edges[e][1]} & draft.stations.keys()
+        ]
+        if not onward:
+            if line.length < 2 * reach:
+                continue
+            far = draft.split(edge, reach if a == key else line.length - reach)
+            (edge,) = draft.incident(key)
+        path = draft.path_from(edge, key)
+        if link is not None:
+            path = [here, *path]
+        del draft.edges[edge]
+        del draft.pos[key]
+        draft.add_edge(draft.add_station(mark), far, LineString(path))
+        return True
+    return False
+
+
+def _clear_link(draft: Draft, edge: int, link: LineString, clear: BaseGeometry) -> bool:
+    others = multi_lines([line for e, (_, _, line) in draft.edges.items() if e != edge])
+    return bool(clear.covers(link) and not shapely.intersects(others, link))
+
+
+def _attach(
+    draft: Draft,
+    mark: StationMark,
+    clear: BaseGeometry,
+    others: list[Point],
+    reach: float,
+    agv: AgvSpec,
+    where: str,
+) -> None:
+    origin = np.array([mark.x, mark.y])
+    points, targets = _candidates(draft)
+    if len(points):
+        distance = np.linalg.norm(points - origin, axis=1)
+        order = [i for i in np.argsort(distance, kind="stable") if distance[i] >= reach]
+    else:
+        order = []
+    lines = multi_lines([line for _, _, line in draft.edges.values()])
+    zones = shapely.multipolygons(shapely.buffer(others, minimum_radius(agv))) if others else None
+    shapely.prepare(lines)
+    for start in range(0, len(order), 64):
+        batch = order[start : start + 64]
+        segments = shapely.linestrings([[origin, points[i]] for i in batch])
+        approach = shapely.linestrings(
+            [[origin, origin + (points[i] - origin) * (1 - 0.02 / distance[i])] for i in batch]
+        )
+        blocked = shapely.intersects(lines, approach)
+        if zones is not None:
+            blocked |= shapely.intersects(zones, approach)
+        ok = shapely.covers(clear, segments) & ~blocked
+        for i, good in zip(batch, ok, strict=True):
+            if good and _angle_ok(draft, targets[i], origin, points[i]):
+                _connect(draft, mark, targets[i])
+                return
+    if _attach_by_detour(draft, mark, clear, others, reach, agv):
+        return
+    raise MapError(
+        f"{where}, object {mark.object_no}",
+        f"station {mark.name} cannot be joined to the lanes: no clear straight access lane of "
+        f"at least {reach:.2f} m",
+    )
+
+
+def _attach_by_detour(
+    draft: Draft,
+    mark: StationMark,
+    clear: BaseGeometry,
+    others: list[Point],
+    reach: float,
+    agv: AgvSpec,
+) -> bool:
+    """For a station too close to a corridor's centre line: bend the roadmap lane toward a new
+    junction placed `reach` or more from the station, so that the access lane and both legs of
+    the bent lane meet at angles of at least `MIN_ACCESS_ANGLE`. Picks the smallest detour."""
+    here = np.array([mark.x, mark.y])
+    roadmap = {
+        e: (a, b, line)
+        for e, (a, b, line) in draft.edges.items()
+        if a not in draft.stations and b not in draft.stations
+    }
+    if not roadmap:
+        return False
+    zones = [p.buffer(minimum_radius(agv)) for p in others]
+    best: tuple[float, int, float, float, tuple[float, float]] | None = None
+    for radius in reach + np.array([0.0, 0.4, 0.8, 1.4]):
+        for angle in np.linspace(0, 2 * math.pi, 36, endpoint=False):
+            via = (
+                float(here[0] + radius * math.cos(angle)),
+                float(here[1] + radius * math.sin(angle)),
+            )
+            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius)
+            if option is not None and (best is None or option[0] < best[0]):
+                best = option
+    if best is None:
+        return False
+    _, edge, start, end, via = best
+    junction = draft.detour(edge, start, end, via)
+    draft.add_edge(draft.add_station(mark), junction, LineString([(mark.x, mark.y), via]))
+    return True
+
+
+def _best_leg_pair(
+    draft: Draft,
+    roadmap: dict[int, tuple[str, str, LineString]],
+    clear: BaseGeometry,
+    zones: list[BaseGeometry],
+    here: np.ndarray,
+    via: tuple[float, float],
+    access: float,
+) -> tuple[float, int, float, float, tuple[float, float]] | None:
+    point = Point(via)
+    if not clear.covers(point):
+        return None
+    edge = min(roadmap, key=lambda e: (roadmap[e][2].distance(point), e))
+    line = roadmap[edge][2]
+    centre = line.project(point)
+    to_station = math.atan2(here[1] - via[1], here[0] - via[0])
+    link = LineString([tuple(here), via])
+    if not clear.covers(link) or any(z.intersects(link) for z in zones):
+        return None
+    others = multi_lines([ln for e, (_, _, ln) in draft.edges.items() if e != edge])
+    approach = shapely.ops.substring(link, 0, link.length - 0.02)
+    if shapely.intersects(others, link):
+        return None
+    best = None
+    for half in (0.6, 0.9, 1.2, 1.8, 2.5):
+        start, end = centre - half, centre + half
+        if start < JUNCTION_GAP_M / 2 or end > line.length - JUNCTION_GAP_M / 2:
+            continue
+        p1, p2 = line.interpolate(start), line.interpolate(end)
+        legs = [LineString([(p1.x, p1.y), via]), LineString([via, (p2.x, p2.y)])]
+        bent = [
+            LineString([*shapely.ops.substring(line, 0, start).coords, via]),
+            LineString([via, *shapely.ops.substring(line, end, line.length).coords]),
+        ]
+        if any(part.intersects(approach) for part in bent):
+            continue
+        headings = [
+            to_station,
+            math.atan2(p1.y - via[1], p1.x - via[0]),
+            math.atan2(p2.y - via[1], p2.x - via[0]),
+        ]
+        if min(_angle_between(x, y) for x, y in itertools.combinations(headings, 2)) < (
+            MIN_ACCESS_ANGLE
+        ):
+            continue
+        if not all(clear.covers(leg) for leg in legs):
+            continue
+        if any(shapely.intersects(others, leg) for leg in legs):
+            continue
+        if any(z.intersects(leg) for z in zones for leg in legs):
+            continue
+        cost = access + legs[0].length + legs[1].length - 2 * half
+        if best is None or cost < best[0]:
+            best = (cost, edge, start, end, via)
+    return best
+
+
+def _candidates(draft: Draft) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
+    """Junctions and points along roadmap lanes where an access lane may join."""
+    coords: list[Any] = []
+    targets: list[tuple[str, object, float]] = []
+    for key, pos in draft.pos.items():
+        if key not in draft.stations and draft.incident(key):
+            coords.append(pos)
+            targets.append(("node", key, 0.0))
+    for edge, (a, b, line) in draft.edges.items():
+        if a in draft.stations or b in draft.stations:
+            continue
+        along = np.arange(JUNCTION_GAP_M, line.length - JUNCTION_GAP_M, CANDIDATE_STEP_M)
+        coords.extend(shapely.get_coordinates(shapely.line_interpolate_point(line, along)))
+        targets.extend(("edge", edge, float(t)) for t in along)
+    return np.array(coords).reshape(-1, 2), targets
+
+
+def _angle_ok(
+    draft: Draft, target: tuple[str, object, float], origin: np.ndarray, point: np.ndarray
+) -> bool:
+    heading = math.atan2(origin[1] - point[1], origin[0] - point[0])
+    if target[0] == "node":
+        key = str(target[1])
+        others = [lane_direction(draft.path_from(e, key)) for e in draft.incident(key)]
+    else:
+        _a, _b, line = draft.edges[int(str(target[1]))]
+        t = target[2]
+        p0, p1 = line.interpolate(max(0.0, t - 0.5)), line.interpolate(min(line.length, t + 0.5))
+        along = math.atan2(p1.y - p0.y, p1.x - p0.x)
+        others = [along, along + math.pi]
+    return all(_angle_between(heading, h) >= MIN_ACCESS_ANGLE for h in others)
+
+
+def _angle_between(a: float, b: float) -> float:
+    d = abs(a - b) % (2 * math.pi)
+    return min(d, 2 * math.pi - d)
+
+
+def _connect(draft: Draft, mark: StationMark, target: tuple[str, object, float]) -> None:
+    junction = (
+        str(target[1]) if target[0] == "node" else draft.split(int(str(target[1])), target[2])
+    )
+    station = draft.add_station(mark)
+    draft.add_edge(station, junction, LineString([(mark.x, mark.y), draft.pos[junction]]))

@@ -1,0 +1,44 @@
+"""Load a map once per process: floorplan plus lane graph, cached by file and mtime.
+
+The supervisor, the simulators and every agent load the same map; the cache makes that one
+build. A changed file (new mtime) is read again.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from warehouse.floorplan import Floorplan
+from warehouse.lanegraph import build_warehouse
+from warehouse.mif import read_floorplan
+from warehouse.model import Warehouse
+
+
+@dataclass(frozen=True)
+class MapBundle:
+    floorplan: Floorplan
+    warehouse: Warehouse
+    path: Path
+    build_s: float = 0.0  # seconds spent reading the files and building the lane graph
+
+
+def load_map(path: Path) -> MapBundle:
+    """The map at `path`; raises `MapError` (naming the file) if it cannot be used."""
+    resolved = Path(path).resolve()
+    try:
+        mtime = resolved.stat().st_mtime_ns
+    except OSError:
+        mtime = -1
+    return _load(resolved, mtime, str(path))
+
+
+@functools.lru_cache(maxsize=16)
+def _load(resolved: Path, mtime_ns: int, shown: str) -> MapBundle:
+    del mtime_ns  # part of the cache key only
+    started = time.perf_counter()
+    floorplan = read_floorplan(Path(shown))
+    warehouse = build_warehouse(floorplan)
+    return MapBundle(floorplan, warehouse, resolved, time.perf_counter() - started)

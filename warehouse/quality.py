@@ -1,0 +1,144 @@
+"""Quality figures of a lane graph, as printed by `loadmaster map`.
+
+`normalised_mean_shortest_path` compares lane-graph distances between stations with the
+shortest collision-free path of the AGV's centre in the free space. That geodesic is computed
+exactly on a visibility graph: the free space is eroded by half the AGV's width (so the centre
+may go anywhere in it), and the shortest path in a polygonal domain bends only at its
+vertices, so the vertices plus the stations, joined wherever a straight segment stays inside,
+contain it. Rounded corners of the erosion are approximated by few segments (`QUAD_SEGS`),
+which may make the geodesic a few millimetres long, never short.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Any
+
+import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import LineString
+from shapely.geometry.base import BaseGeometry
+from shapely.geometry.polygon import orient
+
+from warehouse.agv import AGV, AgvSpec
+from warehouse.mapfile import MapBundle
+from warehouse.model import NodeKind, Point, Warehouse
+
+QUAD_SEGS = 2
+
+
+def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
+    """The figures named in the module docstring plus counts; lengths in metres."""
+    warehouse = bundle.warehouse
+    free = bundle.floorplan.free_space
+    return {
+        "map": str(bundle.path),
+        "nodes": len(warehouse.nodes),
+        "lanes": len(warehouse.lanes),
+        "total_lane_length_m": round(warehouse.total_lane_length_m, 3),
+        "stations": {
+            str(kind): len(warehouse.stations(kind))
+            for kind in (NodeKind.LOADING, NodeKind.UNLOADING, NodeKind.DOCK)
+        },
+        "all_stations_reachable_from_every_dock": all_reachable(warehouse),
+        "min_wall_clearance_m": round(min_wall_clearance(warehouse, free), 3),
+        "normalised_mean_shortest_path": round(
+            normalised_mean_shortest_path(warehouse, free, agv), 4
+        ),
+        "build_s": round(bundle.build_s, 4),
+    }
+
+
+def all_reachable(warehouse: Warehouse) -> bool:
+    stations = [node.id for node in warehouse.nodes.values() if node.is_station]
+    return all(
+        nx.has_path(warehouse.graph, dock.id, station)
+        for dock in warehouse.docks
+        for station in stations
+    )
+
+
+def min_wall_clearance(warehouse: Warehouse, free: BaseGeometry) -> float:
+    """Smallest distance from any lane to any wall, obstacle or the floor's edge."""
+    lines = [LineString(lane.geometry) for lane in warehouse.lanes.values()]
+    if not lines:
+        return math.inf
+    return float(np.min(shapely.distance(np.array(lines), free.boundary)))
+
+
+def normalised_mean_shortest_path(
+    warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec = AGV
+) -> float:
+    """Mean over station pairs of lane-graph distance / free-space geodesic distance."""
+    stations = sorted((n for n in warehouse.nodes.values() if n.is_station), key=lambda n: n.id)
+    if len(stations) < 2:
+        return 1.0
+    space = free.buffer(-agv.width_m / 2, quad_segs=QUAD_SEGS)
+    geodesic = _visibility_distances(space, [n.position for n in stations])
+    ratios = []
+    lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.graph))
+    for i, j in itertools.combinations(range(len(stations)), 2):
+        straight = geodesic[i].get(j)
+        through_lanes = lengths[stations[i].id].get(stations[j].id)
+        if straight and through_lanes is not None and straight > 1e-9:
+            ratios.append(through_lanes / straight)
+    return float(np.mean(ratios)) if ratios else math.nan
+
+
+def _visibility_distances(space: BaseGeometry, points: list[Point]) -> dict[int, dict[int, float]]:
+    corners, before, after = _reflex_vertices(space)
+    count = len(points)
+    coords = np.vstack([np.asarray(points, dtype=float).reshape(-1, 2), corners])
+    # stations have no neighbours: give them their own position, which every test passes
+    prev = np.vstack([coords[:count], before])
+    nxt = np.vstack([coords[:count], after])
+    i, j = np.triu_indices(len(coords), k=1)
+    keep = _tangent(coords, prev, nxt, i, j) & _tangent(coords, prev, nxt, j, i)
+    i, j = i[keep], j[keep]
+    segments = shapely.linestrings(np.stack([coords[i], coords[j]], axis=1))
+    shapely.prepare(space)
+    visible = shapely.covers(space, segments)
+    graph = nx.Graph()
+    graph.add_nodes_from(range(len(coords)))
+    lengths = np.hypot(*(coords[i] - coords[j]).T)
+    for a, b, length in zip(i[visible], j[visible], lengths[visible], strict=True):
+        graph.add_edge(int(a), int(b), weight=float(length))
+    return {
+        a: {b: d for b, d in nx.single_source_dijkstra_path_length(graph, a).items() if b < count}
+        for a in range(count)
+    }
+
+
+def _tangent(
+    coords: np.ndarray, prev: np.ndarray, nxt: np.ndarray, i: np.ndarray, j: np.ndarray
+) -> np.ndarray:
+    """A shortest path only leaves a corner along a line with both neighbours on one side."""
+    d = coords[j] - coords[i]
+    p, n = prev[i] - coords[i], nxt[i] - coords[i]
+    side_p = d[:, 0] * p[:, 1] - d[:, 1] * p[:, 0]
+    side_n = d[:, 0] * n[:, 1] - d[:, 1] * n[:, 0]
+    return side_p * side_n >= -1e-12
+
+
+def _reflex_vertices(space: BaseGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vertices where the free space turns inward (the only places a shortest path bends),
+    with their ring neighbours before and after."""
+    found: list[np.ndarray] = [np.empty((0, 2))] * 3
+    parts: list[list[np.ndarray]] = [[], [], []]
+    for polygon in shapely.get_parts(space):
+        if polygon.geom_type != "Polygon":
+            continue
+        polygon = orient(polygon, 1.0)  # interior on the left of every ring
+        for ring in (polygon.exterior, *polygon.interiors):
+            coords = np.asarray(ring.coords)[:-1]
+            before, after = np.roll(coords, 1, axis=0), np.roll(coords, -1, axis=0)
+            ab, bc = coords - before, after - coords
+            reflex = ab[:, 0] * bc[:, 1] - ab[:, 1] * bc[:, 0] < -1e-12
+            for store, values in zip(parts, (coords, before, after), strict=True):
+                store.append(values[reflex])
+    for k, store in enumerate(parts):
+        if store:
+            found[k] = np.vstack(store)
+    return found[0], found[1], found[2]
