@@ -1,9 +1,10 @@
 """Decision latency of the modified Banker's test on real fleet states, 4, 16 and 64 vehicles.
 
 Run `python -m bench.decision_latency`; prints JSON. For each fleet size a WAREHOUSim run on a
-large map records every `admits_move(state, vehicle)` question the supervisor asks (the real
-states of a busy fleet, with routes, queues and stations taken). Afterwards each recorded
-question is timed alone, best of a few repeats, with `time.perf_counter_ns`; the JSON gives the
+large map records the first `SAMPLES` `admits_move(state, vehicle)` questions the supervisor asks
+(the real states of a fleet at work, with routes, queues and stations taken) and then stops: a
+whole run with 64 vehicles takes too long. Afterwards each recorded question is timed alone,
+best of a few repeats, with `time.perf_counter_ns`; the JSON gives the
 median and the 99th percentile in microseconds, and which map was used: `maps/large.mif` when it
 has a dock for every vehicle, otherwise a large synthetic grid (`warehouse.synthetic`).
 """
@@ -36,19 +37,25 @@ SYNTHETIC = GridSpec(
     columns=20, rows=17, spacing_m=8.0, docks=64, loading=3, trucks=2, capacity=2, seed=1
 )
 PALLETS_PER_VEHICLE = 2
-MAX_SAMPLES = 3000
-REPEATS = 5
+SAMPLES = 200
+REPEATS = 3
+
+
+class _Enough(Exception):
+    """Raised by the recorder to end the simulation once it holds enough questions."""
 
 
 @dataclass
 class Recorder:
-    """Stands in for the supervisor's policy and keeps every move question it is asked."""
+    """Stands in for the supervisor's policy and keeps the first SAMPLES move questions."""
 
     policy: ModifiedBankers = field(default_factory=ModifiedBankers)
     name: str = "modified_bankers"
     asked: list[tuple[FleetState, str]] = field(default_factory=list)
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
+        if len(self.asked) >= SAMPLES:
+            raise _Enough
         self.asked.append((state, vehicle))
         return self.policy.admits_move(state, vehicle)
 
@@ -92,12 +99,15 @@ def record(vehicles: int) -> tuple[list[tuple[FleetState, str]], str, dict[str, 
     engine = Engine(warehouse, orders, docks, config)
     recorder = Recorder()
     engine.supervisor.policy = recorder
-    outcome = engine.run()
-    rng = random.Random(0)
-    asked = recorder.asked
-    samples = asked if len(asked) <= MAX_SAMPLES else rng.sample(asked, MAX_SAMPLES)
-    run = {"finished": outcome.finished, "makespan_s": round(outcome.makespan_s, 1)}
-    return samples, source, run
+    try:
+        outcome = engine.run()
+        run = {"finished": outcome.finished, "makespan_s": round(outcome.makespan_s, 1)}
+    except _Enough:
+        run = {
+            "stopped_at_s": round(engine.now, 1),
+            "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
+        }
+    return recorder.asked, source, run
 
 
 def time_decisions(samples: list[tuple[FleetState, str]]) -> list[float]:

@@ -64,8 +64,18 @@ def main() -> None:
         entry["makespan_ratio_to_default"] = round(
             entry["makespan_s"]["mean"] / base["makespan_s"]["mean"], 3
         )
-    print(json.dumps({"benchmark": "sweep", "runs": len(results), "seeds_per_combination": seeds,
-                      "scenarios": list(SCENARIOS), "summary": summary}, indent=2))
+    print(
+        json.dumps(
+            {
+                "benchmark": "sweep",
+                "runs": len(results),
+                "seeds_per_combination": seeds,
+                "scenarios": list(SCENARIOS),
+                "summary": summary,
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

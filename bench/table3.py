@@ -37,11 +37,11 @@ def main() -> None:
     for name, paper in PAPER_WHSIM.items():
         ours = run_scenario(name)
         rows[name] = {
-            "ours": {k: ours[k] for k in (*KEYS, "pallets_delivered", "lower_bound_s", "moves_held")},
-            "paper": paper,
-            "ratio": {
-                k: round(ours[k] / paper[k], 3) if paper[k] else None for k in KEYS
+            "ours": {
+                k: ours[k] for k in (*KEYS, "pallets_delivered", "lower_bound_s", "moves_held")
             },
+            "paper": paper,
+            "ratio": {k: round(ours[k] / paper[k], 3) if paper[k] else None for k in KEYS},
             "clean": is_clean(ours),
             "parameters": ours["parameters"],
             "timing": ours["timing"],

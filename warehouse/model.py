@@ -148,7 +148,9 @@ class Warehouse:
         """The lanes and the stations a node path uses; cached, the scheduler asks often."""
         cached = self._path_cache.get(path)
         if cached is None:
-            lanes = frozenset(self.lane_between(u, v).id for u, v in zip(path, path[1:], strict=False))
+            lanes = frozenset(
+                self.lane_between(u, v).id for u, v in zip(path, path[1:], strict=False)
+            )
             stations = frozenset(n for n in path if self.nodes[n].is_station)
             cached = self._path_cache[path] = (lanes, stations)
         return cached
@@ -208,7 +210,10 @@ class Warehouse:
             features.append(
                 {
                     "type": "Feature",
-                    "geometry": {"type": "LineString", "coordinates": [list(p) for p in lane.geometry]},
+                    "geometry": {
+                        "type": "LineString",
+                        "coordinates": [list(p) for p in lane.geometry],
+                    },
                     "properties": {
                         "id": lane.id,
                         "from": lane.a,

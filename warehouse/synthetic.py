@@ -35,7 +35,9 @@ def grid_warehouse(spec: GridSpec) -> Warehouse:
     for c in range(spec.columns):
         for r in range(spec.rows):
             node_id = f"n{c}_{r}"
-            nodes[node_id] = Node(node_id, NodeKind.INTERSECTION, c * spec.spacing_m, r * spec.spacing_m)
+            nodes[node_id] = Node(
+                node_id, NodeKind.INTERSECTION, c * spec.spacing_m, r * spec.spacing_m
+            )
     grid = nx.grid_2d_graph(spec.columns, spec.rows)
     edges = sorted(grid.edges())
     rng.shuffle(edges)
@@ -57,7 +59,9 @@ def grid_warehouse(spec: GridSpec) -> Warehouse:
     )
     anchors = _border(spec.columns, spec.rows)
     if len(stations) > len(anchors):
-        raise ValueError(f"{len(stations)} stations do not fit on a {spec.columns}x{spec.rows} grid")
+        raise ValueError(
+            f"{len(stations)} stations do not fit on a {spec.columns}x{spec.rows} grid"
+        )
     rng.shuffle(anchors)
     for (name, kind, pallet), (c, r) in zip(stations, anchors, strict=False):
         anchor = nodes[f"n{c}_{r}"]
@@ -70,7 +74,12 @@ def grid_warehouse(spec: GridSpec) -> Warehouse:
 
 
 def _border(columns: int, rows: int) -> list[tuple[int, int]]:
-    return [(c, r) for c in range(columns) for r in range(rows) if c in (0, columns - 1) or r in (0, rows - 1)]
+    return [
+        (c, r)
+        for c in range(columns)
+        for r in range(rows)
+        if c in (0, columns - 1) or r in (0, rows - 1)
+    ]
 
 
 def _outward(c: int, r: int, columns: int, rows: int) -> tuple[int, int]:

@@ -39,6 +39,7 @@ def makespan_lower_bound(
             continue
         first_reach = min(distance(d, m.loading_station) for d in docks for m in groups[0])
         chains.append(
-            first_reach / speed_m_s + sum(min(carry(m) for m in g) + len(g) * drop_s for g in groups)
+            first_reach / speed_m_s
+            + sum(min(carry(m) for m in g) + len(g) * drop_s for g in groups)
         )
     return max([work, *chains])

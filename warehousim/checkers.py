@@ -30,7 +30,9 @@ class Violation:
 @dataclass
 class LaneOccupancy:
     warehouse: Warehouse
-    on_lane: dict[str, list[tuple[str, str]]] = field(default_factory=dict)  # lane -> (vehicle, toward)
+    on_lane: dict[str, list[tuple[str, str]]] = field(
+        default_factory=dict
+    )  # lane -> (vehicle, toward)
     violations: list[Violation] = field(default_factory=list)
     peak: dict[str, int] = field(default_factory=dict)  # lane -> most vehicles on it at once
 
@@ -63,7 +65,10 @@ def _corners(pose: Pose, agv: AgvSpec) -> list[tuple[float, float]]:
     x, y, h = pose
     c, s = math.cos(h), math.sin(h)
     hl, hw = agv.length_m / 2, agv.width_m / 2
-    return [(x + c * dx - s * dy, y + s * dx + c * dy) for dx, dy in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]
+    return [
+        (x + c * dx - s * dy, y + s * dx + c * dy)
+        for dx, dy in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))
+    ]
 
 
 def footprints_overlap(a: Pose, b: Pose, agv: AgvSpec, tolerance: float = 1e-3) -> bool:

@@ -52,5 +52,7 @@ def run(args: argparse.Namespace) -> int:
         if result["deadlock_detail"]:
             print(f"deadlock: {result['deadlock_detail']}")
         for violation in result["safety_violations"][:10]:
-            print(f"violation at {violation['time']:.1f}s: {violation['kind']}: {violation['detail']}")
+            print(
+                f"violation at {violation['time']:.1f}s: {violation['kind']}: {violation['detail']}"
+            )
     return 0 if is_clean(result) else 1

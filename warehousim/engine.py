@@ -129,7 +129,9 @@ class Engine:
                 self._wake(self.vehicles[subject])
             self._reschedule()
         metrics = self.supervisor.metrics
-        violations = self.occupancy.violations + self.footprints.violations + self.loading.violations
+        violations = (
+            self.occupancy.violations + self.footprints.violations + self.loading.violations
+        )
         return SimOutcome(
             makespan_s=metrics.last_delivery_s,
             end_s=self.now,
@@ -224,7 +226,9 @@ class Engine:
             self.log({"t": round(event.time, 3), "event": type(event).__name__, **_fields(event)})
         for output in self.supervisor.handle(event):
             if self.log:
-                self.log({"t": round(self.now, 3), "output": type(output).__name__, **_fields(output)})
+                self.log(
+                    {"t": round(self.now, 3), "output": type(output).__name__, **_fields(output)}
+                )
             self._execute(output)
         deadline = self.supervisor.next_deadline()
         if deadline is not None and deadline > self.now:
@@ -272,7 +276,12 @@ class Engine:
             self.footprints.check(t, poses)
             if self.log and t >= self._next_pose_log - 1e-9:
                 self._next_pose_log = t + self.config.pose_log_dt
-                self.log({"t": round(t, 3), "poses": {k: [round(c, 3) for c in p] for k, p in poses.items()}})
+                self.log(
+                    {
+                        "t": round(t, 3),
+                        "poses": {k: [round(c, 3) for c in p] for k, p in poses.items()},
+                    }
+                )
             self._next_sample += self.config.sample_dt
 
 

@@ -45,7 +45,9 @@ class Profile:
     phases: tuple[Phase, ...]
 
     @classmethod
-    def stop_at(cls, t0: float, s0: float, v0: float, target: float, vmax: float, accel: float) -> Profile:
+    def stop_at(
+        cls, t0: float, s0: float, v0: float, target: float, vmax: float, accel: float
+    ) -> Profile:
         """Fastest motion that stops exactly at `target` within the speed and accel limits.
 
         If the vehicle cannot stop in time at `accel` (a target moved closer), it brakes harder:

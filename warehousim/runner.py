@@ -21,7 +21,7 @@ from warehouse.model import Warehouse
 from warehouse.orders import load_order_file
 from warehouse.orders.missions import plan_missions
 from warehousim.bounds import makespan_lower_bound
-from warehousim.engine import Engine, SimConfig, TruckOrder
+from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("s1", "s2", "s3")
@@ -61,22 +61,28 @@ def run_simulation(
     config: SimConfig | None = None,
 ) -> dict[str, Any]:
     if planner not in PLANNER_NAMES:
-        raise InputError("--planner", f"unknown planner {planner!r}; choose one of {', '.join(PLANNER_NAMES)}")
+        raise InputError(
+            "--planner", f"unknown planner {planner!r}; choose one of {', '.join(PLANNER_NAMES)}"
+        )
     if policy not in POLICY_NAMES:
-        raise InputError("--policy", f"unknown policy {policy!r}; choose one of {', '.join(POLICY_NAMES)}")
+        raise InputError(
+            "--policy", f"unknown policy {policy!r}; choose one of {', '.join(POLICY_NAMES)}"
+        )
     bundle = load_map(map_path)
     warehouse = bundle.warehouse
     orders = load_truck_orders(order_paths, warehouse)
     docks = [d.id for d in warehouse.docks]
     count = len(docks) if vehicles is None else vehicles
     if not 1 <= count <= len(docks):
-        raise InputError(str(map_path), f"{count} vehicles asked for, the map has {len(docks)} docks")
+        raise InputError(
+            str(map_path), f"{count} vehicles asked for, the map has {len(docks)} docks"
+        )
     config = config or SimConfig()
     config = replace(
         config,
         supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
     )
-    writer = (lambda record: log.write(json.dumps(record) + "\n")) if log else None
+    writer = _line_writer(log) if log else None
     header = {
         "header": "loadmaster-run",
         "source": "warehousim",
@@ -118,7 +124,9 @@ def run_simulation(
         + sum(1 for v in outcome.violations if v.kind == "loading-order"),
         "safety_violations": [asdict(v) for v in outcome.violations],
         "lower_bound_s": round(lower, 2),
-        "gap_to_lower_bound_pct": round(100 * (outcome.makespan_s / lower - 1), 2) if lower else None,
+        "gap_to_lower_bound_pct": round(100 * (outcome.makespan_s / lower - 1), 2)
+        if lower
+        else None,
         "decisions": metrics.decisions,
         "moves_held": metrics.moves_held,
         "min_center_distance_m": round(outcome.min_center_distance_m, 3),
@@ -147,6 +155,13 @@ def is_clean(result: dict[str, Any]) -> bool:
         and result["order_violations"] == 0
         and result["pallets_delivered"] == result["pallets_ordered"]
     )
+
+
+def _line_writer(stream: IO[str]) -> LogSink:
+    def write(record: dict[str, Any]) -> None:
+        stream.write(json.dumps(record) + "\n")
+
+    return write
 
 
 def _jsonable(value: Any) -> Any:

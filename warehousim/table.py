@@ -42,4 +42,6 @@ def row(label: str, result: dict[str, Any]) -> tuple[str, ...]:
 def render(rows: Sequence[tuple[str, ...]]) -> str:
     table = [COLUMNS, *rows]
     widths = [max(len(r[i]) for r in table) for i in range(len(COLUMNS))]
-    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)) for r in table)
+    return "\n".join(
+        "  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)) for r in table
+    )

@@ -84,8 +84,15 @@ class SimVehicle:
         return min(self.release_end, self.leader_limit)
 
     # --- commands ----------------------------------------------------------------------
-    def release(self, t: float, points: list[tuple[float, float]], stop_back: float, node: str,
-                enters_station: bool, cleared: tuple[str, float] | None) -> None:
+    def release(
+        self,
+        t: float,
+        points: list[tuple[float, float]],
+        stop_back: float,
+        node: str,
+        enters_station: bool,
+        cleared: tuple[str, float] | None,
+    ) -> None:
         """Extend the track by `points` and release it up to `stop_back` before its end."""
         s_before = self.s(t)
         start_of_new = self.track.length
@@ -190,11 +197,8 @@ class SimVehicle:
         ):
             self.arrived_sent = True
             out.append(("arrived", self.release_node))
-        if not self.in_front_sent and self.ahead == 0 and not self.marks:
-            if s_now >= self.release_end - self.approach_distance - 1e-6:
-                self.in_front_sent = True
-                out.append(("in_front", self.release_node))
+        close = s_now >= self.release_end - self.approach_distance - 1e-6
+        if not self.in_front_sent and self.ahead == 0 and not self.marks and close:
+            self.in_front_sent = True
+            out.append(("in_front", self.release_node))
         return out
-
-    def stopped_at_release(self, t: float) -> bool:
-        return math.isclose(self.s(t), self.release_end, abs_tol=1e-6)

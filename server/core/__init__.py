@@ -1,1 +1,1 @@
-"""The sans-I/O supervisor core: decisions from events and a timestamp, never a socket or a clock."""
+"""The sans-I/O supervisor core: decisions from events and timestamps, no sockets or clocks."""

@@ -52,7 +52,9 @@ class MissionBook:
         self.orders: dict[str, OrderProgress] = {}
         self._missions: dict[str, Mission] = {}
 
-    def add(self, order_id: str, groups: tuple[tuple[Mission, ...], ...], delivered: frozenset[str]) -> None:
+    def add(
+        self, order_id: str, groups: tuple[tuple[Mission, ...], ...], delivered: frozenset[str]
+    ) -> None:
         if order_id in self.orders:
             raise ValueError(f"order {order_id} exists already")
         groups = tuple(g for g in groups if g)

@@ -84,7 +84,9 @@ class Supervisor:
         self.config = config or SupervisorConfig()
         self.router = Router(warehouse, k=self.config.k_routes)
         self.policy = make_policy(self.config.policy)
-        self.planner = make_planner(self.config.planner, seed=self.config.seed, **self.config.planner_params)
+        self.planner = make_planner(
+            self.config.planner, seed=self.config.seed, **self.config.planner_params
+        )
         self.fleet = FleetState.build(warehouse, {}, {})
         self.vehicles: dict[str, VehicleRecord] = {}
         self.book = MissionBook()
@@ -175,7 +177,11 @@ class Supervisor:
         self.metrics.add_vehicle(event.vehicle, self.now)
         if event.position is not None and event.position != AtStation(event.dock):
             record.phase, record.parked_since = Phase.HOMING, None
-            head = event.position.node if isinstance(event.position, AtStation) else event.position.toward
+            head = (
+                event.position.node
+                if isinstance(event.position, AtStation)
+                else event.position.toward
+            )
             path = self.router.shortest_path(head, event.dock)
             self.fleet = self.fleet.with_path(event.vehicle, path, event.position)
             record.ready = isinstance(event.position, AtStation)
@@ -204,7 +210,11 @@ class Supervisor:
         self.tails.pop(vehicle, None)
         if self.fleet.positions.get(vehicle) != AtStation(station):
             raise ValueError(f"{vehicle} reports arrival at {station} but was not sent there")
-        if record.mission and station == record.mission.loading_station and record.phase == Phase.TO_PICKUP:
+        if (
+            record.mission
+            and station == record.mission.loading_station
+            and record.phase == Phase.TO_PICKUP
+        ):
             record.phase = Phase.LOADING
             self._try_lift(record)
         elif record.mission and station == record.mission.truck and record.phase == Phase.TO_DROP:
@@ -240,8 +250,14 @@ class Supervisor:
         self.metrics.delivered(self.now, delivery.in_order)
         self._out.append(
             cmd.Delivered(
-                vehicle, mission.id, mission.order_id, mission.truck, mission.pallet,
-                mission.stop, delivery.sequence, delivery.in_order,
+                vehicle,
+                mission.id,
+                mission.order_id,
+                mission.truck,
+                mission.pallet,
+                mission.stop,
+                delivery.sequence,
+                delivery.in_order,
             )
         )
         if delivery.order_done:
@@ -280,9 +296,10 @@ class Supervisor:
 
     def _waiting_for_pallet(self, station: str) -> Iterator[VehicleRecord]:
         for record in self.vehicles.values():
-            if record.phase == Phase.LOADING and not record.busy and record.mission:
-                if record.mission.loading_station == station:
-                    yield record
+            mission = record.mission
+            loading_here = mission is not None and mission.loading_station == station
+            if record.phase == Phase.LOADING and not record.busy and loading_here:
+                yield record
 
     def _hand_over_mission(self, record: VehicleRecord) -> None:
         """A vehicle lost for too long gives its mission back (its pallet, if any, is lost)."""
@@ -328,7 +345,11 @@ class Supervisor:
         self._unproductive_plan = None if decision else key
         for vehicle, mission_id in sorted(decision.items()):
             record = self.vehicles[vehicle]
-            record.mission, record.phase, record.needs_route = by_id[mission_id], Phase.TO_PICKUP, True
+            record.mission, record.phase, record.needs_route = (
+                by_id[mission_id],
+                Phase.TO_PICKUP,
+                True,
+            )
 
     def _start_node(self, record: VehicleRecord) -> str:
         if record.mission is not None:
@@ -394,15 +415,17 @@ class Supervisor:
         """The physical locks the policy does not model: nodes being crossed, tails on lanes."""
         position = self.fleet.positions[vehicle]
         target = self.fleet.next_step(vehicle)
-        crossing = target.node if isinstance(target, AtStation) else (
-            position.node if isinstance(position, AtStation) else position.toward
+        crossing = (
+            target.node
+            if isinstance(target, AtStation)
+            else (position.node if isinstance(position, AtStation) else position.toward)
         )
         holder = self.node_locks.get(crossing)
         if holder is not None and holder != vehicle:
             return Verdict(False, f"{crossing} is being cleared by {holder}")
         if isinstance(target, OnLane):
             lane = self.warehouse.lanes[target.lane]
-            tails = [v for v, (l, _) in self.tails.items() if l == target.lane and v != vehicle]
+            tails = [v for v, (on, _) in self.tails.items() if on == target.lane and v != vehicle]
             queued = len(self.fleet.queues.get(target.lane, ()))
             if tails and queued + len(tails) >= lane.capacity:
                 return Verdict(False, f"lane {target.lane} is being cleared by {', '.join(tails)}")
@@ -424,11 +447,15 @@ class Supervisor:
         self.metrics.drove(record.id, lane.length_m)
         if isinstance(position, AtStation):
             self.node_locks[position.node] = record.id
-            self._out.append(cmd.Proceed(record.id, "depart", position.node, lane.id, target.toward))
+            self._out.append(
+                cmd.Proceed(record.id, "depart", position.node, lane.id, target.toward)
+            )
         else:
             self.node_locks[position.toward] = record.id
             self.tails[record.id] = (position.lane, position.toward)
-            self._out.append(cmd.Proceed(record.id, "cross", position.toward, lane.id, target.toward))
+            self._out.append(
+                cmd.Proceed(record.id, "cross", position.toward, lane.id, target.toward)
+            )
 
     def _hold(self, record: VehicleRecord, verdict: Verdict) -> None:
         if record.held is None:

@@ -15,7 +15,9 @@ from warehousim.engine import TruckOrder as SimOrder
 OrderMaker = Callable[[Warehouse, str, str, list[dict[str, int]]], SimOrder]
 
 
-def _make_order(warehouse: Warehouse, order_id: str, truck: str, stops: list[dict[str, int]]) -> SimOrder:
+def _make_order(
+    warehouse: Warehouse, order_id: str, truck: str, stops: list[dict[str, int]]
+) -> SimOrder:
     order = TruckOrder(id=order_id, truck=truck, stops=[Stop(pallets=p) for p in stops])
     groups = plan_missions(order, order_id, warehouse)
     return SimOrder(order_id, tuple(tuple(g) for g in groups))

@@ -73,7 +73,18 @@ def test_same_inputs_give_the_same_run(grid, scenario_s2_orders):
 def test_log_records_events_outputs_and_poses(grid, scenario_s2_orders):
     records = []
     simulate(grid, scenario_s2_orders, log=records.append)
-    kinds = {r.get("event") or r.get("output") or ("poses" if "poses" in r else "?") for r in records}
-    assert {"InFront", "Cleared", "Arrived", "Lifted", "Dropped", "Proceed", "Delivered", "poses"} <= kinds
+    kinds = {
+        r.get("event") or r.get("output") or ("poses" if "poses" in r else "?") for r in records
+    }
+    assert {
+        "InFront",
+        "Cleared",
+        "Arrived",
+        "Lifted",
+        "Dropped",
+        "Proceed",
+        "Delivered",
+        "poses",
+    } <= kinds
     times = [r["t"] for r in records]
     assert times == sorted(times)

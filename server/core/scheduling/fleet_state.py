@@ -173,7 +173,9 @@ class FleetState:
                 if path[0] != position.node:
                     raise ValueError(f"{vehicle} stands at {position.node} but heads to {path[0]}")
                 if position.node in seen_stations:
-                    raise ValueError(f"{vehicle} and {seen_stations[position.node]} share a station")
+                    raise ValueError(
+                        f"{vehicle} and {seen_stations[position.node]} share a station"
+                    )
                 seen_stations[position.node] = vehicle
             elif path[0] != position.toward:
                 raise ValueError(f"{vehicle} drives to {position.toward} but heads to {path[0]}")
@@ -183,6 +185,6 @@ class FleetState:
             lane = self.warehouse.lanes[lane_id]
             if len(queue) > lane.capacity:
                 raise ValueError(f"lane {lane_id} holds {len(queue)} > capacity {lane.capacity}")
-            heads = {self.positions[v].toward for v in queue if isinstance(self.positions[v], OnLane)}
+            heads = {p.toward for v in queue if isinstance(p := self.positions[v], OnLane)}
             if len(heads) > 1:
                 raise ValueError(f"lane {lane_id} has vehicles driving both ways")
