@@ -6,6 +6,10 @@ driver reports, plus a POSE heartbeat when idle. The connection task connects, s
 waits for WELCOME, feeds received bytes to a `VehicleSide` session and hands its commands to the
 driver; when the supervisor goes away it reconnects with exponential backoff. The vehicle's
 physical state outlives connections: it drives on to the end of what was released and stops.
+
+When a command finishes, the physics pauses until the supervisor's next command (or
+`reply_wait_s`) and then catches up with the wall clock, so the round trip costs the vehicle
+no simulated time: at 50x a 20 ms answer would otherwise be a second of braking.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import math
 import time
 from dataclasses import dataclass
 
@@ -29,6 +34,7 @@ from protocol.messages import (
     Fail,
     GoTo,
     Lift,
+    Pose,
     Stop,
     VehicleMessage,
     Welcome,
@@ -58,8 +64,12 @@ class AgentConfig:
     backoff_max_s: float = 5.0
     connect_timeout_s: float = 5.0
     write_timeout_s: float = 5.0
-    lost_after_s: float = 5.0
+    # Brake and reconnect after this much silence from the supervisor. Off by default: the
+    # supervisor PINGs only a vehicle that is silent, so one that sends heartbeats may hear
+    # nothing for minutes while it waits for a grant or drives a long released path.
+    lost_after_s: float = math.inf
     max_lag_s: float = 0.5  # wall seconds of physics the clock catches up at most
+    reply_wait_s: float = 0.1  # physics pause after a DONE while the supervisor answers
 
 
 class AgentRefused(Exception):
@@ -72,20 +82,21 @@ class _Link:
     def __init__(self, session: VehicleSide, writer: asyncio.StreamWriter) -> None:
         self.session = session
         self.writer = writer
-        self.last_sent = time.monotonic()
+        self.last_pose_at = time.monotonic()  # wall time of the last POSE, for heartbeats
 
     def send(self, messages: list[VehicleMessage]) -> None:
         if self.session.should_close:
             return
         for message in messages:
             self.session.send(message)
+            if isinstance(message, Pose):
+                self.last_pose_at = time.monotonic()
         self.flush()
 
     def flush(self) -> None:
         data = self.session.data_to_send()
         if data and not self.writer.is_closing():
             self.writer.write(data)
-            self.last_sent = time.monotonic()
 
 
 class Agent:
@@ -101,6 +112,7 @@ class Agent:
         self._wall_base = time.monotonic()
         self._stopping = asyncio.Event()
         self._welcomed = asyncio.Event()
+        self._commanded = asyncio.Event()  # set whenever a command arrives
 
     @property
     def driver(self) -> VehicleDriver | None:
@@ -232,6 +244,7 @@ class Agent:
         match event:
             case GoTo() | Lift() | Drop() | Stop():
                 log.debug("received %s", event)
+                self._commanded.set()
                 if self._driver is not None and self._link is not None:
                     self._link.send(self._driver.accept(event))
             case Error(code=code, text=text):
@@ -244,38 +257,61 @@ class Agent:
                 log.warning("supervisor line %s broke the protocol: %s", line, error.detail)
 
     async def _clock(self) -> None:
-        """Step the physics in scaled real time and keep the supervisor informed."""
+        """Step the physics in scaled real time and keep the supervisor informed.
+
+        After a tick that finished a command the physics waits (up to `reply_wait_s` of wall
+        time) for the supervisor's next command and then catches up, so the supervisor's
+        latency costs the vehicle no simulated time even at a large speed-up.
+        """
         config = self._config
         await self._welcomed.wait()
         while True:
-            await asyncio.sleep(config.tick_s)
-            driver = self._driver
-            if driver is None:
-                continue
-            now = time.monotonic()
-            target = self._sim_base + self._scale * (now - self._wall_base)
-            if target - driver.vehicle.time > self._scale * config.max_lag_s:
-                self._sim_base = driver.vehicle.time
-                self._wall_base = now
-                target = driver.vehicle.time + self._scale * config.tick_s
-            messages = driver.advance(target)
-            for message in messages:
-                if isinstance(message, Done | Fail):
-                    log.debug("t=%.2f %s", driver.vehicle.time, message)
-                if isinstance(message, Contact):
-                    x, y, _ = driver.vehicle.pose
-                    log.warning("wall contact %d at (%.2f, %.2f)", message.count, x, y)
-            link = self._link
-            if link is None:
-                continue
-            if link.session.is_lost(now):
-                log.warning("nothing heard from the supervisor: braking, reconnecting")
-                driver.hold()
-                link.writer.close()
-                continue
-            if not messages and now - link.last_sent >= config.heartbeat_s:
-                messages = [driver.pose()]
-            await self._send(link, messages)
+            if await self._tick():
+                with contextlib.suppress(TimeoutError):
+                    async with asyncio.timeout(config.reply_wait_s):
+                        await self._commanded.wait()
+            else:
+                await asyncio.sleep(config.tick_s)
+
+    async def _tick(self) -> bool:
+        """Advance the physics to the wall clock and send; True if a command finished."""
+        config = self._config
+        driver = self._driver
+        if driver is None:
+            return False
+        now = time.monotonic()
+        target = self._sim_base + self._scale * (now - self._wall_base)
+        if target - driver.vehicle.time > self._scale * config.max_lag_s:
+            self._sim_base = driver.vehicle.time
+            self._wall_base = now
+            target = driver.vehicle.time + self._scale * config.tick_s
+        messages = driver.advance(target)
+        finished = any(isinstance(m, Done | Fail) for m in messages)
+        self._log(driver, messages)
+        link = self._link
+        if link is None:
+            return False
+        if link.session.is_lost(now):
+            log.warning("nothing heard from the supervisor: braking, reconnecting")
+            driver.hold()
+            link.writer.close()
+            return False
+        posed = any(isinstance(m, Pose) for m in messages)
+        if not posed and now - link.last_pose_at >= config.heartbeat_s:
+            messages.append(driver.pose())
+        if finished:
+            self._commanded.clear()
+        await self._send(link, messages)
+        return finished
+
+    @staticmethod
+    def _log(driver: VehicleDriver, messages: list[VehicleMessage]) -> None:
+        for message in messages:
+            if isinstance(message, Done | Fail):
+                log.debug("t=%.2f %s", driver.vehicle.time, message)
+            elif isinstance(message, Contact) and message.count:
+                x, y, _ = driver.vehicle.pose
+                log.warning("wall contact %d at (%.2f, %.2f)", message.count, x, y)
 
     async def _send(self, link: _Link, messages: list[VehicleMessage]) -> None:
         try:

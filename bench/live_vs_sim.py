@@ -28,8 +28,7 @@ def live(scenario: str, speed: float) -> dict[str, Any]:
     """One live run at `speed` simulated seconds per wall second; its /status and wall time."""
     started = time.perf_counter()
     with live_stack(scenario, speed) as stack:
-        post_orders(stack.service, stack.order_paths)
-        status = follow(stack)
+        status = follow(stack, post_orders(stack.service, stack.order_paths))
     wall_s = time.perf_counter() - started
     return {"speed": speed, "wall_s": round(wall_s, 2), **status}
 

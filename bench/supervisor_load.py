@@ -2,9 +2,9 @@
 
 Run `python -m bench.supervisor_load [--vehicles 200] [--seconds 10]`; prints JSON. The
 supervisor runs in a child process (this script with `--serve`), so its CPU time and resident
-memory are its own (read from /proc). The map is synthetic: a row of intersections 4 m apart
-with two docks hung off each (one per vehicle, so every vehicle registers with its own dock;
-the real maps have far fewer docks), four loading stations and two trucks. The vehicles are
+memory are its own (read from /proc). The map is synthetic (`docked_grid`): a square grid of
+intersections with two docks hung off each, so every vehicle registers with its own dock (the
+real maps have far fewer docks), four loading stations and two trucks. The vehicles are
 scripted: they jump to each GOTO's end and answer DONE at once, LIFT/DROP too. Latency is the
 wall time from a vehicle's DONE to the next command line it receives, counted when that comes
 within 1 s (DONEs that release nothing, such as a cleared node, have no reply).
@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -26,33 +27,45 @@ from pathlib import Path
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 
 
-def comb_warehouse(docks: int) -> Warehouse:
-    """A corridor of intersections with docks above and below, loading and trucks at the ends."""
-    columns = (docks + 1) // 2 + 2
+def docked_grid(docks: int) -> Warehouse:
+    """A square grid of intersections 6 m apart (lanes of capacity 4) with up to two docks
+    hung off every intersection, loading stations on the west side and trucks on the east."""
+    side = max(3, math.ceil(math.sqrt(docks / 2)))
     nodes: dict[str, Node] = {}
     lanes: dict[str, Lane] = {}
 
-    def add(node: Node, anchor: str | None, capacity: int = 1) -> None:
+    def add(node: Node, anchor: str | None = None, capacity: int = 1) -> None:
         nodes[node.id] = node
         if anchor is not None:
             a = nodes[anchor]
             lane_id = f"l{len(lanes) + 1}"
             lanes[lane_id] = Lane(lane_id, anchor, node.id, (a.position, node.position), capacity)
 
-    for c in range(columns):
-        add(Node(f"n{c}", NodeKind.INTERSECTION, 4.0 * c, 0.0), f"n{c - 1}" if c else None, 2)
+    for c in range(side):
+        for r in range(side):
+            add(Node(f"n{c}_{r}", NodeKind.INTERSECTION, 6.0 * c, 6.0 * r))
+            if c:
+                add(nodes.pop(f"n{c}_{r}"), f"n{c - 1}_{r}", 4)
+            if r:
+                a, b = nodes[f"n{c}_{r - 1}"], nodes[f"n{c}_{r}"]
+                lanes[f"l{len(lanes) + 1}"] = Lane(
+                    f"l{len(lanes) + 1}", a.id, b.id, (a.position, b.position), 4
+                )
     for i in range(docks):
-        c, side = 1 + i // 2, 1 if i % 2 == 0 else -1
-        add(
-            Node(f"Dock-{i + 1}", NodeKind.DOCK, 4.0 * c, 3.0 * side, name=f"Dock-{i + 1}"), f"n{c}"
-        )
+        anchor = nodes[f"n{(i // 2) % side}_{(i // 2) // side}"]
+        dx = 2.0 if i % 2 == 0 else -2.0
+        dock = Node(f"Dock-{i + 1}", NodeKind.DOCK, anchor.x + dx, anchor.y + 2.0)
+        add(dock, anchor.id)
     for k, pallet in enumerate("ABCD"):
-        add(Node(f"Loading-{pallet}", NodeKind.LOADING, -3.0, 4.0 * k - 6.0, pallet=pallet), "n0")
-    last = f"n{columns - 1}"
+        row = k * (side - 1) // 3
+        add(
+            Node(f"Loading-{pallet}", NodeKind.LOADING, -3.0, 6.0 * row, pallet=pallet), f"n0_{row}"
+        )
     for k in (1, 2):
-        x = 4.0 * (columns - 1) + 3.0
-        add(Node(f"Truck-{k}", NodeKind.UNLOADING, x, 3.0 * (2 * k - 3)), last)
-    return Warehouse(nodes, lanes, name=f"comb-{docks}")
+        row = (k - 1) * (side - 1)
+        x = 6.0 * (side - 1) + 3.0
+        add(Node(f"Truck-{k}", NodeKind.UNLOADING, x, 6.0 * row), f"n{side - 1}_{row}")
+    return Warehouse(nodes, lanes, name=f"docked-grid-{docks}")
 
 
 async def _serve(vehicles: int, db: Path) -> None:
@@ -62,7 +75,7 @@ async def _serve(vehicles: int, db: Path) -> None:
     from server.runtime import Service, ServiceSettings
     from server.store import Store
 
-    warehouse = comb_warehouse(vehicles)
+    warehouse = docked_grid(vehicles)
     settings = ServiceSettings(speed=20.0, planner="munkres", lost_after_s=30.0)
     app = create_app(lambda: Service(warehouse, None, Store(db), settings), "127.0.0.1", 0)
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
@@ -164,11 +177,11 @@ async def _drive(vehicles: int, seconds: float, pallets: int) -> dict[str, objec
                 "truck": "Truck-1",
                 "stops": [{"pallets": {"A": pallets // 2, "B": pallets - pallets // 2}}],
             }
-            async with httpx.AsyncClient(
-                base_url=f"http://127.0.0.1:{ports['http']}", timeout=30
-            ) as http:
+            base = f"http://127.0.0.1:{ports['http']}"
+            async with httpx.AsyncClient(base_url=base, timeout=30) as http:
                 await http.post("/orders", json=order)
-                await asyncio.gather(*runs)
+            await asyncio.gather(*runs)
+            async with httpx.AsyncClient(base_url=base, timeout=30) as http:
                 status = (await http.get("/status")).json()
             cpu1, rss = _proc(child.pid)
         finally:

@@ -66,15 +66,15 @@ def vmac2011() -> None:
         (30.0, 4.0, 30.3, 17.0),
     ]
     stations = {
-        "Dock-1": (3.0, 1.0),
-        "Dock-2": (5.5, 1.0),
-        "Dock-3": (8.0, 1.0),
-        "Dock-4": (10.5, 1.0),
-        "Loading-A": (1.0, 11.0),
-        "Loading-B": (1.0, 16.0),
-        "Loading-C": (1.0, 21.0),
-        "Truck-1": (35.4, 10.0),
-        "Truck-2": (35.4, 19.0),
+        "Dock-1": (4.0, 0.5),
+        "Dock-2": (7.0, 0.5),
+        "Dock-3": (10.0, 0.5),
+        "Dock-4": (13.0, 0.5),
+        "Loading-A": (0.5, 11.0),
+        "Loading-B": (0.5, 16.0),
+        "Loading-C": (0.5, 21.0),
+        "Truck-1": (35.5, 10.0),
+        "Truck-2": (35.5, 19.0),
     }
     objects = [Obj(("Room", "Floor"), rect=room)]
     objects += [Obj(("Wall", f"Wall-{i}"), rect=w) for i, w in enumerate(walls, start=1)]

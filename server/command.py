@@ -17,8 +17,7 @@ from fastapi import FastAPI
 from server.api import create_app
 from server.runtime import Service, ServiceSettings, open_log
 from server.store import Store
-from warehouse.lanegraph import build_warehouse
-from warehouse.mif import read_floorplan
+from warehouse.mapfile import load_map
 
 
 def settings_from(args: argparse.Namespace) -> ServiceSettings:
@@ -33,14 +32,18 @@ def settings_from(args: argparse.Namespace) -> ServiceSettings:
 
 
 def run(args: argparse.Namespace) -> int:
-    floorplan = read_floorplan(args.map)
-    warehouse = build_warehouse(floorplan)
+    bundle = load_map(args.map)
     settings = settings_from(args)
     log = open_log(args.log)
 
     def factory() -> Service:
         return Service(
-            warehouse, floorplan, Store(args.db), settings, map_name=args.map.stem, log=log
+            bundle.warehouse,
+            bundle.floorplan,
+            Store(args.db),
+            settings,
+            map_name=args.map.stem,
+            log=log,
         )
 
     app = create_app(factory, args.host, args.tcp_port)

@@ -61,12 +61,12 @@ def run(args: argparse.Namespace) -> int:
     finished = False
     try:
         with live_stack(args.scenario, args.speed, args.http_port, args.tcp_port) as stack:
-            post_orders(stack.service, stack.order_paths)
+            posted_at = post_orders(stack.service, stack.order_paths)
             url = f"{stack.service.url}/"
             print(f"loadmaster demo: watch it at {url}", flush=True)
             if not args.no_browser and not _open_browser(url):
                 print("loadmaster demo: no browser to open here; open the address yourself")
-            live = follow(stack, _Progress(sys.stdout))
+            live = follow(stack, posted_at, _Progress(sys.stdout))
             finished = True
             _compare(args.scenario, live)
             if not args.exit_when_done:
@@ -105,10 +105,24 @@ def live_stack(
         _children(Path(tmp)) as children,
     ):
         service = _start_service(children, map_path, speed, http_port, tcp_port, Path(tmp))
-        for number, dock in enumerate(docks, start=1):
-            vehicle = f"agv-{number}"
+        vehicles = [f"agv-{number}" for number in range(1, len(docks) + 1)]
+        for vehicle, dock in zip(vehicles, docks, strict=True):
             children.start(vehicle, _agent_argv(vehicle, dock, service, map_path))
+        _wait_for_vehicles(service, children, vehicles)
         yield LiveStack(service, children, order_paths)
+
+
+def _wait_for_vehicles(service: Service, children: _Children, vehicles: list[str]) -> None:
+    """Until every agent is registered, so the orders' clock does not start on an empty floor."""
+    deadline = time.monotonic() + READY_TIMEOUT_S
+    with httpx.Client(base_url=service.url, timeout=10) as client:
+        while time.monotonic() < deadline:
+            children.check()
+            known = client.get("/vehicles").raise_for_status().json()
+            if {v["id"] for v in known if v["registered"]} >= set(vehicles):
+                return
+            time.sleep(0.1)
+    raise ChildFailed(f"the agents did not all register within {READY_TIMEOUT_S:.0f} s")
 
 
 def _check_port_free(option: str, port: int) -> None:
@@ -247,9 +261,13 @@ def _agent_argv(vehicle: str, dock: str, service: Service, map_path: Path) -> li
     )
 
 
-def post_orders(service: Service, order_paths: list[Path]) -> None:
-    """POST each truck order file to the service; ChildFailed if it refuses one."""
+def post_orders(service: Service, order_paths: list[Path]) -> float:
+    """POST each truck order file to the service; the service's simulated time just before.
+
+    ChildFailed if the service refuses one.
+    """
     with httpx.Client(base_url=service.url, timeout=10) as client:
+        posted_at = float(client.get("/status").raise_for_status().json()["sim_s"])
         for path in order_paths:
             answer = client.post(
                 "/orders", content=path.read_bytes(), headers={"content-type": "application/xml"}
@@ -259,10 +277,15 @@ def post_orders(service: Service, order_paths: list[Path]) -> None:
                     f"the service refused {path.name}: {answer.status_code} {answer.text[:500]}"
                 )
     print(f"loadmaster demo: posted {len(order_paths)} orders to {service.url}/orders")
+    return posted_at
 
 
-def follow(stack: LiveStack, progress: _Progress | None = None) -> dict[str, Any]:
-    """Poll GET /status until every pallet is delivered or the fleet deadlocks; the last one."""
+def follow(stack: LiveStack, posted_at: float, progress: _Progress | None = None) -> dict[str, Any]:
+    """Poll GET /status until every pallet is delivered or the fleet deadlocks.
+
+    Returns the last status with `makespan_s` counted from `posted_at` (the service counts it
+    from its own start), as WAREHOUSim counts it from its orders at time 0.
+    """
     with httpx.Client(base_url=stack.service.url, timeout=10) as client:
         while True:
             stack.children.check()
@@ -273,7 +296,7 @@ def follow(stack: LiveStack, progress: _Progress | None = None) -> dict[str, Any
             if status["deadlock"] or (ordered and status["pallets_delivered"] >= ordered):
                 if progress is not None:
                     progress.finish(status)
-                return status
+                return {**status, "makespan_s": max(status["makespan_s"] - posted_at, 0.0)}
             time.sleep(POLL_S)
 
 

@@ -2,12 +2,13 @@
 
 A vehicle only ever stops at the end of what it was released: a station centre or the stop
 point in front of a node. So the nearest of those points names its position: `AtStation(node)`
-or `OnLane(lane, toward)`. A follower queued a slot further back maps to the same lane.
+or `OnLane(lane, toward)`. A follower queued a slot further back maps to the same lane. The
+points are computed once per map (two per lane plus the stations).
 """
 
 from __future__ import annotations
 
-import math
+import numpy as np
 
 from server.core.scheduling.fleet_state import AtStation, OnLane, Position
 from server.grants import LaneGeometry
@@ -27,7 +28,13 @@ def standing_points(warehouse: Warehouse, agv: AgvSpec) -> list[tuple[Point, Pos
     return points
 
 
-def position_from_pose(warehouse: Warehouse, agv: AgvSpec, x: float, y: float) -> Position:
-    """The position whose standing point is nearest to (x, y)."""
-    _, position = min(standing_points(warehouse, agv), key=lambda item: math.dist(item[0], (x, y)))
-    return position
+class PoseFixer:
+    def __init__(self, warehouse: Warehouse, agv: AgvSpec) -> None:
+        points = standing_points(warehouse, agv)
+        self._xy = np.array([p for p, _ in points], dtype=float)
+        self._positions = [position for _, position in points]
+
+    def position(self, x: float, y: float) -> Position:
+        """The position whose standing point is nearest to (x, y)."""
+        distances = np.hypot(self._xy[:, 0] - x, self._xy[:, 1] - y)
+        return self._positions[int(np.argmin(distances))]

@@ -30,6 +30,7 @@ from pydantic import BaseModel, Field
 
 from server.web import mount_web
 from warehouse.errors import InputError
+from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -108,8 +109,6 @@ def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
             return Warehouse.from_geojson(data), _feature_collection([])
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise InputError(str(path), f"not a lane graph GeoJSON ({error})") from None
-    from warehouse.mapfile import load_map
-
     bundle = load_map(path)
     plan = bundle.floorplan
     features = [_polygon_feature(plan.floor, "floor"), _polygon_feature(plan.obstacles, "obstacle")]
@@ -229,21 +228,21 @@ class ReplayState:
             handler(record)
 
     # one handler per record kind; unknown kinds are ignored, as the page ignores them
-    def _on_VehicleRegistered(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_VehicleRegistered(self, r: dict[str, Any]) -> None:
         node = self.warehouse.nodes.get(r["dock"])
         pose = (node.x, node.y, 0.0) if node is not None else (0.0, 0.0, 0.0)
         self.vehicles[r["vehicle"]] = VehicleView(r["vehicle"], r["dock"], pose)
 
-    def _on_MissionAssigned(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_MissionAssigned(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         vehicle.mission, vehicle.route = r["mission"], list(r["route"])
         if vehicle.state == "idle":
             vehicle.state = "moving"
 
-    def _on_Rerouted(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Rerouted(self, r: dict[str, Any]) -> None:
         self._vehicle(r).route = list(r["route"])
 
-    def _on_Proceed(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Proceed(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         vehicle.grants.append((r["via"], r.get("lane"), r["to"]))
         lane = self.warehouse.lanes.get(r.get("lane") or "")
@@ -251,56 +250,56 @@ class ReplayState:
             vehicle.distance_m += lane.length_m
         vehicle.state, vehicle.reason = "moving", None
 
-    def _on_Hold(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Hold(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         vehicle.state, vehicle.reason = "held", r.get("reason")
 
-    def _on_Cleared(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Cleared(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         ends = [to for _, _, to in vehicle.grants]
         if r["node"] in ends:
             del vehicle.grants[: ends.index(r["node"]) + 1]
 
-    def _on_Arrived(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Arrived(self, r: dict[str, Any]) -> None:
         self._vehicle(r).grants.clear()
 
-    def _on_Lift(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Lift(self, r: dict[str, Any]) -> None:
         self._vehicle(r).state = "lifting"
 
-    def _on_Lifted(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Lifted(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         vehicle.state, vehicle.carrying = "moving", self._pallet_of(vehicle.mission)
 
-    def _on_Drop(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Drop(self, r: dict[str, Any]) -> None:
         self._vehicle(r).state = "dropping"
 
-    def _on_Dropped(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Dropped(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         vehicle.state, vehicle.carrying = "moving", None
 
-    def _on_Parked(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Parked(self, r: dict[str, Any]) -> None:
         vehicle = self._vehicle(r)
         vehicle.state, vehicle.reason, vehicle.mission = "idle", None, None
         vehicle.route, vehicle.grants = [], []
 
-    def _on_VehicleLost(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_VehicleLost(self, r: dict[str, Any]) -> None:
         self._vehicle(r).lost = True
 
-    def _on_VehicleBack(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_VehicleBack(self, r: dict[str, Any]) -> None:
         self._vehicle(r).lost = False
 
-    def _on_OrderAdded(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_OrderAdded(self, r: dict[str, Any]) -> None:
         self.orders[r["order_id"]] = OrderView(r["order_id"], [list(g) for g in r["groups"]])
 
-    def _on_OrderWithdrawn(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_OrderWithdrawn(self, r: dict[str, Any]) -> None:
         if r["order_id"] in self.orders:
             self.orders[r["order_id"]].withdrawn = True
 
-    def _on_OrderCompleted(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_OrderCompleted(self, r: dict[str, Any]) -> None:
         if r["order_id"] in self.orders:
             self.orders[r["order_id"]].done = True
 
-    def _on_Delivered(self, r: dict[str, Any]) -> None:  # noqa: N802
+    def _on_Delivered(self, r: dict[str, Any]) -> None:
         self.last_delivery_s = self.now
         order = self.orders.get(r["order_id"])
         if order is not None:
@@ -564,8 +563,8 @@ def run(args: argparse.Namespace) -> int:
     host, port = sock.getsockname()[:2]
     url = f"http://{host}:{port}/"
     print(f"loadmaster replay: {url}", flush=True)
-    if not args.no_browser:
-        webbrowser.open(url)
+    if not args.no_browser and not webbrowser.open(url):
+        print("loadmaster replay: no browser to open here; open the address yourself")
     config = uvicorn.Config(app, log_level="warning", timeout_graceful_shutdown=1)
     uvicorn.Server(config).run(sockets=[sock])
     return 0

@@ -29,7 +29,7 @@ from server.core.supervisor import Supervisor
 from server.grants import Leg
 from server.hub import EventHub
 from server.intake import PlannedOrder, plan, read_body
-from server.pose_fix import position_from_pose
+from server.pose_fix import PoseFixer
 from server.records import event_record, fields_of, output_record
 from server.releases import Outcome, Releases
 from server.store import Store
@@ -116,6 +116,7 @@ class Service:
         self.clock = SimClock(s.speed, store.clock(), wall)
         self._wall = wall
         self.releases = Releases(warehouse, agv)
+        self.pose_fixer = PoseFixer(warehouse, agv)
         self.links: dict[str, VehicleLinkState] = {}
         self.poses: dict[str, PoseRecord] = {}
         self.docks: dict[str, str] = store.docks()
@@ -280,7 +281,7 @@ class Service:
         """First pose of a vehicle the core does not know: register it where it stands, with
         the mission the database says it had (after a restart)."""
         dock = self.docks[vehicle]
-        position = position_from_pose(self.warehouse, self.agv, pose.x, pose.y)
+        position = self.pose_fixer.position(pose.x, pose.y)
         mission = self.store.open_missions().get(vehicle)
         taken = {r.mission.id for r in self.core.vehicles.values() if r.mission}
         if mission is not None and (mission in taken or mission in self.store.delivered()):

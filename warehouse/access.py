@@ -114,7 +114,7 @@ def _attach(
     else:
         order = []
     lines = multi_lines([line for _, _, line in draft.edges.values()])
-    zones = shapely.multipolygons(shapely.buffer(others, minimum_radius(agv))) if others else None
+    zones = shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
     shapely.prepare(lines)
     for start in range(0, len(order), 64):
         batch = order[start : start + 64]
@@ -126,8 +126,12 @@ def _attach(
         if zones is not None:
             blocked |= shapely.intersects(zones, approach)
         ok = shapely.covers(clear, segments) & ~blocked
-        for i, good in zip(batch, ok, strict=True):
-            if good and _angle_ok(draft, targets[i], origin, points[i]):
+        for i, good, segment in zip(batch, ok, segments, strict=True):
+            if (
+                good
+                and _angle_ok(draft, targets[i], origin, points[i])
+                and _apart(draft, targets[i], segment, agv)
+            ):
                 _connect(draft, mark, targets[i])
                 return
     if _attach_by_detour(draft, mark, clear, others, reach, agv):
@@ -158,7 +162,7 @@ def _attach_by_detour(
     }
     if not roadmap:
         return False
-    zones = [p.buffer(minimum_radius(agv)) for p in others]
+    zones = [p.buffer(2 * minimum_radius(agv)) for p in others]
     best: tuple[float, int, float, float, tuple[float, float]] | None = None
     for radius in reach + np.array([0.0, 0.4, 0.8, 1.4]):
         for angle in np.linspace(0, 2 * math.pi, 36, endpoint=False):
@@ -166,7 +170,7 @@ def _attach_by_detour(
                 float(here[0] + radius * math.cos(angle)),
                 float(here[1] + radius * math.sin(angle)),
             )
-            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius)
+            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius, agv)
             if option is not None and (best is None or option[0] < best[0]):
                 best = option
     if best is None:
@@ -185,6 +189,7 @@ def _best_leg_pair(
     here: np.ndarray,
     via: tuple[float, float],
     access: float,
+    agv: AgvSpec,
 ) -> tuple[float, int, float, float, tuple[float, float]] | None:
     point = Point(via)
     if not clear.covers(point):
@@ -198,7 +203,7 @@ def _best_leg_pair(
         return None
     others = multi_lines([ln for e, (_, _, ln) in draft.edges.items() if e != edge])
     approach = shapely.ops.substring(link, 0, link.length - 0.02)
-    if shapely.intersects(others, link):
+    if shapely.distance(others, link) < 2 * minimum_radius(agv):
         return None
     best = None
     for half in (0.6, 0.9, 1.2, 1.8, 2.5):
@@ -224,7 +229,7 @@ def _best_leg_pair(
             continue
         if not all(clear.covers(leg) for leg in legs):
             continue
-        if any(shapely.intersects(others, leg) for leg in legs):
+        if any(shapely.distance(others, leg) < 2 * minimum_radius(agv) for leg in legs):
             continue
         if any(z.intersects(leg) for z in zones for leg in legs):
             continue
@@ -265,6 +270,18 @@ def _angle_ok(
         along = math.atan2(p1.y - p0.y, p1.x - p0.x)
         others = [along, along + math.pi]
     return all(_angle_between(heading, h) >= MIN_ACCESS_ANGLE for h in others)
+
+
+def _apart(
+    draft: Draft, target: tuple[str, object, float], segment: BaseGeometry, agv: AgvSpec
+) -> bool:
+    """The access lane's corridor stays off the corridors of lanes it does not join."""
+    if target[0] == "node":
+        joined = set(draft.incident(str(target[1])))
+    else:
+        joined = {int(str(target[1]))}
+    others = [line for e, (_, _, line) in draft.edges.items() if e not in joined]
+    return not others or shapely.distance(multi_lines(others), segment) >= 2 * minimum_radius(agv)
 
 
 def _angle_between(a: float, b: float) -> float:

@@ -11,15 +11,17 @@ re-attached further away. Ids are deterministic: stations keep their names, junc
 
 from __future__ import annotations
 
+import math
+
 import networkx as nx
 import shapely
 import shapely.ops
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
-from warehouse.clearance import lane_direction, minimum_radius, node_radius
+from warehouse.clearance import Conflict, LaneShape, conflicts, minimum_radius, zone_radius
 from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
@@ -31,6 +33,8 @@ MARGIN_M = 0.15
 SIMPLIFY_M = 0.1
 """Lane simplification tolerance; smaller than MARGIN_M, so lanes stay clear of walls."""
 ATTEMPTS = 6
+MERGE_LIMIT_M = 4.0
+"""Two junctions whose lanes crowd each other are merged if at most this far apart."""
 
 
 def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
@@ -101,12 +105,14 @@ def _check_station_place(
         )
 
 
-# --- making the graph simple and every lane long enough ---------------------------------
+# --- making the graph simple, every lane long enough and every lane clear of the others ----
 def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict[str, float]:
-    """Contract short junction lanes; return stations whose access lane is still too short."""
+    """Contract short junction lanes and repair separation conflicts; return the stations
+    whose access lane is too short or too close to another lane (to be attached anew)."""
+    radii = _Radii(agv)
     for _ in range(4 * len(draft.edges) + 10):
-        _make_simple(draft, agv)
-        radius = _radii(draft, agv)
+        _make_simple(draft, agv, radii)
+        radius = radii.of(draft)
         short = sorted(
             (line.length - (radius[a] + radius[b] + agv.slot_m), edge)
             for edge, (a, b, line) in draft.edges.items()
@@ -128,14 +134,122 @@ def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict
             a, b, _ = draft.edges[edge]
             station = a if a in draft.stations else b
             result[station] = radius[a] + radius[b] + agv.slot_m
-        return result
+        if result:
+            return result
+        found = _conflicts(draft, radius, agv)
+        if not found:
+            return {}
+        moved = _repair(draft, found[0], clear, agv, where)
+        if moved:
+            return moved
     raise MapError(where, "the lane graph does not settle: lanes keep getting too short")
 
 
-def _make_simple(draft: Draft, agv: AgvSpec) -> None:
+def _conflicts(draft: Draft, radius: dict[str, float], agv: AgvSpec) -> list[Conflict]:
+    used = {k for a, b, _ in draft.edges.values() for k in (a, b)}
+    lanes = {
+        str(edge): LaneShape(a, b, tuple((float(x), float(y)) for x, y in line.coords))
+        for edge, (a, b, line) in draft.edges.items()
+    }
+    positions = {k: draft.pos[k] for k in sorted(used)}
+    return conflicts(positions, radius, lanes, set(draft.stations) & used, agv)
+
+
+def _repair(
+    draft: Draft, conflict: Conflict, clear: BaseGeometry, agv: AgvSpec, where: str
+) -> dict[str, float]:
+    """Remove one conflict: move a station's access lane (returned, the caller re-attaches),
+    merge two junctions, or drop a roadmap lane the graph can do without."""
+    if conflict.kind == "zones":
+        return _repair_zones(draft, conflict.first, conflict.second, clear, agv)
+    if conflict.kind == "station":
+        return _move_station(draft, conflict.first, agv)
+    if conflict.kind == "waiting" and conflict.second in draft.pos:
+        node = conflict.second
+        raise MapError(where, f"no clear zone fits the lanes at ({_xy(draft.pos[node])})")
+    first, second = int(conflict.first), int(conflict.second)
+    for edge in (first, second):
+        a, b, _ = draft.edges[edge]
+        for station in (a, b):
+            if station in draft.stations:
+                return _move_station(draft, station, agv)
+    if _merge_ends(draft, first, second, clear):
+        return {}
+    for edge in sorted((first, second), key=lambda e: (draft.edges[e][2].length, e)):
+        if _droppable(draft, edge):
+            del draft.edges[edge]
+            return {}
+    raise MapError(
+        where,
+        f"two corridors near ({_xy(conflict.where)}) are too close for two AGVs to pass "
+        "and the lane graph cannot do without either",
+    )
+
+
+def _repair_zones(
+    draft: Draft, one: str, two: str, clear: BaseGeometry, agv: AgvSpec
+) -> dict[str, float]:
+    for station in (one, two):
+        if station in draft.stations:
+            return _move_station(draft, station, agv)
+    joining = [e for e in draft.incident(one) if two in draft.edges[e][:2]]
+    if not joining:
+        joining = [draft.add_edge(one, two, LineString([draft.pos[one], draft.pos[two]]))]
+    keep = one if len(draft.incident(one)) >= len(draft.incident(two)) else two
+    draft.contract(joining[0], keep, clear)
+    return {}
+
+
+def _move_station(draft: Draft, station: str, agv: AgvSpec) -> dict[str, float]:
+    (edge,) = draft.incident(station)
+    return {station: draft.edges[edge][2].length + agv.slot_m}
+
+
+def _merge_ends(draft: Draft, first: int, second: int, clear: BaseGeometry) -> bool:
+    """Two lanes leaving two nearby junctions: contract the lane joining the junctions."""
+    ends_one, ends_two = set(draft.edges[first][:2]), set(draft.edges[second][:2])
+    joining = [
+        e
+        for e, (a, b, _) in draft.edges.items()
+        if e not in (first, second)
+        and ((a in ends_one and b in ends_two) or (b in ends_one and a in ends_two))
+        and not {a, b} & draft.stations.keys()
+        and draft.edges[e][2].length <= MERGE_LIMIT_M
+    ]
+    if not joining:
+        return False
+    edge = min(joining, key=lambda e: (draft.edges[e][2].length, e))
+    a, b, _ = draft.edges[edge]
+    keep = a if len(draft.incident(a)) >= len(draft.incident(b)) else b
+    draft.contract(edge, keep, clear)
+    return True
+
+
+def _droppable(draft: Draft, edge: int) -> bool:
+    """Without `edge` every station still reaches the stations it reached before (a dead
+    end is droppable)."""
+    if {draft.edges[edge][0], draft.edges[edge][1]} & draft.stations.keys():
+        return False
+    return _station_groups(draft, None) == _station_groups(draft, edge)
+
+
+def _station_groups(draft: Draft, without: int | None) -> set[frozenset[str]]:
+    graph = nx.MultiGraph()
+    graph.add_nodes_from(draft.stations)
+    graph.add_edges_from((a, b) for e, (a, b, _) in draft.edges.items() if e != without)
+    return {
+        frozenset(group & draft.stations.keys()) for group in nx.connected_components(graph)
+    } - {frozenset()}
+
+
+def _xy(point: tuple[float, float]) -> str:
+    return f"{point[0]:.2f}, {point[1]:.2f}"
+
+
+def _make_simple(draft: Draft, agv: AgvSpec, radii: _Radii) -> None:
     """Split loops and parallel lanes with intermediate nodes so two nodes share one lane;
     where the pieces would be too short to hold an AGV, drop the longer duplicate instead."""
-    radius = _radii(draft, agv)
+    radius = radii.of(draft)
     seen: set[frozenset[str]] = set()
     for edge in sorted(draft.edges, key=lambda e: (draft.edges[e][2].length, e)):
         a, b, line = draft.edges[edge]
@@ -154,17 +268,28 @@ def _make_simple(draft: Draft, agv: AgvSpec) -> None:
             draft.split(tail, draft.edges[tail][2].length / 2)
 
 
-def _radii(draft: Draft, agv: AgvSpec) -> dict[str, float]:
-    result: dict[str, float] = {}
-    for key in draft.pos:
-        headings = [lane_direction(draft.path_from(e, key)) for e in draft.incident(key)]
-        result[key] = node_radius(headings, agv)
-    return result
+class _Radii:
+    """Clear-zone radii of a draft's nodes, cached by the node's position and lane heads
+    (most nodes do not change between two repair steps)."""
+
+    def __init__(self, agv: AgvSpec) -> None:
+        self.agv = agv
+        self.cache: dict[tuple[object, ...], float] = {}
+
+    def of(self, draft: Draft) -> dict[str, float]:
+        result: dict[str, float] = {}
+        for key in draft.pos:
+            paths = sorted(tuple(draft.path_from(e, key)) for e in draft.incident(key))
+            cache_key = (draft.pos[key], *paths)
+            if cache_key not in self.cache:
+                self.cache[cache_key] = zone_radius(draft.pos[key], paths, self.agv)
+            result[key] = self.cache[cache_key]
+        return result
 
 
 # --- freezing -------------------------------------------------------------------------------
 def _freeze(draft: Draft, floorplan: Floorplan, agv: AgvSpec) -> Warehouse:
-    radius = _radii(draft, agv)
+    radius = {k: math.ceil(r * 1000) / 1000 for k, r in _Radii(agv).of(draft).items()}
     used = {k for a, b, _ in draft.edges.values() for k in (a, b)}
     junctions = sorted(
         (k for k in draft.pos if k not in draft.stations and k in used),
@@ -183,7 +308,7 @@ def _freeze(draft: Draft, floorplan: Floorplan, agv: AgvSpec) -> Warehouse:
             y=y,
             name=mark.name if mark else None,
             pallet=mark.pallet if mark else None,
-            radius_m=round(radius[key], 3),
+            radius_m=radius[key],
         )
     lanes: dict[str, Lane] = {}
     ordered = sorted(

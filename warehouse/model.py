@@ -78,6 +78,10 @@ class Lane:
             return self.a
         raise ValueError(f"node {node_id} is not an end of lane {self.id}")
 
+    def leave_distance(self, node_id: str, radius: float) -> float:
+        """Along-lane distance from end `node_id` to where the lane is `radius` away from it."""
+        return _leave_distance(self.path_from(node_id), radius)
+
     def path_from(self, node_id: str) -> tuple[Point, ...]:
         """The geometry in the direction of travel starting at `node_id`."""
         if node_id == self.a:
@@ -85,6 +89,29 @@ class Lane:
         if node_id == self.b:
             return tuple(reversed(self.geometry))
         raise ValueError(f"node {node_id} is not an end of lane {self.id}")
+
+
+def _leave_distance(path: tuple[Point, ...], radius: float) -> float:
+    """Distance along `path` to where it first gets `radius` away (straight line) from path[0].
+
+    A lane may bend inside a node's clear zone, so measuring the zone along the lane would let
+    a waiting vehicle stand inside it; this measures where the lane really leaves it.
+    """
+    centre = path[0]
+    travelled = 0.0
+    for p, q in zip(path, path[1:], strict=False):
+        seg = math.dist(p, q)
+        if math.dist(centre, q) >= radius:
+            # solve |p + u (q - p) - centre| = radius for the first u in [0, 1]
+            dx, dy = q[0] - p[0], q[1] - p[1]
+            fx, fy = p[0] - centre[0], p[1] - centre[1]
+            a = dx * dx + dy * dy
+            b = 2 * (fx * dx + fy * dy)
+            c = fx * fx + fy * fy - radius * radius
+            u = (-b + math.sqrt(max(0.0, b * b - 4 * a * c))) / (2 * a) if a > 0 else 0.0
+            return travelled + min(max(u, 0.0), 1.0) * seg
+        travelled += seg
+    return travelled
 
 
 def polyline_length(points: Iterable[Point]) -> float:

@@ -258,8 +258,8 @@ class Engine:
         assert grant.lane is not None
         lane = self.warehouse.lanes[grant.lane]
         points = list(lane.path_from(grant.via))
-        stop_back = nodes[grant.to].radius_m + agv.length_m / 2
-        clear = nodes[grant.via].radius_m + agv.length_m / 2
+        stop_back = lane.leave_distance(grant.to, nodes[grant.to].radius_m + agv.length_m / 2)
+        clear = lane.leave_distance(grant.via, nodes[grant.via].radius_m + agv.length_m / 2)
         if self.current_lane.get(vehicle.id, lane.id) != lane.id:
             self.previous_lane[vehicle.id] = self.current_lane[vehicle.id]
         self.current_lane[vehicle.id] = lane.id

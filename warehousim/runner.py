@@ -18,8 +18,7 @@ from server.core.scheduling.policies import POLICY_NAMES
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
-from warehouse.orders import load_order_file
-from warehouse.orders.missions import plan_missions
+from warehouse.orders import plan_missions, read_order_file
 from warehousim.bounds import makespan_lower_bound
 from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
 
@@ -40,12 +39,13 @@ def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[Truck
     orders: list[TruckOrder] = []
     seen: set[str] = set()
     for path in paths:
-        order = load_order_file(path)
+        sourced = read_order_file(path)
+        order = sourced.order
         order_id = order.id or path.stem
         if order_id in seen:
             raise InputError(str(path), f"order id {order_id!r} is used by another file")
         seen.add(order_id)
-        groups = plan_missions(order, order_id, warehouse)
+        groups = plan_missions(order, order_id, warehouse, sourced.source)
         orders.append(TruckOrder(order_id, tuple(tuple(g) for g in groups)))
     return orders
 

@@ -23,6 +23,7 @@ const $ = (id) => document.getElementById(id);
 const app = {
   nodes: new Map(),
   lanes: new Map(),
+  laneByEnds: new Map(), // "a|b" -> lane, both ways round, for drawing routes
   polygons: [], // {kind, rings: [[[x, y], ...], ...]}
   bounds: null,
   vehicles: new Map(),
@@ -97,6 +98,8 @@ function loadLaneGraph(collection) {
       app.nodes.set(p.id, { ...p, x: g.coordinates[0], y: g.coordinates[1] });
     } else if (g.type === "LineString") {
       app.lanes.set(p.id, { ...p, points: g.coordinates });
+      app.laneByEnds.set(`${p.from}|${p.to}`, app.lanes.get(p.id));
+      app.laneByEnds.set(`${p.to}|${p.from}`, app.lanes.get(p.id));
     } else {
       addPolygons(g, p.kind || p.role || "obstacle");
     }
@@ -259,10 +262,9 @@ function updateHover(sx, sy) {
 function vehicle(id) {
   let v = app.vehicles.get(id);
   if (!v) {
-    const dock = null;
     v = {
-      id, dock, index: app.vehicles.size, state: "idle", reason: null, mission: null, route: [], routeIndex: 0,
-      grants: [], carrying: null, lost: false,
+      id, dock: null, index: app.vehicles.size, state: "idle", reason: null, mission: null,
+      route: [], routeIndex: 0, grants: [], carrying: null, lost: false,
       x: 0, y: 0, h: 0, from: null, to: null, t0: 0, dur: 0, lastPose: 0, placed: false,
     };
     app.vehicles.set(id, v);
@@ -505,8 +507,7 @@ function routePoints(v) {
     if (!node) continue;
     if (i > v.routeIndex) {
       const prev = v.route[i - 1];
-      const lane = [...app.lanes.values()].find(
-        (l) => (l.from === prev && l.to === node.id) || (l.to === prev && l.from === node.id));
+      const lane = app.laneByEnds.get(`${prev}|${node.id}`);
       if (lane) {
         const pts = lane.from === prev ? lane.points : [...lane.points].reverse();
         points.push(...pts.slice(1));
@@ -652,7 +653,9 @@ function renderVehicleList() {
   if (!app.listDirty) return;
   app.listDirty = false;
   const items = [...app.vehicles.values()].sort((a, b) => a.id.localeCompare(b.id, undefined, { numeric: true }));
-  $("vehicles").replaceChildren(...items.map((v) => el("li", { "data-vehicle": v.id, "data-state": v.state },
+  $("vehicles").replaceChildren(...items.map((v) => el("li", {
+    "data-vehicle": v.id, "data-state": v.state, style: `border-left-color:hsl(${vehicleHue(v)}, 70%, 45%)`,
+  },
     el("span", { class: "dot", style: `background:${stateColour(v)}` }),
     el("strong", {}, v.id),
     el("span", { class: "state" }, describeState(v)),

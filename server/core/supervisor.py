@@ -183,7 +183,15 @@ class Supervisor:
                 else event.position.toward
             )
             path = self.router.shortest_path(head, event.dock)
-            self.fleet = self.fleet.with_path(event.vehicle, path, event.position)
+            candidate = self.fleet.with_path(event.vehicle, path, event.position)
+            try:
+                candidate.check()
+            except ValueError as error:
+                del self.vehicles[event.vehicle]
+                raise ValueError(
+                    f"{event.vehicle} cannot stand at {event.position}: {error}"
+                ) from None
+            self.fleet = candidate
             record.ready = isinstance(event.position, AtStation)
             self.metrics.parked(event.vehicle, False)
         if event.mission is not None:

@@ -182,14 +182,18 @@ async def test_agent_reconnects_after_the_supervisor_drops_and_reports_where_it_
     lines, writer = await fake.connections.get()
     await _next(lines, Hello)
     writer.write(WELCOME.encode() + b"GOTO 1 2,1 2,6.5 1.5,6.5\nLIFT 2\n")
-    await _next(lines, Done, seq=1)
+    await _next(lines, Done, seq=2)
     writer.close()
     lines, writer = await fake.connections.get()
     assert await _next(lines, Hello) == Hello("agv-1", 1, "s3cret", "Dock-1")
     writer.write(WELCOME.encode())
     pose = await _next(lines, Pose)
     assert isinstance(pose, Pose)
-    assert (pose.x, pose.y) == pytest.approx((1.5, 6.5), abs=0.05)
+    assert (pose.x, pose.y, pose.load) == (
+        pytest.approx(1.5, abs=0.05),
+        pytest.approx(6.5, abs=0.05),
+        "A",
+    )
     writer.write(b"DROP 1\n")
     done = await _next(lines, Done, seq=1)
     assert done == Done(1)

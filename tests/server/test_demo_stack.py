@@ -22,8 +22,7 @@ pytestmark = [
 
 def test_live_s1_at_50x_delivers_every_pallet_in_order_without_wall_contacts() -> None:
     with live_stack("s1", speed=50) as stack:
-        post_orders(stack.service, stack.order_paths)
-        status = follow(stack)
+        status = follow(stack, post_orders(stack.service, stack.order_paths))
         agent_logs = {
             name: stack.children.log_path(name).read_text()
             for name in ("agv-1", "agv-2", "agv-3", "agv-4")

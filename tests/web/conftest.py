@@ -61,7 +61,11 @@ def make_run_log(folder: Path) -> Path:
         header = {"header": "loadmaster-run", "source": "warehousim", "map": "grid.geojson"}
         out.write(json.dumps(header) + "\n")
         docks = [d.id for d in warehouse.docks]
-        engine = Engine(warehouse, orders, docks, log=lambda r: out.write(json.dumps(r) + "\n"))
+
+        def write(record: dict[str, Any]) -> None:
+            out.write(json.dumps(record) + "\n")
+
+        engine = Engine(warehouse, orders, docks, log=write)
         assert engine.run().finished
     return log_path
 

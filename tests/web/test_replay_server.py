@@ -28,6 +28,10 @@ def replay(log_path: Path) -> rp.Replay:
     return rp.Replay(log, warehouse, floorplan)
 
 
+def kind_of(record: dict[str, Any]) -> str:
+    return next((k for k in ("snapshot", "clock", "poses") if k in record), "notice")
+
+
 def records(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()]
 
@@ -133,29 +137,40 @@ def test_clock_pauses_seeks_and_changes_speed(monkeypatch: pytest.MonkeyPatch) -
     assert clock.now() == 50.0  # stops at the end of the log
 
 
-async def test_endpoints_answer_like_the_live_service_and_refuse_orders(
-    replay: rp.Replay,
-) -> None:
-    transport = httpx.ASGITransport(app=rp.build_app(replay))
-    async with httpx.AsyncClient(transport=transport, base_url="http://replay") as client:
-        paused = (await client.post("/replay", json={"playing": False, "t": 30})).json()
+def test_endpoints_answer_like_the_live_service_and_refuse_orders(replay_url: str) -> None:
+    with httpx.Client(base_url=replay_url, timeout=5) as client:
+        paused = client.post("/replay", json={"playing": False, "t": 30}).json()
         assert paused["mode"] == "replay" and paused["playing"] is False and paused["t"] == 30
-        status = (await client.get("/status")).json()
+        status = client.get("/status").json()
         assert status["mode"] == "replay" and status["sim_s"] == 30
         assert {"distance_m", "idle_pct", "waiting_pct", "pallets_ordered"} <= status.keys()
-        lanes = (await client.get("/map")).json()
+        lanes = client.get("/map").json()
         assert {f["geometry"]["type"] for f in lanes["features"]} == {"Point", "LineString"}
-        vehicles = (await client.get("/vehicles")).json()
+        vehicles = client.get("/vehicles").json()
         assert {"id", "pose", "phase", "route", "held", "released"} <= vehicles[0].keys()
-        assert [o["id"] for o in (await client.get("/orders")).json()] == ["T1", "T2"]
-        refused = await client.post("/orders", content=b"<order/>")
+        assert [o["id"] for o in client.get("/orders").json()] == ["T1", "T2"]
+        refused = client.post("/orders", content=b"<order/>")
         assert refused.status_code == 409
         assert refused.headers["content-type"] == "application/problem+json"
-        page = await client.get("/")
+        page = client.get("/")
         assert page.status_code == 200 and "<canvas" in page.text
-        assert (await client.get("/web/app.js")).status_code == 200
-        bad = await client.post("/replay", json={"speed": -1})
-        assert bad.status_code == 422
+        assert client.get("/web/app.js").status_code == 200
+        assert client.post("/replay", json={"speed": -1}).status_code == 422
+
+
+def test_event_stream_starts_with_a_snapshot_then_sends_records_as_they_come_due(
+    replay_url: str,
+) -> None:
+    httpx.post(f"{replay_url}/replay", json={"playing": True, "t": 0, "speed": 20}, timeout=5)
+    kinds: list[str] = []
+    with httpx.stream("GET", f"{replay_url}/events", timeout=10) as stream:
+        for line in stream.iter_lines():
+            if line.startswith("data: "):
+                kinds.append(kind_of(json.loads(line.removeprefix("data: "))))
+            if len(kinds) >= 40:
+                break
+    assert kinds[0] == "snapshot"
+    assert "poses" in kinds and "clock" in kinds
 
 
 def test_floorplan_of_a_mif_map_becomes_floor_and_obstacle_polygons(tmp_path: Path) -> None:

@@ -32,8 +32,8 @@ def in_the_way(state: FleetState, vehicle: str) -> set[str]:
     return blockers
 
 
-def finishing_order(state: FleetState) -> list[str] | None:
-    """An order in which the vehicles can finish one by one, or None if there is none."""
+def _finish(state: FleetState) -> tuple[list[str], list[str]]:
+    """(vehicles in an order they can finish one by one, vehicles that never can)."""
     waits_for: Mapping[str, set[str]] = {v: in_the_way(state, v) for v in state.vehicles}
     blocking: dict[str, list[str]] = {v: [] for v in waits_for}
     pending = {v: len(blockers) for v, blockers in waits_for.items()}
@@ -49,25 +49,20 @@ def finishing_order(state: FleetState) -> list[str] | None:
             pending[w] -= 1
             if pending[w] == 0:
                 ready.append(w)
-    return order if len(order) == len(pending) else None
+    done = set(order)
+    return order, [v for v in state.vehicles if v not in done]
+
+
+def finishing_order(state: FleetState) -> list[str] | None:
+    """An order in which the vehicles can finish one by one, or None if there is none."""
+    order, stuck = _finish(state)
+    return None if stuck else order
 
 
 def is_safe(state: FleetState) -> bool:
-    return finishing_order(state) is not None
+    return not _finish(state)[1]
 
 
 def blocked_vehicles(state: FleetState) -> list[str]:
     """Vehicles that cannot finish in any one-by-one order (empty when the state is safe)."""
-    order = finishing_order(state)
-    if order is not None:
-        return []
-    waits_for = {v: in_the_way(state, v) for v in state.vehicles}
-    finished: set[str] = set()
-    progress = True
-    while progress:
-        progress = False
-        for v in state.vehicles:
-            if v not in finished and waits_for[v] <= finished:
-                finished.add(v)
-                progress = True
-    return [v for v in state.vehicles if v not in finished]
+    return _finish(state)[1]

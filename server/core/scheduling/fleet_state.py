@@ -177,14 +177,25 @@ class FleetState:
                         f"{vehicle} and {seen_stations[position.node]} share a station"
                     )
                 seen_stations[position.node] = vehicle
-            elif path[0] != position.toward:
-                raise ValueError(f"{vehicle} drives to {position.toward} but heads to {path[0]}")
+            else:
+                if path[0] != position.toward:
+                    raise ValueError(f"{vehicle} drives to {position.toward}, heads to {path[0]}")
+                lane = self.warehouse.lanes[position.lane]
+                if position.toward not in (lane.a, lane.b):
+                    raise ValueError(f"{vehicle}'s lane {lane.id} does not reach {position.toward}")
+                if vehicle not in self.queues.get(position.lane, ()):
+                    raise ValueError(f"{vehicle} is on lane {lane.id} but not in its queue")
             for u, v in zip(path, path[1:], strict=False):
                 self.warehouse.lane_between(u, v)
         for lane_id, queue in self.queues.items():
             lane = self.warehouse.lanes[lane_id]
             if len(queue) > lane.capacity:
                 raise ValueError(f"lane {lane_id} holds {len(queue)} > capacity {lane.capacity}")
-            heads = {p.toward for v in queue if isinstance(p := self.positions[v], OnLane)}
+            heads: set[str] = set()
+            for v in queue:
+                position = self.positions.get(v)
+                if not isinstance(position, OnLane) or position.lane != lane_id:
+                    raise ValueError(f"lane {lane_id}'s queue names {v}, who is not on it")
+                heads.add(position.toward)
             if len(heads) > 1:
                 raise ValueError(f"lane {lane_id} has vehicles driving both ways")

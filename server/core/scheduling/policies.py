@@ -60,8 +60,8 @@ def physical_verdict(state: FleetState, vehicle: str) -> Verdict:
     return GRANTED
 
 
-def _unsafe(state: FleetState) -> Verdict:
-    stuck = bankers.blocked_vehicles(state)
+def _unsafe(state: FleetState, stuck: list[str] | None = None) -> Verdict:
+    stuck = bankers.blocked_vehicles(state) if stuck is None else stuck
     return Verdict(False, f"unsafe: {', '.join(stuck)} could not finish")
 
 
@@ -107,13 +107,17 @@ class ModifiedBankers:
         return self.admits_state(state.advanced(vehicle), vehicle)
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        if bankers.is_safe(state):
+        blocked = bankers.blocked_vehicles(state)
+        if not blocked:
             return GRANTED
-        candidates = [vehicle, *(v for v in state.vehicles if v != vehicle)]
+        # Only a vehicle on a cycle of the waits-for relation can break it by moving, and every
+        # such vehicle is blocked: advancing any other changes no edge between blocked ones.
+        candidates = [vehicle] if vehicle in blocked else []
+        candidates += [v for v in blocked if v != vehicle]
         for mover in candidates:
             if reaches_safe_state_alone(state, mover):
                 return Verdict(True, f"granted: safe once {mover} advances")
-        return _unsafe(state)
+        return _unsafe(state, blocked)
 
 
 POLICIES: dict[str, type[Mutex] | type[Bankers] | type[ModifiedBankers]] = {

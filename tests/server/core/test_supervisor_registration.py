@@ -57,12 +57,6 @@ def test_a_dock_belongs_to_one_vehicle(corridor: Warehouse) -> None:
         supervisor.handle(ev.VehicleRegistered(0.0, "v2", "Dock-1"))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Supervisor._register places a reported position with FleetState.with_path, which "
-    "never runs check(): two vehicles reported head-on on a capacity-1 lane are accepted, and "
-    "the fleet state then holds 2 vehicles on lane ab driving both ways",
-)
 def test_registrations_that_put_two_vehicles_head_on_in_one_lane_are_refused(
     corridor: Warehouse,
 ) -> None:

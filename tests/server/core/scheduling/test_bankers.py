@@ -96,6 +96,14 @@ def test_bankers_holds_vehicle_that_would_close_a_cycle(head_on: Warehouse) -> N
     assert not Oracle().is_truly_safe(state.advanced("v2"))
 
 
+def test_a_vehicle_is_in_the_way_of_whoever_needs_its_station_or_lane(head_on: Warehouse) -> None:
+    state = unloading_and_arriving(head_on)
+    assert bankers.in_the_way(state, "v2") == {"v1"}
+    assert bankers.in_the_way(state, "v1") == set()
+    entered = state.advanced("v2")
+    assert bankers.in_the_way(entered, "v1") == {"v2"}
+
+
 def test_bankers_lets_the_vehicle_in_the_way_go_first(head_on: Warehouse) -> None:
     state = unloading_and_arriving(head_on)
     assert bankers.finishing_order(state) == ["v1", "v2"]
@@ -131,6 +139,8 @@ def test_bankers_lets_followers_share_a_lane(make_map: MapBuilder) -> None:
     assert Bankers().admits_move(state, "v2").allowed
     followed = state.advanced("v2")
     assert followed.queues["ab"] == ("v1", "v2")
+    assert bankers.in_the_way(followed, "v2") == {"v1"}
+    assert bankers.in_the_way(followed, "v1") == set()
     assert bankers.finishing_order(followed) == ["v1", "v2"]
 
 

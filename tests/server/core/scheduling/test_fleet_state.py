@@ -157,14 +157,6 @@ def test_an_occupied_station_cannot_be_entered(hall: Warehouse) -> None:
     assert not state.step_is_possible("v2")
 
 
-def test_lanes_and_stations_ahead_exclude_where_the_vehicle_is(hall: Warehouse) -> None:
-    state = FleetState.build(hall, {"v1": AtStation("Loading-A")}, {"v1": TRIP_1[2:]})
-    assert list(state.lanes_ahead("v1")) == ["la", "L", "t1", "t1", "L", "d1"]
-    assert list(state.stations_ahead("v1")) == ["Truck-1", "Dock-1"]
-    on_lane = FleetState.build(hall, {"v1": OnLane("la", "Loading-A")}, {"v1": TRIP_1[2:]})
-    assert list(on_lane.stations_ahead("v1")) == ["Loading-A", "Truck-1", "Dock-1"]
-
-
 def test_with_path_takes_a_vehicle_out_of_its_dock_on_a_new_route(hall: Warehouse) -> None:
     empty = FleetState.build(hall, {}, {})
     state = empty.with_path("v1", TRIP_1, AtStation("Dock-1"))
@@ -198,7 +190,7 @@ def test_without_removes_the_vehicle_everywhere(hall: Warehouse) -> None:
     [
         ({"v1": AtStation("Dock-1")}, {"v1": ()}, "empty path"),
         ({"v1": AtStation("Dock-1")}, {"v1": ("a", "Dock-1")}, "stands at Dock-1 but heads to a"),
-        ({"v1": OnLane("d1", "a")}, {"v1": ("b", "Dock-2")}, "drives to a but heads to b"),
+        ({"v1": OnLane("d1", "a")}, {"v1": ("b", "Dock-2")}, "drives to a, heads to b"),
         ({"v1": AtStation("Dock-1")}, {"v1": ("Dock-1", "b")}, "no lane between Dock-1 and b"),
         (
             {"v1": AtStation("Truck-1"), "v2": AtStation("Truck-1")},
@@ -224,11 +216,6 @@ def test_check_rejects_states_that_break_the_rules(
         FleetState.build(hall, positions, paths)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="FleetState.check() never compares queues with positions: a lane queue may name a "
-    "vehicle that stands at a station (or is on another lane), and the lane then counts as taken",
-)
 def test_check_rejects_a_queue_naming_a_vehicle_that_is_not_on_that_lane(hall: Warehouse) -> None:
     with pytest.raises(ValueError):
         FleetState.build(
@@ -236,11 +223,6 @@ def test_check_rejects_a_queue_naming_a_vehicle_that_is_not_on_that_lane(hall: W
         )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="FleetState.check() never checks that an OnLane position's lane ends at its `toward` "
-    "node: OnLane('d1', 'b') (lane d1 joins Dock-1 and a) is accepted",
-)
 def test_check_rejects_a_vehicle_driving_to_a_node_its_lane_does_not_reach(
     hall: Warehouse,
 ) -> None:

@@ -10,16 +10,20 @@ from __future__ import annotations
 
 import random
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from server.core.config import SupervisorConfig
+from warehouse.lanegraph import build_warehouse
+from warehouse.mif import read_floorplan
 from warehouse.synthetic import GridSpec, grid_warehouse
 from warehousim.engine import Engine, SimConfig, SimOutcome, TruckOrder
 
 LOADING, TRUCKS = 3, 2
+VMAC_MAP = Path(__file__).resolve().parents[4] / "maps" / "vmac2011.mif"
 
 
 @st.composite
@@ -91,3 +95,16 @@ def simulate_quietly(spec: GridSpec, orders: list[TruckOrder], policy: str) -> S
     warehouse = grid_warehouse(spec)
     config = SimConfig(supervisor=SupervisorConfig(policy=policy, keep_decisions=False))
     return Engine(warehouse, orders, [d.id for d in warehouse.docks], config).run()
+
+
+def test_a_vehicle_waiting_in_front_of_a_node_is_clear_of_one_crossing_it_on_vmac2011(
+    make_orders: Callable[..., list[TruckOrder]],
+) -> None:
+    if not VMAC_MAP.exists():
+        pytest.skip(f"{VMAC_MAP} is absent")
+    warehouse = build_warehouse(read_floorplan(VMAC_MAP))
+    orders = make_orders(warehouse, random.Random(22), 12)
+    config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers", keep_decisions=False))
+    outcome = Engine(warehouse, orders, [d.id for d in warehouse.docks][:2], config).run()
+    assert outcome.finished
+    assert outcome.violations == []

@@ -1,0 +1,62 @@
+"""The service object without sockets: lost and returning vehicles, resends after a reconnect."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Callable
+from pathlib import Path
+
+from protocol import GoTo, Hello, Pose
+from protocol.messages import Command
+from server.runtime import Service
+
+
+class MemoryLink:
+    def __init__(self) -> None:
+        self.commands: list[Command] = []
+
+    def send(self, command: Command) -> int:
+        self.commands.append(command)
+        return len(self.commands)
+
+    def close(self, reason: str) -> None:
+        self.commands.clear()
+
+
+async def test_silent_vehicle_is_lost_and_comes_back_when_heard_again(
+    db_path: Path, make_service: Callable[..., Service]
+) -> None:
+    service = make_service(db_path, lost_after_s=0.05, housekeeping_s=0.01)
+    await service.start()
+    dock = service.admit(Hello("agv-1"))
+    assert dock.pose is not None
+    x, y, _ = dock.pose
+    service.connected("agv-1", MemoryLink())
+    service.pose("agv-1", Pose(0.0, x, y, 0.0))
+    await asyncio.sleep(0.2)
+    assert "agv-1" in service.lost and service.core.vehicles["agv-1"].lost_since is not None
+    service.pose("agv-1", Pose(1.0, x, y, 0.0))
+    assert "agv-1" not in service.lost and service.core.vehicles["agv-1"].lost_since is None
+    await service.stop()
+
+
+async def test_reconnected_vehicle_gets_what_it_had_not_finished(
+    db_path: Path, make_service: Callable[..., Service], order_xml: bytes
+) -> None:
+    service = make_service(db_path)
+    dock = service.admit(Hello("agv-1"))
+    first = MemoryLink()
+    service.connected("agv-1", first)
+    assert dock.pose is not None
+    service.pose("agv-1", Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
+    service.add_order(order_xml, "xml", "test")
+    sent = [c for c in first.commands if isinstance(c, GoTo)]
+    assert sent, "the vehicle was released a path"
+    service.disconnected("agv-1", first)
+    second = MemoryLink()
+    service.admit(Hello("agv-1"))
+    service.connected("agv-1", second)
+    assert [c.waypoints for c in second.commands if isinstance(c, GoTo)] == [
+        c.waypoints for c in sent
+    ]
+    await service.stop()
