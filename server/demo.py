@@ -62,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         with live_stack(args.scenario, args.speed, args.http_port, args.tcp_port) as stack:
             posted_at = post_orders(stack.service, stack.order_paths)
+            print(f"loadmaster demo: posted {len(stack.order_paths)} orders", flush=True)
             url = f"{stack.service.url}/"
             print(f"loadmaster demo: watch it at {url}", flush=True)
             if not args.no_browser and not _open_browser(url):
@@ -276,7 +277,6 @@ def post_orders(service: Service, order_paths: list[Path]) -> float:
                 raise ChildFailed(
                     f"the service refused {path.name}: {answer.status_code} {answer.text[:500]}"
                 )
-    print(f"loadmaster demo: posted {len(order_paths)} orders to {service.url}/orders")
     return posted_at
 
 

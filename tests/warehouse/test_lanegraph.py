@@ -25,9 +25,15 @@ from warehouse.model import NodeKind, Warehouse, lane_capacity
 MAPS = Path(__file__).resolve().parents[2] / "maps"
 
 
+CORRIDOR_M = AGV.half_diagonal_m + 0.05
+"""Half-width of a lane's swept corridor: any footprint of a vehicle on the lane, any heading."""
+SLIVER_M2 = 1e-4
+"""Overlaps below a square centimetre are polygon-approximation noise."""
+
+
 def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
     """Every broken invariant, checked from the geometry alone."""
-    found: list[str] = []
+    found: list[str] = separation_problems(warehouse)
     free = plan.free_space
     base = minimum_radius(AGV)
     for node in warehouse.nodes.values():
@@ -56,6 +62,63 @@ def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
         if not touch.is_empty and not allowed.buffer(1e-6).covers(touch):
             found.append(f"lanes {one.id} and {two.id} cross away from a common node")
     return found
+
+
+def separation_problems(warehouse: Warehouse) -> list[str]:
+    """The three rules that keep vehicles on different lanes apart, computed independently of
+    the builder: corridors meet only in a shared node's zone (parked vehicles count), a waiting
+    vehicle touches no other corridor nor a vehicle turning at its node, zones never overlap."""
+    found: list[str] = []
+    lanes = sorted(warehouse.lanes.values(), key=lambda lane: lane.id)
+    nodes = warehouse.nodes
+    corridor = {lane.id: LineString(lane.geometry).buffer(CORRIDOR_M) for lane in lanes}
+    zone = {n.id: Point(n.position).buffer(n.radius_m) for n in nodes.values()}
+
+    def outside(overlap: shapely.Geometry, shared: set[str]) -> float:
+        allowed = shapely.union_all([zone[n].buffer(0.005) for n in shared])
+        return float(overlap.difference(allowed).area)
+
+    for one, two in itertools.combinations(lanes, 2):
+        shared = {one.a, one.b} & {two.a, two.b}
+        if outside(corridor[one.id].intersection(corridor[two.id]), shared) > SLIVER_M2:
+            found.append(f"corridors of {one.id} and {two.id} meet outside a shared zone")
+    for station in (n for n in nodes.values() if n.is_station):
+        access = warehouse.access_lane(station.id)
+        junction = access.other_end(station.id)
+        parked = Point(station.position).buffer(AGV.half_diagonal_m)
+        for lane in lanes:
+            shared = {junction} & {lane.a, lane.b}
+            if lane is not access and outside(parked.intersection(corridor[lane.id]), shared) > (
+                SLIVER_M2
+            ):
+                found.append(f"a vehicle parked at {station.id} stands in lane {lane.id}")
+    for lane in lanes:
+        for end in (lane.a, lane.b):
+            node = nodes[end]
+            path = LineString(lane.path_from(end))
+            centre = path.interpolate(node.radius_m + AGV.length_m / 2)
+            ahead = path.interpolate(node.radius_m + AGV.length_m / 2 - 0.05)
+            heading = math.atan2(ahead.y - centre.y, ahead.x - centre.x)
+            waiting = rectangle(centre.x, centre.y, heading)
+            turning = Point(node.position).buffer(AGV.half_diagonal_m)
+            if waiting.intersection(turning).area > SLIVER_M2:
+                found.append(f"a vehicle waiting on {lane.id} for {end} hits one turning there")
+            for other in lanes:
+                if other is not lane and waiting.intersection(corridor[other.id]).area > SLIVER_M2:
+                    found.append(f"a vehicle waiting on {lane.id} for {end} touches {other.id}")
+    for one, two in itertools.combinations(sorted(nodes.values(), key=lambda n: n.id), 2):
+        if math.dist(one.position, two.position) < one.radius_m + two.radius_m - 1e-3:
+            found.append(f"clear zones of {one.id} and {two.id} overlap")
+    return found
+
+
+def rectangle(x: float, y: float, heading: float) -> shapely.Polygon:
+    """The AGV's footprint centred at (x, y), its length along `heading`."""
+    c, s = math.cos(heading), math.sin(heading)
+    hl, hw = AGV.length_m / 2, AGV.width_m / 2
+    corners = [(x + c * dx - s * dy, y + s * dx + c * dy) for dx, dy in
+               ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]  # fmt: skip
+    return shapely.Polygon(corners)
 
 
 def hall(
