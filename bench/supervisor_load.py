@@ -34,23 +34,24 @@ def docked_grid(docks: int) -> Warehouse:
     nodes: dict[str, Node] = {}
     lanes: dict[str, Lane] = {}
 
-    def add(node: Node, anchor: str | None = None, capacity: int = 1) -> None:
+    def join(a: str, b: str, capacity: int = 1) -> None:
+        lane_id = f"l{len(lanes) + 1}"
+        geometry = (nodes[a].position, nodes[b].position)
+        lanes[lane_id] = Lane(lane_id, a, b, geometry, capacity)
+
+    def add(node: Node, anchor: str | None = None) -> None:
         nodes[node.id] = node
         if anchor is not None:
-            a = nodes[anchor]
-            lane_id = f"l{len(lanes) + 1}"
-            lanes[lane_id] = Lane(lane_id, anchor, node.id, (a.position, node.position), capacity)
+            join(anchor, node.id)
 
     for c in range(side):
         for r in range(side):
             add(Node(f"n{c}_{r}", NodeKind.INTERSECTION, 6.0 * c, 6.0 * r))
-            if c:
-                add(nodes.pop(f"n{c}_{r}"), f"n{c - 1}_{r}", 4)
-            if r:
-                a, b = nodes[f"n{c}_{r - 1}"], nodes[f"n{c}_{r}"]
-                lanes[f"l{len(lanes) + 1}"] = Lane(
-                    f"l{len(lanes) + 1}", a.id, b.id, (a.position, b.position), 4
-                )
+    for c in range(side):
+        for r in range(side):
+            for neighbour in (f"n{c - 1}_{r}" if c else None, f"n{c}_{r - 1}" if r else None):
+                if neighbour is not None:
+                    join(neighbour, f"n{c}_{r}", 4)
     for i in range(docks):
         anchor = nodes[f"n{(i // 2) % side}_{(i // 2) // side}"]
         dx = 2.0 if i % 2 == 0 else -2.0

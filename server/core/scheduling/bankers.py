@@ -32,12 +32,32 @@ def in_the_way(state: FleetState, vehicle: str) -> set[str]:
     return blockers
 
 
-def _finish(state: FleetState) -> tuple[list[str], list[str]]:
+def waits_for(state: FleetState) -> dict[str, set[str]]:
+    """The "is in the way of" relation, as vehicle -> who must finish before it can."""
+    return {v: in_the_way(state, v) for v in state.vehicles}
+
+
+def stands_in_way(state: FleetState, mover: str, other: str) -> bool:
+    """Does `mover`, where it stands now, block `other`'s remaining route?
+
+    Used to update the relation when only `mover` has moved: for everybody else, who blocks
+    them changes only by whether `mover` is in their way.
+    """
+    lanes, stations = state.warehouse.path_resources(state.paths[other])
+    position = state.positions[mover]
+    if isinstance(position, OnLane):
+        if position.lane in lanes:
+            return True
+        queue = state.queues[position.lane]
+        return other in queue and queue.index(mover) < queue.index(other)
+    return position.node in stations
+
+
+def order_of(relation: Mapping[str, set[str]]) -> tuple[list[str], list[str]]:
     """(vehicles in an order they can finish one by one, vehicles that never can)."""
-    waits_for: Mapping[str, set[str]] = {v: in_the_way(state, v) for v in state.vehicles}
-    blocking: dict[str, list[str]] = {v: [] for v in waits_for}
-    pending = {v: len(blockers) for v, blockers in waits_for.items()}
-    for v, blockers in waits_for.items():
+    blocking: dict[str, list[str]] = {v: [] for v in relation}
+    pending = {v: len(blockers) for v, blockers in relation.items()}
+    for v, blockers in relation.items():
         for b in blockers:
             blocking[b].append(v)
     ready = sorted(v for v, n in pending.items() if n == 0)
@@ -50,7 +70,11 @@ def _finish(state: FleetState) -> tuple[list[str], list[str]]:
             if pending[w] == 0:
                 ready.append(w)
     done = set(order)
-    return order, [v for v in state.vehicles if v not in done]
+    return order, sorted(v for v in relation if v not in done)
+
+
+def _finish(state: FleetState) -> tuple[list[str], list[str]]:
+    return order_of(waits_for(state))
 
 
 def finishing_order(state: FleetState) -> list[str] | None:

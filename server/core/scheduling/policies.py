@@ -89,10 +89,20 @@ class Bankers:
 
 
 def reaches_safe_state_alone(state: FleetState, vehicle: str) -> bool:
-    """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?"""
+    """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?
+
+    While only `vehicle` moves, everybody else's blockers stay the same apart from `vehicle`
+    itself, so they are computed once and patched at each step.
+    """
+    others = {w: b - {vehicle} for w, b in bankers.waits_for(state).items() if w != vehicle}
     while physical_verdict(state, vehicle).allowed:
         state = state.advanced(vehicle)
-        if bankers.is_safe(state):
+        relation = {
+            w: (b | {vehicle}) if bankers.stands_in_way(state, vehicle, w) else b
+            for w, b in others.items()
+        }
+        relation[vehicle] = bankers.in_the_way(state, vehicle)
+        if not bankers.order_of(relation)[1]:
             return True
     return False
 
