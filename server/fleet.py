@@ -112,28 +112,34 @@ class Connection:
         return now - last_data >= self.fleet.idle_s
 
     def _handle(self, events: list[SupervisorEvent]) -> None:
-        service = self.fleet.service
         for event in events:
-            match event:
-                case Hello():
-                    self.vehicle = event.vehicle_id
-                    service.connected(event.vehicle_id, self)
-                case ProtocolViolation():
-                    service.protocol_error(self.vehicle, event.error.code, event.error.detail)
-                case _ if self.vehicle is None:
-                    pass
-                case Pose():
-                    service.pose(self.vehicle, event)
-                case Done():
-                    service.done(self.vehicle, event.seq)
-                case Fail():
-                    service.failed(self.vehicle, event.seq, event.reason)
-                case Contact():
-                    service.contact(self.vehicle, event.count)
-                case Bye():
-                    self._closing = True
-                case _:
-                    service.heard(self.vehicle)
+            try:
+                self._dispatch(event)
+            except ValueError as error:  # the core refused an event: report it, keep the link
+                self.fleet.service.protocol_error(self.vehicle, "unexpected", str(error))
+
+    def _dispatch(self, event: SupervisorEvent) -> None:
+        service = self.fleet.service
+        match event:
+            case Hello():
+                self.vehicle = event.vehicle_id
+                service.connected(event.vehicle_id, self)
+            case ProtocolViolation():
+                service.protocol_error(self.vehicle, event.error.code, event.error.detail)
+            case _ if self.vehicle is None:
+                pass
+            case Pose():
+                service.pose(self.vehicle, event)
+            case Done():
+                service.done(self.vehicle, event.seq)
+            case Fail():
+                service.failed(self.vehicle, event.seq, event.reason)
+            case Contact():
+                service.contact(self.vehicle, event.count)
+            case Bye():
+                self._closing = True
+            case _:
+                service.heard(self.vehicle)
 
 
 class FleetServer:

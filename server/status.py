@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from server.core.scheduling.fleet_state import Position
 from server.runtime import Service
 
 
@@ -60,12 +61,15 @@ def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:
         "phase": None if record is None else str(record.phase),
         "mission": None if record is None or record.mission is None else record.mission.id,
         "carrying": None if record is None else record.carrying,
-        "position": None
-        if record is None
-        else {type(p).__name__: vars(p) for p in (core.position_of(vehicle),)},
+        "position": None if record is None else _position(core.position_of(vehicle)),
         "route": [] if record is None else list(core.route_of(vehicle)),
         "held": None if record is None or record.held is None else record.held.reason,
     }
+
+
+def _position(position: Position) -> dict[str, Any]:
+    """{"AtStation": {"node": ...}} or {"OnLane": {"lane": ..., "toward": ...}}."""
+    return {type(position).__name__: vars(position)}
 
 
 def vehicle_ids(service: Service) -> list[str]:

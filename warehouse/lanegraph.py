@@ -97,11 +97,11 @@ def _check_station_place(
             where, f"station {mark.name} at ({mark.x:g}, {mark.y:g}) is inside a wall or obstacle"
         )
     gap = free.boundary.distance(point)
-    if gap < agv.width_m / 2:
+    if gap < minimum_radius(agv) - 1e-9:
         raise MapError(
             where,
-            f"station {mark.name} is {gap:.2f} m from a wall; a parked AGV needs "
-            f"{agv.width_m / 2:.2f} m",
+            f"station {mark.name} is {gap:.2f} m from a wall; an AGV turning on the spot there "
+            f"needs {minimum_radius(agv):.2f} m",
         )
 
 

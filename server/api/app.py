@@ -82,7 +82,7 @@ async def _read_limited(request: Request) -> bytes:
     return bytes(body)
 
 
-def _routes(app: FastAPI) -> None:  # noqa: C901 - one place that lists every route
+def _routes(app: FastAPI) -> None:
     @app.post("/orders", status_code=201, summary="Add one truck order (XML or JSON)")
     async def post_order(request: Request) -> dict[str, Any]:
         service = _service(request)

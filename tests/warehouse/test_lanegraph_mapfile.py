@@ -30,7 +30,7 @@ def test_changed_file_is_read_again(tmp_path: Path) -> None:
 def test_station_inside_a_wall_in_a_file_exits_2_naming_the_object(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    mif = (MAPS / "vmac2011.mif").read_text().replace("Point 4 0.5", "Point 18 5")
+    mif = (MAPS / "vmac2011.mif").read_text().replace("Point 4 0.6", "Point 18 5")
     (tmp_path / "walled.mif").write_text(mif)
     shutil.copy(MAPS / "vmac2011.mid", tmp_path / "walled.mid")
     assert main(["map", str(tmp_path / "walled.mif")]) == 2

@@ -14,6 +14,7 @@ coming the other way, station free). Then:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -88,21 +89,24 @@ class Bankers:
         return GRANTED if bankers.is_safe(state) else _unsafe(state)
 
 
-def reaches_safe_state_alone(state: FleetState, vehicle: str) -> bool:
+def reaches_safe_state_alone(
+    state: FleetState, vehicle: str, relation: Mapping[str, set[str]] | None = None
+) -> bool:
     """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?
 
     While only `vehicle` moves, everybody else's blockers stay the same apart from `vehicle`
     itself, so they are computed once and patched at each step.
     """
-    others = {w: b - {vehicle} for w, b in bankers.waits_for(state).items() if w != vehicle}
+    relation = bankers.waits_for(state) if relation is None else relation
+    others = {w: b - {vehicle} for w, b in relation.items() if w != vehicle}
     while physical_verdict(state, vehicle).allowed:
         state = state.advanced(vehicle)
-        relation = {
+        patched = {
             w: (b | {vehicle}) if bankers.stands_in_way(state, vehicle, w) else b
             for w, b in others.items()
         }
-        relation[vehicle] = bankers.in_the_way(state, vehicle)
-        if not bankers.order_of(relation)[1]:
+        patched[vehicle] = bankers.in_the_way(state, vehicle)
+        if not bankers.order_of(patched)[1]:
             return True
     return False
 
@@ -117,7 +121,8 @@ class ModifiedBankers:
         return self.admits_state(state.advanced(vehicle), vehicle)
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        blocked = bankers.blocked_vehicles(state)
+        relation = bankers.waits_for(state)
+        blocked = bankers.order_of(relation)[1]
         if not blocked:
             return GRANTED
         # Only a vehicle on a cycle of the waits-for relation can break it by moving, and every
@@ -125,7 +130,7 @@ class ModifiedBankers:
         candidates = [vehicle] if vehicle in blocked else []
         candidates += [v for v in blocked if v != vehicle]
         for mover in candidates:
-            if reaches_safe_state_alone(state, mover):
+            if reaches_safe_state_alone(state, mover, relation):
                 return Verdict(True, f"granted: safe once {mover} advances")
         return _unsafe(state, blocked)
 
