@@ -17,6 +17,7 @@ from fastapi import FastAPI
 from server.api import create_app
 from server.runtime import Service, ServiceSettings, open_log
 from server.store import Store
+from server.web import mount_web
 from warehouse.mapfile import load_map
 
 
@@ -34,7 +35,20 @@ def settings_from(args: argparse.Namespace) -> ServiceSettings:
 def run(args: argparse.Namespace) -> int:
     bundle = load_map(args.map)
     settings = settings_from(args)
-    log = open_log(args.log)
+    log = open_log(
+        args.log,
+        {
+            "source": "live",
+            "map": str(args.map),
+            "orders": [],
+            "config": {
+                "planner": args.planner,
+                "policy": args.policy,
+                "seed": args.seed,
+                "speed": args.speed,
+            },
+        },
+    )
 
     def factory() -> Service:
         return Service(
@@ -47,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         )
 
     app = create_app(factory, args.host, args.tcp_port)
+    mount_web(app)
     config = uvicorn.Config(app, host=args.host, port=args.http_port, log_level="warning")
     server = uvicorn.Server(config)
     try:

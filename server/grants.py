@@ -53,8 +53,12 @@ class LaneGeometry:
         lane = warehouse.lanes[lane_id]
         to = lane.other_end(via)
         path = LineString(lane.path_from(via))
-        stop = max(0.0, path.length - warehouse.nodes[to].radius_m - agv.length_m / 2)
-        clear = min(warehouse.nodes[via].radius_m + agv.length_m / 2, stop)
+        # measured in a straight line from the node: a lane may bend inside its clear zone
+        stop_back = lane.leave_distance(to, warehouse.nodes[to].radius_m + agv.length_m / 2)
+        stop = max(0.0, path.length - stop_back)
+        clear = min(
+            lane.leave_distance(via, warehouse.nodes[via].radius_m + agv.length_m / 2), stop
+        )
         braking = agv.max_speed_m_s**2 / (2 * agv.max_accel_m_s2) + APPROACH_MARGIN_M
         return cls(lane_id, via, to, path, clear, max(stop - braking, clear), stop)
 

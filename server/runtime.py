@@ -24,13 +24,13 @@ from server.clock import SimClock
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.config import SupervisorConfig
+from server.core.records import event_record, fields_of, output_record
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.core.supervisor import Supervisor
 from server.grants import Leg
 from server.hub import EventHub
 from server.intake import PlannedOrder, plan, read_body
 from server.pose_fix import PoseFixer
-from server.records import event_record, fields_of, output_record
 from server.releases import Outcome, Releases
 from server.store import Store
 from server.telemetry import Telemetry
@@ -365,7 +365,10 @@ class Service:
 
     # --- the core --------------------------------------------------------------------------
     def feed(self, event: ev.Event) -> None:
-        self._write(event_record(event.time, event))
+        record = event_record(event.time, event)
+        self._write(record)
+        if not isinstance(event, ev.Tick | ev.OrderAdded):
+            self.hub.publish({"type": record["event"], **record})
         for output in self.core.handle(event):
             self._write(output_record(self.core.now, output))
             self._execute(output)
@@ -466,5 +469,12 @@ class Service:
         return self._wall() - self._started_wall
 
 
-def open_log(path: Path | None) -> TextIO | None:
-    return path.open("a", encoding="utf-8", buffering=1) if path is not None else None
+def open_log(path: Path | None, header: dict[str, Any]) -> TextIO | None:
+    """Open the run log for appending; a new file starts with the run-log header line that
+    replay and report expect (a restarted supervisor appends to the same run)."""
+    if path is None:
+        return None
+    stream = path.open("a", encoding="utf-8", buffering=1)
+    if stream.tell() == 0:
+        stream.write(json.dumps({"header": "loadmaster-run", **header}) + "\n")
+    return stream

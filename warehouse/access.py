@@ -28,7 +28,7 @@ from warehouse.roadmap import SNAP_M
 
 CANDIDATE_STEP_M = 0.25
 MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.8
+JUNCTION_GAP_M = 2.65
 """A new junction is put at least this far from an existing one (else the existing is used)."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""
@@ -114,7 +114,9 @@ def _attach(
     else:
         order = []
     lines = multi_lines([line for _, _, line in draft.edges.values()])
-    zones = shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
+    zones = (
+        shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
+    )
     shapely.prepare(lines)
     for start in range(0, len(order), 64):
         batch = order[start : start + 64]
@@ -276,10 +278,8 @@ def _apart(
     draft: Draft, target: tuple[str, object, float], segment: BaseGeometry, agv: AgvSpec
 ) -> bool:
     """The access lane's corridor stays off the corridors of lanes it does not join."""
-    if target[0] == "node":
-        joined = set(draft.incident(str(target[1])))
-    else:
-        joined = {int(str(target[1]))}
+    key = str(target[1])
+    joined = set(draft.incident(key)) if target[0] == "node" else {int(key)}
     others = [line for e, (_, _, line) in draft.edges.items() if e not in joined]
     return not others or shapely.distance(multi_lines(others), segment) >= 2 * minimum_radius(agv)
 

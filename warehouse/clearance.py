@@ -181,9 +181,9 @@ def conflicts(
     keys = sorted(lanes)
     shapes = [corridor(lanes[k].path, agv) for k in keys]
     zones = {n: zone(positions[n], radii[n]) for n in positions if math.isfinite(radii[n])}
-    tree = shapely.STRtree(shapes)
     found: list[Conflict] = []
-    for i, j in zip(*tree.query(shapes, predicate="intersects"), strict=True):
+    pairs = shapely.STRtree(shapes).query(shapes, predicate="intersects") if shapes else ((), ())
+    for i, j in zip(*pairs, strict=True):
         if i < j:
             found.extend(_corridor_pair(keys[i], keys[j], shapes[i], shapes[j], lanes, zones))
     for key, shape in zip(keys, shapes, strict=True):

@@ -12,6 +12,7 @@ re-attached further away. Ids are deterministic: stations keep their names, junc
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import networkx as nx
 import shapely
@@ -62,14 +63,20 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
             warehouse = _freeze(draft, floorplan, agv)
             _check_reachable(warehouse, floorplan)
             return warehouse
-        for name, needed in short.items():
-            reach[name] = max(reach[name] + 0.5, min(needed, reach[name] + 3.0) + 0.1)
-    name, needed = next(iter(short.items()))
+        for name, move in short.items():
+            reach[name] = max(reach[name] + 0.5, min(move.needed, reach[name] + 3.0) + 0.1)
+    name, move = next(iter(short.items()))
     mark = draft.stations[name]
-    raise MapError(
-        f"{where}, object {mark.object_no}",
-        f"station {name} is too close to the corridor: its access lane needs {needed:.2f} m",
-    )
+    raise MapError(f"{where}, object {mark.object_no}", f"station {name} {move.reason}")
+
+
+@dataclass(frozen=True)
+class _Move:
+    """A station to attach anew with an access lane of at least `needed` metres; `reason`
+    completes "station X ..." in the error raised when no attempt succeeds."""
+
+    needed: float
+    reason: str
 
 
 # --- stations ----------------------------------------------------------------------------
@@ -106,7 +113,7 @@ def _check_station_place(
 
 
 # --- making the graph simple, every lane long enough and every lane clear of the others ----
-def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict[str, float]:
+def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict[str, _Move]:
     """Contract short junction lanes and repair separation conflicts; return the stations
     whose access lane is too short or too close to another lane (to be attached anew)."""
     radii = _Radii(agv)
@@ -129,11 +136,14 @@ def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict
             keep = a if len(draft.incident(a)) >= len(draft.incident(b)) else b
             draft.contract(edge, keep, clear)
             continue
-        result: dict[str, float] = {}
+        result: dict[str, _Move] = {}
         for _, edge in short:
             a, b, _ = draft.edges[edge]
             station = a if a in draft.stations else b
-            result[station] = radius[a] + radius[b] + agv.slot_m
+            needed = radius[a] + radius[b] + agv.slot_m
+            result[station] = _Move(
+                needed, f"is too close to the corridor: its access lane needs {needed:.2f} m"
+            )
         if result:
             return result
         found = _conflicts(draft, radius, agv)
@@ -157,13 +167,13 @@ def _conflicts(draft: Draft, radius: dict[str, float], agv: AgvSpec) -> list[Con
 
 def _repair(
     draft: Draft, conflict: Conflict, clear: BaseGeometry, agv: AgvSpec, where: str
-) -> dict[str, float]:
+) -> dict[str, _Move]:
     """Remove one conflict: move a station's access lane (returned, the caller re-attaches),
     merge two junctions, or drop a roadmap lane the graph can do without."""
     if conflict.kind == "zones":
         return _repair_zones(draft, conflict.first, conflict.second, clear, agv)
     if conflict.kind == "station":
-        return _move_station(draft, conflict.first, agv)
+        return _move_station(draft, conflict.first, conflict.where, agv)
     if conflict.kind == "waiting" and conflict.second in draft.pos:
         node = conflict.second
         raise MapError(where, f"no clear zone fits the lanes at ({_xy(draft.pos[node])})")
@@ -172,7 +182,7 @@ def _repair(
         a, b, _ = draft.edges[edge]
         for station in (a, b):
             if station in draft.stations:
-                return _move_station(draft, station, agv)
+                return _move_station(draft, station, conflict.where, agv)
     if _merge_ends(draft, first, second, clear):
         return {}
     for edge in sorted((first, second), key=lambda e: (draft.edges[e][2].length, e)):
@@ -188,10 +198,10 @@ def _repair(
 
 def _repair_zones(
     draft: Draft, one: str, two: str, clear: BaseGeometry, agv: AgvSpec
-) -> dict[str, float]:
+) -> dict[str, _Move]:
     for station in (one, two):
         if station in draft.stations:
-            return _move_station(draft, station, agv)
+            return _move_station(draft, station, draft.pos[station], agv)
     joining = [e for e in draft.incident(one) if two in draft.edges[e][:2]]
     if not joining:
         joining = [draft.add_edge(one, two, LineString([draft.pos[one], draft.pos[two]]))]
@@ -200,9 +210,15 @@ def _repair_zones(
     return {}
 
 
-def _move_station(draft: Draft, station: str, agv: AgvSpec) -> dict[str, float]:
+def _move_station(
+    draft: Draft, station: str, near: tuple[float, float], agv: AgvSpec
+) -> dict[str, _Move]:
     (edge,) = draft.incident(station)
-    return {station: draft.edges[edge][2].length + agv.slot_m}
+    reason = (
+        f"cannot be joined without crowding the lanes near ({_xy(near)}): an AGV on its "
+        "access lane or parked there would touch one on another lane"
+    )
+    return {station: _Move(draft.edges[edge][2].length + agv.slot_m, reason)}
 
 
 def _merge_ends(draft: Draft, first: int, second: int, clear: BaseGeometry) -> bool:

@@ -18,6 +18,7 @@ from typing import Any
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.config import SupervisorConfig
+from server.core.records import event_record, output_record
 from server.core.supervisor import Supervisor
 from warehouse.agv import AGV, AgvSpec
 from warehouse.model import Warehouse
@@ -223,12 +224,10 @@ class Engine:
     # --- the core ------------------------------------------------------------------------
     def _feed(self, event: ev.Event) -> None:
         if self.log:
-            self.log({"t": round(event.time, 3), "event": type(event).__name__, **_fields(event)})
+            self.log(event_record(event.time, event))
         for output in self.supervisor.handle(event):
             if self.log:
-                self.log(
-                    {"t": round(self.now, 3), "output": type(output).__name__, **_fields(output)}
-                )
+                self.log(output_record(self.now, output))
             self._execute(output)
         deadline = self.supervisor.next_deadline()
         if deadline is not None and deadline > self.now:
@@ -283,21 +282,3 @@ class Engine:
                     }
                 )
             self._next_sample += self.config.sample_dt
-
-
-def _fields(obj: object) -> dict[str, Any]:
-    data: dict[str, Any] = {}
-    for key, value in vars(obj).items():
-        if key == "time":
-            continue
-        if key == "groups":
-            data[key] = [[m.id for m in group] for group in value]
-        elif isinstance(value, frozenset):
-            data[key] = sorted(value)
-        elif isinstance(value, tuple):
-            data[key] = list(value)
-        elif hasattr(value, "__dataclass_fields__"):
-            data[key] = {type(value).__name__: vars(value)}
-        else:
-            data[key] = value
-    return data

@@ -15,7 +15,16 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, box
 
 from warehouse.agv import AGV
-from warehouse.clearance import lane_direction, minimum_radius, smallest_angle
+from warehouse.clearance import (
+    LaneShape,
+    conflicts,
+    corridor,
+    lane_direction,
+    minimum_radius,
+    smallest_angle,
+    waiting_footprint,
+    zone_radius,
+)
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.lanegraph import build_warehouse
@@ -94,21 +103,20 @@ def separation_problems(warehouse: Warehouse) -> list[str]:
                 found.append(f"a vehicle parked at {station.id} stands in lane {lane.id}")
     for lane in lanes:
         for end in (lane.a, lane.b):
-            node = nodes[end]
             path = LineString(lane.path_from(end))
-            centre = path.interpolate(node.radius_m + AGV.length_m / 2)
-            ahead = path.interpolate(node.radius_m + AGV.length_m / 2 - 0.05)
+            centre = path.interpolate(nodes[end].radius_m + AGV.length_m / 2)
+            ahead = path.interpolate(nodes[end].radius_m + AGV.length_m / 2 - 0.05)
             heading = math.atan2(ahead.y - centre.y, ahead.x - centre.x)
             waiting = rectangle(centre.x, centre.y, heading)
-            turning = Point(node.position).buffer(AGV.half_diagonal_m)
+            turning = Point(nodes[end].position).buffer(AGV.half_diagonal_m)
             if waiting.intersection(turning).area > SLIVER_M2:
                 found.append(f"a vehicle waiting on {lane.id} for {end} hits one turning there")
             for other in lanes:
                 if other is not lane and waiting.intersection(corridor[other.id]).area > SLIVER_M2:
                     found.append(f"a vehicle waiting on {lane.id} for {end} touches {other.id}")
-    for one, two in itertools.combinations(sorted(nodes.values(), key=lambda n: n.id), 2):
-        if math.dist(one.position, two.position) < one.radius_m + two.radius_m - 1e-3:
-            found.append(f"clear zones of {one.id} and {two.id} overlap")
+    for u, v in itertools.combinations(sorted(nodes.values(), key=lambda n: n.id), 2):
+        if math.dist(u.position, v.position) < u.radius_m + v.radius_m - 1e-3:
+            found.append(f"clear zones of {u.id} and {v.id} overlap")
     return found
 
 
@@ -271,3 +279,52 @@ def test_random_warehouses_build_a_valid_graph_or_raise_map_error(data: st.DataO
         assert str(error).startswith("hall.mif")
         return
     assert problems(warehouse, plan) == []
+
+
+def test_right_angle_node_zone_holds_the_corridor_overlap() -> None:
+    radius = zone_radius((0.0, 0.0), [[(0.0, 0.0), (5.0, 0.0)], [(0.0, 0.0), (0.0, 5.0)]], AGV)
+    assert radius == pytest.approx(CORRIDOR_M * math.sqrt(2), abs=1e-3)
+
+
+def test_vehicle_waiting_on_a_kinked_lane_clears_the_other_lanes_corridors() -> None:
+    kinked = [(0.0, 0.0), (-0.2, 1.2), (-0.2, 6.0)]
+    paths = [kinked, [(0.0, 0.0), (5.0, 0.0)], [(0.0, 0.0), (0.0, -5.0)]]
+    radius = zone_radius((0.0, 0.0), paths, AGV)
+    waiting = waiting_footprint(kinked, radius, AGV)
+    assert waiting is not None
+    assert not waiting.buffer(-1e-3).intersects(corridor(paths[1], AGV))
+    assert not waiting.buffer(-1e-3).intersects(corridor(paths[2], AGV))
+
+
+def test_parallel_lanes_closer_than_two_corridors_are_a_conflict() -> None:
+    positions = {"a": (0.0, 0.0), "b": (10.0, 0.0), "c": (0.0, 0.9), "d": (10.0, 0.9)}
+    lanes = {
+        "l1": LaneShape("a", "b", ((0.0, 0.0), (10.0, 0.0))),
+        "l2": LaneShape("c", "d", ((0.0, 0.9), (10.0, 0.9))),
+    }
+    radii = dict.fromkeys(positions, minimum_radius(AGV))
+    found = conflicts(positions, radii, lanes, set(), AGV)
+    assert any(c.kind == "corridor" and {c.first, c.second} == {"l1", "l2"} for c in found)
+
+
+def test_overlapping_clear_zones_are_a_conflict() -> None:
+    positions = {"a": (0.0, 0.0), "b": (1.0, 0.0)}
+    found = conflicts(positions, {"a": 0.6, "b": 0.6}, {}, set(), AGV)
+    assert [(c.kind, c.first, c.second) for c in found] == [("zones", "a", "b")]
+
+
+def test_station_closer_to_a_wall_than_a_turning_agv_needs_is_rejected() -> None:
+    plan = hall([*BASIC[:2], ("Truck-1", NodeKind.UNLOADING, 19.5, 6.0)])
+    with pytest.raises(MapError, match=r"object 3: station Truck-1 is 0.50 m from a wall"):
+        build_warehouse(plan)
+
+
+def test_stations_crowding_each_other_are_rejected_naming_a_station() -> None:
+    plan = hall([*BASIC, ("Dock-2", NodeKind.DOCK, 2.7, 1.0)])
+    with pytest.raises(MapError, match=r"hall.mif, object \d: station (Dock-1|Dock-2) "):
+        build_warehouse(plan)
+
+
+def test_two_vehicles_on_the_reference_maps_lanes_never_share_space() -> None:
+    for name in ("vmac2011", "narrow", "large"):
+        assert separation_problems(load_map(MAPS / f"{name}.mif").warehouse) == [], name

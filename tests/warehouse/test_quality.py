@@ -40,7 +40,7 @@ def test_straight_corridor_has_ratio_near_one_for_far_stations() -> None:
     marks = (
         StationMark("Dock-1", NodeKind.DOCK, 1.0, 2.5, None, 1),
         StationMark("Loading-A", NodeKind.LOADING, 39.0, 2.5, "A", 2),
-        StationMark("Truck-1", NodeKind.UNLOADING, 20.0, 4.5, None, 3),
+        StationMark("Truck-1", NodeKind.UNLOADING, 20.0, 4.4, None, 3),
     )
     plan = Floorplan("corridor.mif", box(0, 0, 40, 5), box(0, 0, 0, 0), marks)
     warehouse = build_warehouse(plan)

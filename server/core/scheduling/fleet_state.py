@@ -193,9 +193,9 @@ class FleetState:
                 raise ValueError(f"lane {lane_id} holds {len(queue)} > capacity {lane.capacity}")
             heads: set[str] = set()
             for v in queue:
-                position = self.positions.get(v)
-                if not isinstance(position, OnLane) or position.lane != lane_id:
+                on = self.positions.get(v)
+                if not isinstance(on, OnLane) or on.lane != lane_id:
                     raise ValueError(f"lane {lane_id}'s queue names {v}, who is not on it")
-                heads.add(position.toward)
+                heads.add(on.toward)
             if len(heads) > 1:
                 raise ValueError(f"lane {lane_id} has vehicles driving both ways")
