@@ -3,8 +3,9 @@
 Tried in order: a corridor that dead-ends at the station becomes its access lane; else the
 nearest junction or roadmap point at least `reach` away that the station sees along a clear
 straight segment meeting the roadmap at `MIN_ACCESS_ANGLE` or more; else a new junction beside
-the corridor with the roadmap lane bent through it. Access lanes never cross other lanes and
-keep clear of other stations' zones.
+the corridor with the roadmap lane bent through it. An access lane keeps two corridor
+half-widths (`warehouse.clearance`) from every lane it does not join and from other stations,
+so vehicles on it, or parked at either station, never touch vehicles elsewhere.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from warehouse.roadmap import SNAP_M
 
 CANDIDATE_STEP_M = 0.25
 MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.65
+JUNCTION_GAP_M = 2.8
 """A new junction is put at least this far from an existing one (else the existing is used)."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""

@@ -154,8 +154,9 @@ def _head(path: Sequence[XY], length: float) -> list[XY]:
 
 @dataclass(frozen=True)
 class Conflict:
-    """A broken separation rule: `kind` is "corridor", "station", "waiting" or "zones";
-    `first` and `second` are lane or node keys; `where` is a point of the overlap."""
+    """A broken separation rule, `where` a point of it. Kinds and their keys: "corridor"
+    (lane, lane), "station" (station, lane), "waiting" (lane waited on, lane touched),
+    "turning" (lane waited on, node turned at), "zones" (node, node)."""
 
     kind: str
     first: str
@@ -271,7 +272,7 @@ def _waiting(
             continue
         shrunk = waiting.buffer(-TOLERANCE_M)
         if shrunk.intersects(turning):
-            found.append(Conflict("waiting", key, node, positions[node]))
+            found.append(Conflict("turning", key, node, positions[node]))
         for other, shape in zip(keys, shapes, strict=True):
             if other != key and shrunk.intersects(shape):
                 point = shrunk.intersection(shape).representative_point()

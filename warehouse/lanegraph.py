@@ -3,9 +3,11 @@
 Steps: a roadmap of chains (corridor centres of the free space eroded by half the AGV's width
 plus `MARGIN_M`, or the file's explicit lanes); every station joined by one straight access lane
 to a junction on the roadmap (splitting a roadmap lane there); then the graph is made simple,
-node clear zones are sized from the lane angles (`warehouse.clearance`) and lanes too short to
+node clear zones are sized from the lanes' geometry (`warehouse.clearance`), lanes too short to
 hold one AGV clear of both end zones are contracted (junction-junction) or their station is
-re-attached further away. Ids are deterministic: stations keep their names, junctions become
+re-attached further away, and separation conflicts (corridors of lanes that share no node
+overlapping, zones overlapping) are repaired by merging junctions, dropping a roadmap lane the
+stations can do without or re-attaching a station, else refused with a `MapError`. Ids are deterministic: stations keep their names, junctions become
 `n1..` and lanes `l1..` in coordinate order.
 """
 
@@ -34,6 +36,8 @@ MARGIN_M = 0.15
 SIMPLIFY_M = 0.1
 """Lane simplification tolerance; smaller than MARGIN_M, so lanes stay clear of walls."""
 ATTEMPTS = 6
+REACH_STEP_M = 0.5
+"""How much longer a station's access lane is asked to be after an attempt failed."""
 MERGE_LIMIT_M = 4.0
 """Two junctions whose lanes crowd each other are merged if at most this far apart."""
 
@@ -52,7 +56,8 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         chains = [c.simplify(SIMPLIFY_M) for c in skeleton_chains(eroded)]
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
-    reach = {mark.name: 2 * minimum_radius(agv) + agv.slot_m + 0.05 for mark in floorplan.stations}
+    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.slot_m + 0.02  # a right-angle T
+    reach = dict.fromkeys((mark.name for mark in floorplan.stations), first)
     for _attempt in range(ATTEMPTS):
         draft = Draft.from_chains(chains)
         clear = free.buffer(-agv.width_m / 2)
@@ -64,7 +69,9 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
             _check_reachable(warehouse, floorplan)
             return warehouse
         for name, move in short.items():
-            reach[name] = max(reach[name] + 0.5, min(move.needed, reach[name] + 3.0) + 0.1)
+            reach[name] = max(
+                reach[name] + REACH_STEP_M, min(move.needed, reach[name] + 3.0) + 0.05
+            )
     name, move = next(iter(short.items()))
     mark = draft.stations[name]
     raise MapError(f"{where}, object {mark.object_no}", f"station {name} {move.reason}")
@@ -174,7 +181,7 @@ def _repair(
         return _repair_zones(draft, conflict.first, conflict.second, clear, agv)
     if conflict.kind == "station":
         return _move_station(draft, conflict.first, conflict.where, agv)
-    if conflict.kind == "waiting" and conflict.second in draft.pos:
+    if conflict.kind == "turning":
         node = conflict.second
         raise MapError(where, f"no clear zone fits the lanes at ({_xy(draft.pos[node])})")
     first, second = int(conflict.first), int(conflict.second)

@@ -394,10 +394,16 @@ class Supervisor:
 
     # --- scheduling --------------------------------------------------------------------
     def _decide_moves(self) -> None:
+        # a vehicle still clearing the node or lane behind it asks too early: it waits
+        clearing = set(self.tails) | set(self.node_locks.values())
         waiting = [
             r
             for r in self.vehicles.values()
-            if r.ready and not r.busy and r.id in self.fleet.positions and r.lost_since is None
+            if r.ready
+            and not r.busy
+            and r.id in self.fleet.positions
+            and r.lost_since is None
+            and r.id not in clearing
         ]
         for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):
             if self.fleet.next_step(record.id) is None:

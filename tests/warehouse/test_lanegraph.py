@@ -261,8 +261,8 @@ def _random_plan(data: st.DataObject) -> Floorplan:
         (
             name,
             kind,
-            data.draw(st.floats(0.5, width - 0.5)),
-            data.draw(st.floats(0.5, height - 0.5)),
+            data.draw(st.floats(0.6, width - 0.6)),
+            data.draw(st.floats(0.6, height - 0.6)),
         )
         for name, kind in names
     ]

@@ -1,0 +1,124 @@
+"""The supervisor's mission flow, driven by hand: loading order, withdrawals, lost vehicles.
+
+Map: a star. Dock-1, Dock-2, Loading-A, Loading-B and Truck-1 hang off one hub node.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from server.core import commands as cmd
+from server.core import events as ev
+from server.core.config import SupervisorConfig
+from server.core.supervisor import Phase, Supervisor
+from warehouse.model import Lane, Node, NodeKind, Warehouse
+from warehouse.orders.missions import plan_missions
+from warehouse.orders.model import Stop, TruckOrder
+
+
+@pytest.fixture
+def star() -> Warehouse:
+    nodes = {"hub": Node("hub", NodeKind.INTERSECTION, 0.0, 0.0, radius_m=1.0)}
+    spokes = {
+        "Dock-1": (NodeKind.DOCK, None, (-8.0, 0.0)),
+        "Dock-2": (NodeKind.DOCK, None, (0.0, -8.0)),
+        "Loading-A": (NodeKind.LOADING, "A", (8.0, 0.0)),
+        "Loading-B": (NodeKind.LOADING, "B", (6.0, 6.0)),
+        "Truck-1": (NodeKind.UNLOADING, None, (0.0, 8.0)),
+    }
+    lanes = {}
+    for name, (kind, pallet, xy) in spokes.items():
+        nodes[name] = Node(name, kind, *xy, name=name, pallet=pallet)
+        lanes[f"to-{name}"] = Lane(f"to-{name}", name, "hub", (xy, (0.0, 0.0)), 1)
+    return Warehouse(nodes=nodes, lanes=lanes, name="star")
+
+
+def order_added(
+    warehouse: Warehouse, stops: list[dict[str, int]], at: float = 0.0
+) -> ev.OrderAdded:
+    order = TruckOrder(id="T1", truck="Truck-1", stops=[Stop(pallets=p) for p in stops])
+    groups = plan_missions(order, "T1", warehouse)
+    return ev.OrderAdded(at, "T1", tuple(tuple(g) for g in groups))
+
+
+def assigned(outputs: list[cmd.Output]) -> dict[str, str]:
+    return {o.vehicle: o.mission for o in outputs if isinstance(o, cmd.MissionAssigned)}
+
+
+def fleet(warehouse: Warehouse, config: SupervisorConfig | None = None) -> Supervisor:
+    supervisor = Supervisor(warehouse, config or SupervisorConfig(planner="munkres"))
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1"))
+    supervisor.handle(ev.VehicleRegistered(0.0, "v2", "Dock-2"))
+    return supervisor
+
+
+def test_only_the_last_stop_is_active_until_it_is_delivered(star: Warehouse) -> None:
+    supervisor = fleet(star)
+    out = supervisor.handle(order_added(star, [{"A": 1}, {"B": 1}]))
+    # stop 2 (B) is loaded first; stop 1's A waits although a vehicle is idle
+    assert list(assigned(out).values()) == ["T1/s2/B/1"]
+
+
+def test_withdrawn_order_keeps_the_started_mission_and_drops_the_rest(star: Warehouse) -> None:
+    supervisor = fleet(star)
+    supervisor.handle(order_added(star, [{"A": 3}]))
+    supervisor.handle(ev.OrderWithdrawn(1.0, "T1"))
+    progress = supervisor.book.orders["T1"]
+    started = {r.mission.id for r in supervisor.vehicles.values() if r.mission}
+    assert len(started) == 2
+    assert progress.withdrawn == {"T1/s1/A/1", "T1/s1/A/2", "T1/s1/A/3"} - started
+    assert supervisor.book.pallets_ordered == 2
+
+
+def test_a_lost_vehicles_mission_goes_to_another_vehicle_after_the_timeout(star: Warehouse) -> None:
+    config = SupervisorConfig(planner="munkres", lost_reassign_s=30.0)
+    supervisor = Supervisor(star, config)
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1"))
+    out = supervisor.handle(order_added(star, [{"A": 1}]))
+    assert assigned(out) == {"v1": "T1/s1/A/1"}
+    supervisor.handle(ev.VehicleLost(1.0, "v1"))
+    supervisor.handle(ev.VehicleRegistered(2.0, "v2", "Dock-2"))
+    assert supervisor.vehicles["v2"].mission is None  # v1 may still come back
+    out = supervisor.handle(ev.Tick(31.0))
+    assert assigned(out) == {"v2": "T1/s1/A/1"}
+    assert supervisor.vehicles["v1"].mission is None
+    assert supervisor.metrics.missions_handed_over == 1
+
+
+def test_a_vehicle_back_in_time_keeps_its_mission(star: Warehouse) -> None:
+    supervisor = fleet(star, SupervisorConfig(planner="munkres", lost_reassign_s=30.0))
+    supervisor.handle(order_added(star, [{"A": 1}]))
+    (holder,) = [r.id for r in supervisor.vehicles.values() if r.mission]
+    supervisor.handle(ev.VehicleLost(1.0, holder))
+    supervisor.handle(ev.VehicleBack(10.0, holder))
+    supervisor.handle(ev.Tick(31.0))
+    assert supervisor.vehicles[holder].mission is not None
+    assert supervisor.metrics.missions_handed_over == 0
+
+
+def test_no_grant_before_the_previous_node_is_cleared(star: Warehouse) -> None:
+    supervisor = fleet(star)
+    supervisor.handle(order_added(star, [{"A": 1}]))
+    (record,) = [r for r in supervisor.vehicles.values() if r.mission]
+    out = supervisor.handle(ev.InFront(1.0, record.id, "hub"))  # early: still in its dock zone
+    assert not any(isinstance(o, cmd.Proceed) for o in out)
+    out = supervisor.handle(ev.Cleared(2.0, record.id, record.dock))
+    assert [o.kind for o in out if isinstance(o, cmd.Proceed)] == ["cross"]
+
+
+def test_a_waiting_vehicle_lifts_when_the_next_pallet_appears(star: Warehouse) -> None:
+    supervisor = fleet(star, SupervisorConfig(planner="munkres", pallet_respawn_s=5.0))
+    supervisor.pallet_ready["Loading-A"] = False
+    supervisor._start_timer(7.0, "pallet", "Loading-A")
+    supervisor.handle(order_added(star, [{"A": 1}]))
+    (record,) = [r for r in supervisor.vehicles.values() if r.mission]
+    supervisor.handle(ev.InFront(1.0, record.id, "hub"))
+    supervisor.handle(ev.Cleared(2.0, record.id, record.dock))
+    supervisor.handle(ev.Cleared(3.0, record.id, "hub"))
+    out = supervisor.handle(ev.InFront(4.0, record.id, "Loading-A"))
+    assert any(isinstance(o, cmd.Proceed) and o.kind == "enter" for o in out)
+    out = supervisor.handle(ev.Arrived(5.0, record.id, "Loading-A"))
+    assert not any(isinstance(o, cmd.Lift) for o in out)
+    assert record.phase == Phase.LOADING
+    out = supervisor.handle(ev.Tick(7.0))
+    assert cmd.Lift(record.id, "Loading-A") in out
