@@ -184,6 +184,7 @@ async def _drive(vehicles: int, seconds: float, pallets: int) -> dict[str, objec
             await asyncio.gather(*runs)
             async with httpx.AsyncClient(base_url=base, timeout=30) as http:
                 status = (await http.get("/status")).json()
+                metrics = (await http.get("/metrics")).text
             cpu1, rss = _proc(child.pid)
         finally:
             child.terminate()
@@ -199,8 +200,11 @@ async def _drive(vehicles: int, seconds: float, pallets: int) -> dict[str, objec
         "seconds": seconds,
         "poses_sent": sum(c.sent for c in clients),
         "replies_measured": len(ordered),
+        "reply_note": "client-side DONE -> next command within 1 s; includes scheduler holds",
         "reply_p50_ms": p(0.50),
         "reply_p99_ms": p(0.99),
+        "event_p99_ms_at_most": _histogram_quantile(metrics, "loadmaster_event_seconds", 0.99),
+        "event_p50_ms_at_most": _histogram_quantile(metrics, "loadmaster_event_seconds", 0.50),
         "reply_mean_ms": round(1000 * statistics.fmean(ordered), 3) if ordered else None,
         "supervisor_cpu_s": round(cpu1 - cpu0, 3),
         "supervisor_cpu_pct": round(100 * (cpu1 - cpu0) / seconds, 1),
@@ -208,6 +212,22 @@ async def _drive(vehicles: int, seconds: float, pallets: int) -> dict[str, objec
         "pallets_delivered": status["pallets_delivered"],
         "decisions": status["decisions"],
     }
+
+
+def _histogram_quantile(text: str, name: str, q: float) -> float | None:
+    """Upper bucket bound (ms) holding quantile q of a Prometheus histogram's observations."""
+    buckets: list[tuple[float, float]] = []
+    for line in text.splitlines():
+        if line.startswith(f"{name}_bucket"):
+            bound = line.split('le="')[1].split('"')[0]
+            buckets.append((math.inf if bound == "+Inf" else float(bound), float(line.split()[-1])))
+    if not buckets or buckets[-1][1] == 0:
+        return None
+    total = buckets[-1][1]
+    for bound, count in sorted(buckets):
+        if count >= q * total:
+            return round(1000 * bound, 3)
+    return None
 
 
 def main() -> None:

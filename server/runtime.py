@@ -365,6 +365,10 @@ class Service:
 
     # --- the core --------------------------------------------------------------------------
     def feed(self, event: ev.Event) -> None:
+        with self.telemetry.event_seconds.time():
+            self._feed(event)
+
+    def _feed(self, event: ev.Event) -> None:
         record = event_record(event.time, event)
         self._write(record)
         if not isinstance(event, ev.Tick | ev.OrderAdded):

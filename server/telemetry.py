@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from prometheus_client import CollectorRegistry, Counter, Gauge, generate_latest
+from prometheus_client import CollectorRegistry, Counter, Gauge, Histogram, generate_latest
+
+# 50 us .. 1 s: a core decision should sit in the first buckets
+_DECISION_BUCKETS = (5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 0.1, 0.2, 0.5, 1.0)
 
 
 class Telemetry:
@@ -22,6 +25,13 @@ class Telemetry:
         )
         self.order_requests = Counter(
             "loadmaster_order_requests", "POST /orders requests by outcome", ["status"], registry=r
+        )
+
+        self.event_seconds = Histogram(
+            "loadmaster_event_seconds",
+            "Time the supervisor spends on one event, core decision and replies included",
+            buckets=_DECISION_BUCKETS,
+            registry=r,
         )
 
     def render(self) -> bytes:
