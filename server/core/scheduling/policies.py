@@ -76,14 +76,21 @@ class Mutex:
         return GRANTED
 
 
-class Bankers:
-    name = "bankers"
+class _AvoidsDeadlock:
+    """A move is admitted when it is physically possible and leads to an admitted state."""
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
         verdict = physical_verdict(state, vehicle)
         if not verdict.allowed:
             return verdict
         return self.admits_state(state.advanced(vehicle), vehicle)
+
+    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
+        raise NotImplementedError
+
+
+class Bankers(_AvoidsDeadlock):
+    name = "bankers"
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
         return GRANTED if bankers.is_safe(state) else _unsafe(state)
@@ -111,14 +118,8 @@ def reaches_safe_state_alone(
     return False
 
 
-class ModifiedBankers:
+class ModifiedBankers(_AvoidsDeadlock):
     name = "modified_bankers"
-
-    def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
-        verdict = physical_verdict(state, vehicle)
-        if not verdict.allowed:
-            return verdict
-        return self.admits_state(state.advanced(vehicle), vehicle)
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
         relation = bankers.waits_for(state)
