@@ -187,16 +187,21 @@ class _Children:
 
 @contextmanager
 def _children(folder: Path) -> Iterator[_Children]:
-    """Children that are stopped however the demo ends (SIGTERM too behaves as Ctrl-C)."""
+    """Children that are stopped however the demo ends.
+
+    SIGINT and SIGTERM both raise KeyboardInterrupt meanwhile (SIGINT explicitly, as a shell
+    starts background jobs with it ignored); both are ignored while the children stop.
+    """
     children = _Children(folder)
-    previous = signal.signal(signal.SIGTERM, _interrupt)
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield children
     finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for sig in previous:
+            signal.signal(sig, signal.SIG_IGN)
         children.stop()
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _interrupt(signum: int, frame: FrameType | None) -> None:

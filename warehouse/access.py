@@ -139,10 +139,12 @@ def _attach(
                 return
     if _attach_by_detour(draft, mark, clear, others, reach, agv):
         return
+    nearest = lines.distance(Point(mark.x, mark.y)) if draft.edges else math.inf
     raise MapError(
         f"{where}, object {mark.object_no}",
         f"station {mark.name} cannot be joined to the lanes: no clear straight access lane of "
-        f"at least {reach:.2f} m",
+        f"at least {reach:.2f} m that keeps {2 * minimum_radius(agv):.2f} m from other lanes "
+        f"and stations (the nearest lane is {nearest:.2f} m away)",
     )
 
 

@@ -7,8 +7,9 @@ node clear zones are sized from the lanes' geometry (`warehouse.clearance`), lan
 hold one AGV clear of both end zones are contracted (junction-junction) or their station is
 re-attached further away, and separation conflicts (corridors of lanes that share no node
 overlapping, zones overlapping) are repaired by merging junctions, dropping a roadmap lane the
-stations can do without or re-attaching a station, else refused with a `MapError`. Ids are deterministic: stations keep their names, junctions become
-`n1..` and lanes `l1..` in coordinate order.
+stations can do without or re-attaching a station, else refused with a `MapError`. Ids are
+deterministic: stations keep their names, junctions become `n1..` and lanes `l1..` in
+coordinate order.
 """
 
 from __future__ import annotations

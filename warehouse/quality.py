@@ -1,12 +1,13 @@
 """Quality figures of a lane graph, as printed by `loadmaster map`.
 
 `normalised_mean_shortest_path` compares lane-graph distances between stations with the
-shortest collision-free path of the AGV's centre in the free space. That geodesic is computed
-exactly on a visibility graph: the free space is eroded by half the AGV's width (so the centre
-may go anywhere in it), and the shortest path in a polygonal domain bends only at its
-vertices, so the vertices plus the stations, joined wherever a straight segment stays inside,
-contain it. Rounded corners of the erosion are approximated by few segments (`QUAD_SEGS`),
-which may make the geodesic a few millimetres long, never short.
+shortest collision-free path of the AGV's centre in the free space (`_far`: only pairs at least
+`FAR_M` apart). That geodesic is computed exactly on a visibility graph: the free space is
+eroded by half the AGV's width (so the centre may go anywhere in it), and the shortest path in
+a polygonal domain bends only at its vertices, so the vertices plus the stations, joined
+wherever a straight segment stays inside, contain it. Rounded corners of the erosion are
+approximated by few segments (`QUAD_SEGS`), which may make the geodesic a few millimetres
+long, never short.
 """
 
 from __future__ import annotations
@@ -27,12 +28,16 @@ from warehouse.mapfile import MapBundle
 from warehouse.model import NodeKind, Point, Warehouse
 
 QUAD_SEGS = 2
+FAR_M = 15.0
+"""Pairs at least this far apart (geodesic) make the `_far` figure: neighbouring stations on
+one wall cost two access lanes however the roads run, which dominates the all-pairs mean."""
 
 
 def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
     """The figures named in the module docstring plus counts; lengths in metres."""
     warehouse = bundle.warehouse
     free = bundle.floorplan.free_space
+    pairs = path_ratios(warehouse, free, agv)
     return {
         "map": str(bundle.path),
         "nodes": len(warehouse.nodes),
@@ -44,11 +49,15 @@ def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
         },
         "all_stations_reachable_from_every_dock": all_reachable(warehouse),
         "min_wall_clearance_m": round(min_wall_clearance(warehouse, free), 3),
-        "normalised_mean_shortest_path": round(
-            normalised_mean_shortest_path(warehouse, free, agv), 4
-        ),
+        "normalised_mean_shortest_path": round(_mean(pairs, 0.0), 4),
+        "normalised_mean_shortest_path_far": round(_mean(pairs, FAR_M), 4),
         "build_s": round(bundle.build_s, 4),
     }
+
+
+def _mean(pairs: list[tuple[float, float]], min_geodesic_m: float) -> float:
+    ratios = [ratio for straight, ratio in pairs if straight >= min_geodesic_m]
+    return float(np.mean(ratios)) if ratios else math.nan
 
 
 def all_reachable(warehouse: Warehouse) -> bool:
@@ -69,22 +78,32 @@ def min_wall_clearance(warehouse: Warehouse, free: BaseGeometry) -> float:
 
 
 def normalised_mean_shortest_path(
-    warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec = AGV
+    warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec = AGV, min_geodesic_m: float = 0.0
 ) -> float:
-    """Mean over station pairs of lane-graph distance / free-space geodesic distance."""
+    """Mean over station pairs (at least `min_geodesic_m` apart) of lane-graph distance /
+    free-space geodesic distance."""
+    if sum(1 for n in warehouse.nodes.values() if n.is_station) < 2:
+        return 1.0
+    return _mean(path_ratios(warehouse, free, agv), min_geodesic_m)
+
+
+def path_ratios(
+    warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec = AGV
+) -> list[tuple[float, float]]:
+    """(geodesic distance, lane-graph distance / geodesic) for every connected station pair."""
     stations = sorted((n for n in warehouse.nodes.values() if n.is_station), key=lambda n: n.id)
     if len(stations) < 2:
-        return 1.0
+        return []
     space = free.buffer(-agv.width_m / 2, quad_segs=QUAD_SEGS)
     geodesic = _visibility_distances(space, [n.position for n in stations])
-    ratios = []
     lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.graph))
+    pairs = []
     for i, j in itertools.combinations(range(len(stations)), 2):
         straight = geodesic[i].get(j)
         through_lanes = lengths[stations[i].id].get(stations[j].id)
         if straight and through_lanes is not None and straight > 1e-9:
-            ratios.append(through_lanes / straight)
-    return float(np.mean(ratios)) if ratios else math.nan
+            pairs.append((straight, through_lanes / straight))
+    return pairs
 
 
 def _visibility_distances(space: BaseGeometry, points: list[Point]) -> dict[int, dict[int, float]]:

@@ -6,6 +6,7 @@ import io
 import socket
 import subprocess
 import sys
+import time
 import webbrowser
 from pathlib import Path
 
@@ -109,3 +110,64 @@ def test_the_ready_line_of_the_service_gives_both_addresses() -> None:
     match = demo.READY.search("noise\nloadmaster serve: http://127.0.0.1:8123 tcp 127.0.0.1:7123\n")
     assert match is not None
     assert (match["url"], match["tcp"]) == ("http://127.0.0.1:8123", "127.0.0.1:7123")
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie waiting to be reaped counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+SLEEPER = [sys.executable, "-c", "import time; time.sleep(120)"]
+
+
+def test_children_are_stopped_when_the_demo_block_ends(tmp_path: Path) -> None:
+    with demo._children(tmp_path) as children:
+        children.start("sleeper", SLEEPER)
+        process = children._processes["sleeper"]
+        children.check()
+    assert process.returncode is not None
+
+
+def test_a_child_that_exits_early_is_reported_with_its_log(tmp_path: Path) -> None:
+    with demo._children(tmp_path) as children:
+        children.start("broken", [sys.executable, "-c", "import sys; sys.exit('no map here')"])
+        children._processes["broken"].wait()
+        with pytest.raises(demo.ChildFailed, match="(?s)broken exited with status 1.*no map here"):
+            children.check()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_children_die_with_the_demo_even_when_it_is_killed(tmp_path: Path) -> None:
+    script = (
+        "import sys, time\n"
+        "from pathlib import Path\n"
+        "from server import demo\n"
+        f"with demo._children(Path({str(tmp_path)!r})) as children:\n"
+        f"    children.start('sleeper', {SLEEPER!r})\n"
+        "    print(children._processes['sleeper'].pid, flush=True)\n"
+        "    time.sleep(120)\n"
+    )
+    parent = subprocess.Popen(
+        [sys.executable, "-c", script], cwd=REPO, stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert parent.stdout is not None
+        child = int(parent.stdout.readline())
+        assert _alive(child)
+        parent.kill()
+        parent.wait()
+        for _ in range(100):
+            if not _alive(child):
+                break
+            time.sleep(0.05)
+        assert not _alive(child)
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+        if parent.stdout is not None:
+            parent.stdout.close()

@@ -57,3 +57,10 @@ def test_geodesic_goes_around_an_obstacle() -> None:
     plan = Floorplan("pillar.mif", box(0, 0, 20, 12), box(8, 2, 12, 8), marks)
     bundle = MapBundle(plan, build_warehouse(plan), Path("pillar.mif"))
     assert quality_report(bundle)["normalised_mean_shortest_path"] >= 1.0
+
+
+def test_far_pairs_figure_leaves_out_neighbouring_stations() -> None:
+    report = quality_report(load_map(MAPS / "vmac2011.mif"))
+    assert (
+        1.0 <= report["normalised_mean_shortest_path_far"] < report["normalised_mean_shortest_path"]
+    )
