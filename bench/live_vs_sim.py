@@ -25,12 +25,16 @@ _KEYS = ("makespan_s", "distance_m", "idle_pct", "waiting_pct", "pallets_deliver
 
 
 def live(scenario: str, speed: float) -> dict[str, Any]:
-    """One live run at `speed` simulated seconds per wall second; its /status and wall time."""
+    """One live run at `speed` simulated seconds per wall second.
+
+    Its final /status (`makespan_s` from the orders, `wall_s` the service's) and
+    `stack_wall_s`, the wall time of the whole run including start-up.
+    """
     started = time.perf_counter()
     with live_stack(scenario, speed) as stack:
         status = follow(stack, post_orders(stack.service, stack.order_paths))
     wall_s = time.perf_counter() - started
-    return {"speed": speed, "wall_s": round(wall_s, 2), **status}
+    return {"speed": speed, **status, "stack_wall_s": round(wall_s, 2)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

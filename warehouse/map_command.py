@@ -58,6 +58,10 @@ def format_report(report: dict[str, Any]) -> str:
             "normalised mean shortest path",
             f"{report['normalised_mean_shortest_path']:.3f} (lane graph / free-space geodesic)",
         ),
+        (
+            "  the same, stations >= 15 m apart",
+            f"{report['normalised_mean_shortest_path_far']:.3f}",
+        ),
         ("build time", f"{report['build_s']:.3f} s"),
     ]
     width = max(len(label) for label, _ in rows)
