@@ -35,7 +35,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     combos = list(itertools.product(SCENARIOS, PLANNERS, POLICIES))
-    seeds = max(1, args.runs // len(combos))
+    seeds = max(1, -(-args.runs // len(combos)))  # at least --runs in all
     jobs = [(s, p, q, seed) for (s, p, q) in combos for seed in range(seeds)]
     results = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
