@@ -1,8 +1,9 @@
 """Turns GoTo commands into a SimulatedVehicle's actions and its motion into vehicle messages.
 
 Sans-I/O and clock-free like the protocol sessions: `accept(command)` takes a command the
-session has ACKed, `advance(until_s)` steps the physics to that simulated time and returns the
-POSE, DONE, FAIL and CONTACT messages it produced, in the order they happened. Whoever owns the
+session has ACKed, `advance(until_s)` steps the physics towards that simulated time (stopping
+early after a step that finishes a command) and returns the POSE, DONE, FAIL and CONTACT
+messages it produced, in the order they happened. Whoever owns the
 driver (the agent's TCP client, a test) decides when simulated time moves and where messages go.
 
 Commands run in the order they came: a GOTO is released at once (it extends the path being

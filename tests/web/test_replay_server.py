@@ -11,6 +11,7 @@ import pytest
 
 from loadmaster.cli import main
 from server import replay as rp
+from server.replay import clock as replay_clock
 from warehouse.errors import InputError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -120,7 +121,7 @@ def test_released_lanes_are_freed_when_the_vehicle_clears_the_node_ahead(
 
 def test_clock_pauses_seeks_and_changes_speed(monkeypatch: pytest.MonkeyPatch) -> None:
     wall = [100.0]
-    monkeypatch.setattr(rp.time, "monotonic", lambda: wall[0])
+    monkeypatch.setattr(replay_clock.time, "monotonic", lambda: wall[0])
     clock = rp.ReplayClock(end_s=50.0)
     wall[0] += 2
     assert clock.now() == pytest.approx(2.0)

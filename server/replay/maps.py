@@ -1,0 +1,64 @@
+"""The map a run log's header names, found on disk and shaped as the live `/map*` endpoints.
+
+The log records only the map's path, as given when the run was made, so the file is looked for
+relative to the log and to the repository as well as as written.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import shapely
+
+from server.replay.log import RunLog
+from warehouse.errors import InputError
+from warehouse.mapfile import load_map
+from warehouse.model import Warehouse
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
+    """The warehouse named in the log's header and its floorplan as GeoJSON polygons.
+
+    A `.geojson`/`.json` map is a lane graph only (no floorplan); anything else goes through
+    the MIF/MID reader. Relative paths are tried as given, from the log's folder, then from the
+    repository.
+    """
+    name = log.header.get("map")
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{log.source}:1", "the header names no map")
+    path = _find_map(Path(name), Path(log.source).parent)
+    if path is None:
+        raise InputError(f"{log.source}:1", f"map {name} not found")
+    if path.suffix.lower() in (".geojson", ".json"):
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            return Warehouse.from_geojson(data), _feature_collection([])
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            raise InputError(str(path), f"not a lane graph GeoJSON ({error})") from None
+    bundle = load_map(path)
+    plan = bundle.floorplan
+    features = [_polygon_feature(plan.floor, "floor"), _polygon_feature(plan.obstacles, "obstacle")]
+    return bundle.warehouse, _feature_collection([f for f in features if f is not None])
+
+
+def _find_map(path: Path, log_dir: Path) -> Path | None:
+    candidates = [path] if path.is_absolute() else [path, log_dir / path, REPO_ROOT / path]
+    return next((p for p in candidates if p.is_file()), None)
+
+
+def _polygon_feature(geometry: shapely.Geometry, kind: str) -> dict[str, Any] | None:
+    if geometry.is_empty:
+        return None
+    return {
+        "type": "Feature",
+        "geometry": shapely.geometry.mapping(geometry),
+        "properties": {"kind": kind},
+    }
+
+
+def _feature_collection(features: list[dict[str, Any]]) -> dict[str, Any]:
+    return {"type": "FeatureCollection", "features": features}

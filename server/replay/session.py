@@ -1,0 +1,43 @@
+"""One replay session: a run log, its clock and the state folded up to the clock's time.
+
+Folding is incremental: moving forward applies only the records that came due since the last
+call, and only a rewind refolds from the start, so polling endpoints stay cheap.
+"""
+
+from __future__ import annotations
+
+import bisect
+from typing import Any
+
+from server.replay.clock import ReplayClock
+from server.replay.log import RunLog
+from server.replay.state import ReplayState
+from warehouse.model import Warehouse
+
+
+class Replay:
+    """One log, one clock, and the folded state at the clock's time (refolded after a rewind)."""
+
+    def __init__(self, log: RunLog, warehouse: Warehouse, floorplan: dict[str, Any]) -> None:
+        self.log = log
+        self.warehouse = warehouse
+        self.floorplan = floorplan
+        self.times = [float(r["t"]) for r in log.records]
+        self.clock = ReplayClock(log.end_s)
+        self._state = ReplayState(warehouse)
+        self._applied = 0
+
+    def due(self, t: float) -> int:
+        """How many records have t' <= t."""
+        return bisect.bisect_right(self.times, t)
+
+    def state_at(self, t: float) -> ReplayState:
+        """The folded state at `t`; the same object is advanced and returned until a rewind."""
+        target = self.due(t)
+        if target < self._applied or t < self._state.now:
+            self._state, self._applied = ReplayState(self.warehouse), 0
+        for record in self.log.records[self._applied : target]:
+            self._state.apply(record)
+        self._applied = target
+        self._state.advance(t)
+        return self._state
