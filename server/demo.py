@@ -41,6 +41,7 @@ READY = re.compile(r"loadmaster serve: (?P<url>http://\S+?)/? tcp (?P<tcp>\S+)")
 READY_TIMEOUT_S = 60.0
 POLL_S = 0.5
 STOP_TIMEOUT_S = 5.0
+STALL_S = 1200.0  # simulated seconds without a delivery: give up waiting (as WAREHOUSim does)
 PAPER_RATIO = (20 * 60 + 40) / (6 * 60 + 51)  # Table III, S1: USARSim 20:40 over WHSim 6:51
 _PR_SET_PDEATHSIG = 1
 
@@ -291,17 +292,22 @@ def follow(stack: LiveStack, posted_at: float, progress: _Progress | None = None
     Returns the last status with `makespan_s` counted from `posted_at` (the service counts it
     from its own start), as WAREHOUSim counts it from its orders at time 0.
     """
+    delivered, since = -1, posted_at
     with httpx.Client(base_url=stack.service.url, timeout=10) as client:
         while True:
             stack.children.check()
             status = client.get("/status").raise_for_status().json()
             if progress is not None:
                 progress.show(status)
+            if status["pallets_delivered"] != delivered:
+                delivered, since = status["pallets_delivered"], status["sim_s"]
+            stalled = status["sim_s"] - since > STALL_S
             ordered = status["pallets_ordered"]
-            if status["deadlock"] or (ordered and status["pallets_delivered"] >= ordered):
+            if status["deadlock"] or stalled or (ordered and delivered >= ordered):
                 if progress is not None:
-                    progress.finish(status)
-                return {**status, "makespan_s": max(status["makespan_s"] - posted_at, 0.0)}
+                    progress.finish(status, stalled)
+                makespan = max(status["makespan_s"] - posted_at, 0.0)
+                return {**status, "makespan_s": makespan, "stalled": stalled}
             time.sleep(POLL_S)
 
 
@@ -327,11 +333,13 @@ class _Progress:
             self._out.flush()
             self._last = line
 
-    def finish(self, status: dict[str, Any]) -> None:
+    def finish(self, status: dict[str, Any], stalled: bool = False) -> None:
         if self._tty:
             self._out.write("\n")
         if status["deadlock"]:
             self._out.write("loadmaster demo: the fleet is deadlocked\n")
+        elif stalled:
+            self._out.write(f"loadmaster demo: no pallet loaded for {STALL_S:.0f} simulated s\n")
         self._out.flush()
 
 

@@ -171,3 +171,9 @@ def test_children_die_with_the_demo_even_when_it_is_killed(tmp_path: Path) -> No
             parent.wait()
         if parent.stdout is not None:
             parent.stdout.close()
+
+
+def test_a_stall_is_said_at_the_end_of_the_progress() -> None:
+    out = io.StringIO()
+    demo._Progress(out).finish(STATUS, stalled=True)
+    assert "no pallet loaded for 1200 simulated s" in out.getvalue()
