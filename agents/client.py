@@ -64,10 +64,10 @@ class AgentConfig:
     backoff_max_s: float = 5.0
     connect_timeout_s: float = 5.0
     write_timeout_s: float = 5.0
-    # Brake and reconnect after this much silence from the supervisor. Off by default: the
-    # supervisor PINGs only a vehicle that is silent, so one that sends heartbeats may hear
-    # nothing for minutes while it waits for a grant or drives a long released path.
-    lost_after_s: float = math.inf
+    # Brake and reconnect after this much silence from the supervisor (wall seconds); the
+    # supervisor PINGs every vehicle it has sent nothing to for 2 s, so only a dead or cut-off
+    # supervisor is ever this quiet.
+    lost_after_s: float = 5.0
     max_lag_s: float = 0.5  # wall seconds of physics the clock catches up at most
     reply_wait_s: float = 0.1  # physics pause after a DONE while the supervisor answers
 

@@ -86,6 +86,7 @@ class _Connection:
         self._line = 0
         self._phase = _Phase.START
         self._last_received = now
+        self._last_sent = now
         self._clock = now
 
     @property
@@ -104,6 +105,7 @@ class _Connection:
 
     def _queue(self, msg: Message) -> None:
         self._outgoing += encode(msg)
+        self._last_sent = self._clock
         if isinstance(msg, Bye):
             self._close()
 
@@ -261,7 +263,11 @@ class SupervisorSide(_Connection):
         return now - self._last_received >= self._lost_after
 
     def _maybe_ping(self, now: float) -> None:
-        if now - self._last_received < self._ping_after:
+        """PING a vehicle that is silent, and also one the supervisor has been silent to, so a
+        vehicle that watches for silence (and brakes) always hears the supervisor."""
+        silent = now - self._last_received >= self._ping_after
+        quiet = now - self._last_sent >= self._ping_after
+        if not (silent or quiet):
             return
         if self._ping_sent_at is None or now - self._ping_sent_at >= self._ping_after:
             self.send(Ping(self._ping + 1))
