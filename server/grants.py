@@ -6,21 +6,24 @@ the stop point in front of `to` (no event; the vehicle stops there unless releas
 The distances follow WAREHOUSim's rules: stop point = radius(to) + AGV length/2 before `to`,
 clear point = radius(via) + AGV length/2 past `via`, approach point = v_max^2/(2a) + margin
 before the stop point (never before the clear point). A follower on a shared lane stops one
-slot (AGV length + gap) behind each vehicle ahead and asks for nothing until it is at the front.
+slot (AGV length + gap) behind each vehicle ahead, and never further than one slot behind where
+the vehicle just ahead was last seen; it asks for nothing until it is at the front.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from shapely.geometry import LineString
+from shapely.geometry import Point as ShapelyPoint
 from shapely.ops import substring
 
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
 APPROACH_MARGIN_M = 0.5
-_EPS = 1e-6
+EPS = 1e-6  # metres: positions closer than this along a lane are the same place
 
 Mark = tuple[str, str]
 """A core event a DONE stands for: ("cleared" | "in_front" | "arrived", node id)."""
@@ -70,6 +73,10 @@ class LaneGeometry:
         p = self.path.interpolate(s)
         return (p.x, p.y)
 
+    def along(self, point: Point) -> float:
+        """How far along the lane (from its start) a position is, e.g. a vehicle's POSE."""
+        return float(self.path.project(ShapelyPoint(point)))
+
 
 def split(
     geometry: LaneGeometry, start: float, end: float, marks: list[tuple[float, Mark]]
@@ -79,28 +86,38 @@ def split(
     Marks at or before `start` are already passed and come back separately; marks at the same
     place share a leg. The first waypoint of each leg is its first point after `start`.
     """
-    passed = [mark for s, mark in marks if s <= start + _EPS]
-    ahead = sorted((min(s, end), mark) for s, mark in marks if s > start + _EPS)
+    passed = [mark for s, mark in marks if s <= start + EPS]
+    ahead = sorted((min(s, end), mark) for s, mark in marks if s > start + EPS)
     legs: list[Leg] = []
     cursor = start
     for s, mark in ahead:
-        if legs and abs(legs[-1].end_s - s) <= _EPS:
+        if legs and abs(legs[-1].end_s - s) <= EPS:
             legs[-1].marks.append(mark)
             continue
         legs.append(Leg(_points(geometry.path, cursor, s), [mark], s))
         cursor = s
-    if end > cursor + _EPS:
+    if end > cursor + EPS:
         legs.append(Leg(_points(geometry.path, cursor, end), [], end))
     return legs, passed
 
 
-def lane_legs(geometry: LaneGeometry, ahead: int, slot_m: float, from_node: bool) -> list[Leg]:
-    """The legs of a "depart" or "cross" grant. `from_node` (crossing an intersection) starts
-    the first leg at the node centre; a departing vehicle already stands there."""
+def lane_marks(geometry: LaneGeometry, ahead: int) -> list[tuple[float, Mark]]:
+    """The marks of a lane grant and where they lie: `InFront` only for the front vehicle."""
     marks: list[tuple[float, Mark]] = [(geometry.clear_s, ("cleared", geometry.via))]
     if ahead == 0:
         marks.append((geometry.approach_s, ("in_front", geometry.to)))
-    legs, _ = split(geometry, 0.0, geometry.slot_s(ahead, slot_m), marks)
+    return marks
+
+
+def lane_legs(
+    geometry: LaneGeometry, ahead: int, slot_m: float, from_node: bool, limit: float = math.inf
+) -> list[Leg]:
+    """The legs of a "depart" or "cross" grant, released up to the vehicle's slot but no
+    further than `limit`; marks beyond that wait for a later leg. `from_node` (crossing an
+    intersection) starts the first leg at the node centre; a departing vehicle stands there."""
+    end = max(0.0, min(geometry.slot_s(ahead, slot_m), limit))
+    marks = [(s, mark) for s, mark in lane_marks(geometry, ahead) if s <= end + EPS]
+    legs, _ = split(geometry, 0.0, end, marks)
     if from_node and legs:
         legs[0].waypoints = (geometry.point_at(0.0), *legs[0].waypoints)
     return legs
@@ -110,7 +127,7 @@ def enter_leg(geometry: LaneGeometry, start: float) -> Leg:
     """The leg of an "enter" grant: from where the vehicle stands on the access lane to the
     station's centre (the lane's end); its DONE is `Arrived`."""
     end = geometry.path.length
-    points = _points(geometry.path, start, end) if end > start + _EPS else (geometry.point_at(end),)
+    points = _points(geometry.path, start, end) if end > start + EPS else (geometry.point_at(end),)
     return Leg(points, [("arrived", geometry.to)], end)
 
 

@@ -4,20 +4,29 @@ The core's abstract state moves a vehicle onto its next lane the moment it is gr
 body follows later. This keeps the physical side the legs need: the lane a vehicle is driving,
 how far it has been released and reached, and the vehicles on each lane front first (a vehicle
 is on a lane from its grant until it clears the node at the lane's end or enters the station).
-When a vehicle leaves a lane, the followers are released one slot further, as in WAREHOUSim.
+As in WAREHOUSim, a follower is released no further than one slot behind where the vehicle
+just ahead of it was last seen (its latest POSE on that lane, or the lane start before one
+arrives): that vehicle only moves forward, so this is safe whatever it does next, whether it
+turns on the spot at a sharp vertex or is still accelerating. Each POSE of that vehicle moves
+the follower up again, and so does the vehicle leaving the lane.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from server.core import commands as cmd
-from server.grants import LaneGeometry, Leg, Mark, enter_leg, lane_legs, split
+from server.grants import EPS, LaneGeometry, Leg, Mark, enter_leg, lane_legs, lane_marks, split
 from warehouse.agv import AgvSpec
-from warehouse.model import Warehouse
+from warehouse.model import Point, Warehouse
 
 Release = tuple[str, Leg]
 """A leg to send to a vehicle."""
+
+FOLLOW_STEP_M = 0.2
+"""A follower held back by the vehicle ahead gets a new leg once it may go this much further
+(or as far as its slot, or over a mark): one GOTO per step, not one per POSE."""
 
 
 @dataclass
@@ -26,6 +35,8 @@ class Track:
     released_s: float
     open_leg: Leg | None = None  # the last leg sent and not yet DONE
     in_front_due: bool = False  # the "in_front" mark has been placed or reported
+    pending: list[tuple[float, Mark]] = field(default_factory=list)  # marks past released_s
+    entry: tuple[Point, ...] = ()  # where the first leg starts (a node centre), until it is sent
 
 
 @dataclass
@@ -41,6 +52,7 @@ class Releases:
         self.tracks: dict[str, Track] = {}
         self.previous: dict[str, str] = {}  # vehicle -> lane its tail is still on
         self.occupants: dict[str, list[str]] = {}  # lane -> vehicles on it, front first
+        self.seen: dict[tuple[str, str], Point] = {}  # (vehicle, lane) -> latest POSE there
 
     def grant(self, proceed: cmd.Proceed) -> list[Leg]:
         """The legs of one core grant (and the physical bookkeeping that goes with it)."""
@@ -52,14 +64,24 @@ class Releases:
             return [leg]
         assert proceed.lane is not None
         geometry = LaneGeometry.of(self.warehouse, self.agv, proceed.lane, proceed.via)
-        ahead = len(self.occupants.get(proceed.lane, []))
-        legs = lane_legs(geometry, ahead, self.agv.slot_m, from_node=proceed.kind == "cross")
+        vehicles = self.occupants.setdefault(proceed.lane, [])
+        ahead = len(vehicles)
+        limit = self._leader_limit(geometry, vehicles[-1]) if vehicles else math.inf
+        from_node = proceed.kind == "cross"
+        legs = lane_legs(geometry, ahead, self.agv.slot_m, from_node, limit)
+        placed = [mark for leg in legs for mark in leg.marks]
         old = self.tracks.get(vehicle)
         if old is not None and old.geometry.lane != proceed.lane:
             self.previous[vehicle] = old.geometry.lane
-        self.occupants.setdefault(proceed.lane, []).append(vehicle)
+        vehicles.append(vehicle)
+        self.seen.pop((vehicle, proceed.lane), None)
         self.tracks[vehicle] = Track(
-            geometry, legs[-1].end_s if legs else 0.0, legs[-1] if legs else None, ahead == 0
+            geometry,
+            legs[-1].end_s if legs else 0.0,
+            legs[-1] if legs else None,
+            ahead == 0,
+            [(s, mark) for s, mark in lane_marks(geometry, ahead) if mark not in placed],
+            () if legs or not from_node else (geometry.point_at(0.0),),
         )
         return legs
 
@@ -75,9 +97,26 @@ class Releases:
         """The vehicle stands in a station (or its dock): it occupies no lane."""
         self.tracks.pop(vehicle, None)
         self.previous.pop(vehicle, None)
-        for vehicles in self.occupants.values():
+        for lane, vehicles in self.occupants.items():
             if vehicle in vehicles:
                 vehicles.remove(vehicle)
+                self.seen.pop((vehicle, lane), None)
+
+    def leader_moved(self, vehicle: str, x: float, y: float) -> Outcome:
+        """A POSE: where `vehicle` is on the lanes it is physically on; the vehicle right
+        behind it on each may follow up to a slot behind that."""
+        outcome = Outcome()
+        track = self.tracks.get(vehicle)
+        for lane in (self.previous.get(vehicle), track.geometry.lane if track else None):
+            vehicles = self.occupants.get(lane, []) if lane is not None else []
+            if lane is None or vehicle not in vehicles:
+                continue
+            self.seen[(vehicle, lane)] = (x, y)
+            behind = vehicles.index(vehicle) + 1
+            follower = self.tracks.get(vehicles[behind]) if behind < len(vehicles) else None
+            if follower is not None and follower.geometry.lane == lane:
+                self._advance(vehicles[behind], follower, outcome, FOLLOW_STEP_M)
+        return outcome
 
     def done(self, vehicle: str, leg: Leg) -> Outcome:
         """A leg's DONE arrived: its marks go to the core; a vehicle leaving a lane moves its
@@ -94,28 +133,47 @@ class Releases:
                 del self.tracks[vehicle]
         return outcome
 
+    def _leader_limit(self, geometry: LaneGeometry, leader: str) -> float:
+        """A slot behind where `leader` was last seen on this lane (its start if not yet)."""
+        seen = self.seen.get((leader, geometry.lane))
+        return (0.0 if seen is None else geometry.along(seen)) - self.agv.slot_m
+
     def _leave(self, vehicle: str, lane: str, outcome: Outcome) -> None:
         vehicles = self.occupants.get(lane, [])
         if vehicle in vehicles:
             vehicles.remove(vehicle)
+        self.seen.pop((vehicle, lane), None)
         for ahead, follower in enumerate(vehicles):
             track = self.tracks.get(follower)
             if track is not None and track.geometry.lane == lane:
-                self._move_up(follower, track, ahead, outcome)
+                if ahead == 0 and not track.in_front_due:
+                    track.in_front_due = True
+                    track.pending.append(
+                        (track.geometry.approach_s, ("in_front", track.geometry.to))
+                    )
+                self._advance(follower, track, outcome)
 
-    def _move_up(self, vehicle: str, track: Track, ahead: int, outcome: Outcome) -> None:
+    def _advance(self, vehicle: str, track: Track, outcome: Outcome, step: float = 0.0) -> None:
+        """Release `vehicle` up to its slot and a slot behind the vehicle ahead, unless that
+        gains less than `step` without reaching the slot or a mark."""
         geometry = track.geometry
-        marks: list[tuple[float, Mark]] = []
-        if ahead == 0 and not track.in_front_due:
-            track.in_front_due = True
-            marks.append((geometry.approach_s, ("in_front", geometry.to)))
-        target = max(track.released_s, geometry.slot_s(ahead, self.agv.slot_m))
-        legs, passed = split(geometry, track.released_s, target, marks)
+        vehicles = self.occupants[geometry.lane]
+        ahead = vehicles.index(vehicle)
+        slot = geometry.slot_s(ahead, self.agv.slot_m)
+        limit = self._leader_limit(geometry, vehicles[ahead - 1]) if ahead else math.inf
+        target = max(track.released_s, min(slot, limit))
+        due = [(s, mark) for s, mark in track.pending if s <= target + EPS]
+        if target - track.released_s < step and target < slot - EPS and not due:
+            return
+        track.pending = [(s, mark) for s, mark in track.pending if s > target + EPS]
+        legs, passed = split(geometry, track.released_s, target, due)
         for mark in passed:
             if track.open_leg is not None:
                 track.open_leg.marks.append(mark)  # reported once it reaches what it has
             else:
                 outcome.marks.append((vehicle, mark))
         if legs:
+            legs[0].waypoints = (*track.entry, *legs[0].waypoints)
+            track.entry = ()
             track.released_s, track.open_leg = legs[-1].end_s, legs[-1]
             outcome.releases.extend((vehicle, leg) for leg in legs)

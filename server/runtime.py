@@ -261,6 +261,7 @@ class Service:
         self.poses[vehicle] = PoseRecord(pose.x, pose.y, pose.theta, pose.speed, pose.load, wall)
         if vehicle not in self.core.vehicles:
             self._register(vehicle, pose)
+        self._apply(self.releases.leader_moved(vehicle, pose.x, pose.y))
         state = self.links[vehicle]
         if wall - state.published_at >= 1.0 / self.settings.pose_stream_hz:
             state.published_at = wall

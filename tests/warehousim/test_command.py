@@ -17,7 +17,7 @@ SIM_KEYS = {
 def test_paper_scenarios_deliver_twelve_pallets_in_order_without_collision(scenario, capsys):
     assert main(["sim", "--scenario", scenario, "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert SIM_KEYS <= result.keys()
+    assert result.keys() >= SIM_KEYS
     assert result["pallets_delivered"] == result["pallets_ordered"] == 12
     assert result["collisions"] == 0 and result["order_violations"] == 0
     assert result["deadlock"] is False
