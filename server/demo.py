@@ -289,8 +289,8 @@ def post_orders(service: Service, order_paths: list[Path]) -> float:
 def follow(stack: LiveStack, posted_at: float, progress: _Progress | None = None) -> dict[str, Any]:
     """Poll GET /status until every pallet is delivered or the fleet deadlocks.
 
-    Returns the last status with `makespan_s` counted from `posted_at` (the service counts it
-    from its own start), as WAREHOUSim counts it from its orders at time 0.
+    Returns the last status (its `makespan_s` runs from the first order to the last delivery,
+    as in WAREHOUSim).
     """
     delivered, since = -1, posted_at
     with httpx.Client(base_url=stack.service.url, timeout=10) as client:
@@ -306,8 +306,7 @@ def follow(stack: LiveStack, posted_at: float, progress: _Progress | None = None
             if status["deadlock"] or stalled or (ordered and delivered >= ordered):
                 if progress is not None:
                     progress.finish(status, stalled)
-                makespan = max(status["makespan_s"] - posted_at, 0.0)
-                return {**status, "makespan_s": makespan, "stalled": stalled}
+                return {**status, "stalled": stalled}
             time.sleep(POLL_S)
 
 

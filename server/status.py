@@ -12,7 +12,7 @@ def status(service: Service) -> dict[str, Any]:
     """The keys of `loadmaster sim --json`, measured live, plus `live: true`."""
     core = service.core
     metrics = core.metrics
-    row = metrics.table_row(core.now, at_last_delivery=False)
+    row = metrics.table_row(metrics.elapsed_s(core.now), at_last_delivery=False)
     return {
         "map": service.map_name,
         "orders": sorted(service.orders),
@@ -21,7 +21,7 @@ def status(service: Service) -> dict[str, Any]:
         "policy": core.parameters["policy"],
         "seed": core.parameters["seed"],
         "distance_m": row["distance_m"],
-        "makespan_s": round(metrics.last_delivery_s, 2),
+        "makespan_s": round(metrics.makespan_s, 2),
         "pallets_delivered": core.book.pallets_delivered,
         "pallets_ordered": core.book.pallets_ordered,
         "idle_pct": row["idle_pct"],

@@ -134,7 +134,7 @@ class Engine:
             self.occupancy.violations + self.footprints.violations + self.loading.violations
         )
         return SimOutcome(
-            makespan_s=metrics.last_delivery_s,
+            makespan_s=metrics.makespan_s,
             end_s=self.now,
             finished=self._finished(),
             deadlock=deadlock,

@@ -32,13 +32,22 @@ class FleetMetrics:
     missions_handed_over: int = 0
     pallets_lost: int = 0
     at_last_delivery: tuple[float, float] = (0.0, 0.0)  # (parked s, waiting s) summed
+    first_order_s: float | None = None  # the run's clock starts with the first order
 
     def add_vehicle(self, vehicle: str, now: float) -> None:
         self.vehicles[vehicle] = VehicleMetrics(joined_at=now)
 
+    def orders_arrived(self, now: float) -> None:
+        if self.first_order_s is None:
+            self.first_order_s = now
+
     def advance(self, start: float, end: float) -> None:
+        """Accrue parked time, counted from the first order on (before it, idle is no loss)."""
+        if self.first_order_s is None:
+            return
+        start = max(start, self.first_order_s)
         for metrics in self.vehicles.values():
-            if metrics.is_parked:
+            if metrics.is_parked and end > start:
                 metrics.parked_s += end - start
 
     def parked(self, vehicle: str, is_parked: bool) -> None:
@@ -70,6 +79,17 @@ class FleetMetrics:
         self.missions_handed_over += 1
         if pallet_lost:
             self.pallets_lost += 1
+
+    @property
+    def makespan_s(self) -> float:
+        """Time from the first order to the last delivery (0 before any delivery)."""
+        if self.first_order_s is None or not self.pallets_delivered:
+            return 0.0
+        return self.last_delivery_s - self.first_order_s
+
+    def elapsed_s(self, now: float) -> float:
+        """Time since the first order (0 before it)."""
+        return 0.0 if self.first_order_s is None else max(0.0, now - self.first_order_s)
 
     @property
     def distance_m(self) -> float:

@@ -143,6 +143,7 @@ class Supervisor:
         match event:
             case ev.OrderAdded():
                 self.book.add(event.order_id, event.groups, event.delivered)
+                self.metrics.orders_arrived(self.now)
             case ev.OrderWithdrawn():
                 started = {v.mission.id for v in self.vehicles.values() if v.mission}
                 self.book.withdraw(event.order_id, started)

@@ -46,6 +46,8 @@ def test_short_lane_reports_cleared_and_in_front_on_one_done() -> None:
 def test_follower_stops_a_slot_behind_and_asks_once_the_leader_has_left() -> None:
     releases = Releases(corridor(), AGV)
     releases.grant(Proceed("v1", "cross", "a", "ab", "b"))
+    ahead = releases.tracks["v1"].geometry
+    releases.leader_moved("v1", *ahead.point_at(ahead.stop_s))  # v1 waits at its stop point
     follower = releases.grant(Proceed("v2", "cross", "a", "ab", "b"))
     assert all(("in_front", "b") not in leg.marks for leg in follower)
     geometry = releases.tracks["v2"].geometry
