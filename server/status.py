@@ -12,7 +12,10 @@ def status(service: Service) -> dict[str, Any]:
     """The keys of `loadmaster sim --json`, measured live, plus `live: true`."""
     core = service.core
     metrics = core.metrics
-    row = metrics.table_row(metrics.elapsed_s(core.now), at_last_delivery=False)
+    finished = core.book.all_done and metrics.pallets_delivered > 0
+    # a finished run is measured to its last delivery, as WAREHOUSim measures it
+    span = metrics.makespan_s if finished else metrics.elapsed_s(core.now)
+    row = metrics.table_row(span, at_last_delivery=finished)
     return {
         "map": service.map_name,
         "orders": sorted(service.orders),
