@@ -39,6 +39,16 @@ class Track:
     entry: tuple[Point, ...] = ()  # where the first leg starts (a node centre), until it is sent
 
 
+@dataclass(frozen=True)
+class HeldLane:
+    """A lane a vehicle holds, in its direction of travel (`via` and `to` are None for a tail
+    lane whose direction is no longer known)."""
+
+    via: str | None
+    lane: str
+    to: str | None
+
+
 @dataclass
 class Outcome:
     releases: list[Release] = field(default_factory=list)
@@ -132,6 +142,25 @@ class Releases:
                 self._leave(vehicle, track.geometry.lane, outcome)
                 del self.tracks[vehicle]
         return outcome
+
+    def lanes_of(self, vehicle: str) -> list[HeldLane]:
+        """The lanes `vehicle` is on or has been granted and not yet cleared, tail first: what
+        the status views report as its released lanes."""
+        track = self.tracks.get(vehicle)
+        ahead = track.geometry if track is not None else None
+        held: list[HeldLane] = []
+        for lane_id, vehicles in self.occupants.items():
+            if vehicle not in vehicles or (ahead is not None and lane_id == ahead.lane):
+                continue
+            lane = self.warehouse.lanes[lane_id]
+            # a tail lane ends where the lane ahead starts; without one its direction is unknown
+            if ahead is not None and ahead.via in (lane.a, lane.b):
+                held.append(HeldLane(lane.other_end(ahead.via), lane_id, ahead.via))
+            else:
+                held.append(HeldLane(None, lane_id, None))
+        if ahead is not None and vehicle in self.occupants.get(ahead.lane, []):
+            held.append(HeldLane(ahead.via, ahead.lane, ahead.to))
+        return held
 
     def _leader_limit(self, geometry: LaneGeometry, leader: str) -> float:
         """A slot behind where `leader` was last seen on this lane (its start if not yet)."""

@@ -42,7 +42,10 @@ def status(service: Service) -> dict[str, Any]:
 
 
 def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:
+    """One vehicle; `released` and `grants` are the lanes it holds (granted and not yet
+    cleared), tail first, so a page opened mid-run draws its reservations at once."""
     core = service.core
+    held = service.releases.lanes_of(vehicle)
     record = core.vehicles.get(vehicle)
     pose = service.poses.get(vehicle)
     link = service.links.get(vehicle)
@@ -67,6 +70,8 @@ def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:
         "position": None if record is None else _position(core.position_of(vehicle)),
         "route": [] if record is None else list(core.route_of(vehicle)),
         "held": None if record is None or record.held is None else record.held.reason,
+        "released": [h.lane for h in held],
+        "grants": [{"via": h.via, "lane": h.lane, "to": h.to} for h in held],
     }
 
 

@@ -30,7 +30,7 @@ from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import Lane, Node, NodeKind, Warehouse, lane_capacity
-from warehouse.roadmap import explicit_chains, skeleton_chains
+from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
 
 MARGIN_M = 0.15
 """Extra clearance between a roadmap lane and any wall, beyond half the AGV's width."""
@@ -59,12 +59,15 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
     first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.slot_m + 0.02  # a right-angle T
     reach = dict.fromkeys((mark.name for mark in floorplan.stations), first)
+    radii = _Radii(agv)
     for _attempt in range(ATTEMPTS):
         draft = Draft.from_chains(chains)
         clear = free.buffer(-agv.width_m / 2)
         shapely.prepare(clear)
         attach_stations(draft, floorplan, clear, reach, agv)
-        short = _settle(draft, clear, agv, where)
+        if not floorplan.lanes:
+            _pull_roads(draft, free, radii, agv)
+        short = _settle(draft, clear, radii, where)
         if not short:
             warehouse = _freeze(draft, floorplan, agv)
             _check_reachable(warehouse, floorplan)
@@ -120,11 +123,39 @@ def _check_station_place(
         )
 
 
+def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -> None:
+    """Pull every roadmap lane taut between its junctions (the corridor centres swing wide
+    through open floor), keeping the wall margin and off the space parked vehicles need. A
+    lane stays as it was where pulling would widen the clear zone at either end: lanes
+    leaving a node closer together need longer access lanes and crowd each other."""
+    space = free.buffer(-(agv.width_m / 2 + MARGIN_M))
+    parked = [Point(draft.pos[s]).buffer(2 * minimum_radius(agv)) for s in draft.stations]
+    if parked:
+        space = space.difference(shapely.union_all(parked))
+    shapely.prepare(space)
+    for edge, (a, b, line) in list(draft.edges.items()):
+        if {a, b} & draft.stations.keys():
+            continue
+        draft.edges[edge] = (a, b, pull_taut(line, space))
+        if not _zones_fit(draft, (a, b), radii, agv):
+            draft.edges[edge] = (a, b, line)
+
+
+def _zones_fit(draft: Draft, nodes: tuple[str, str], radii: _Radii, agv: AgvSpec) -> bool:
+    """Every lane at `nodes` still holds one AGV clear of both end zones."""
+    return all(
+        draft.edges[e][2].length
+        >= radii.at(draft, draft.edges[e][0]) + radii.at(draft, draft.edges[e][1]) + agv.slot_m
+        for node in nodes
+        for e in draft.incident(node)
+    )
+
+
 # --- making the graph simple, every lane long enough and every lane clear of the others ----
-def _settle(draft: Draft, clear: BaseGeometry, agv: AgvSpec, where: str) -> dict[str, _Move]:
+def _settle(draft: Draft, clear: BaseGeometry, radii: _Radii, where: str) -> dict[str, _Move]:
     """Contract short junction lanes and repair separation conflicts; return the stations
     whose access lane is too short or too close to another lane (to be attached anew)."""
-    radii = _Radii(agv)
+    agv = radii.agv
     for _ in range(4 * len(draft.edges) + 10):
         _make_simple(draft, agv, radii)
         radius = radii.of(draft)
@@ -301,14 +332,14 @@ class _Radii:
         self.cache: dict[tuple[object, ...], float] = {}
 
     def of(self, draft: Draft) -> dict[str, float]:
-        result: dict[str, float] = {}
-        for key in draft.pos:
-            paths = sorted(tuple(draft.path_from(e, key)) for e in draft.incident(key))
-            cache_key = (draft.pos[key], *paths)
-            if cache_key not in self.cache:
-                self.cache[cache_key] = zone_radius(draft.pos[key], paths, self.agv)
-            result[key] = self.cache[cache_key]
-        return result
+        return {key: self.at(draft, key) for key in draft.pos}
+
+    def at(self, draft: Draft, key: str) -> float:
+        paths = sorted(tuple(draft.path_from(e, key)) for e in draft.incident(key))
+        cache_key = (draft.pos[key], *paths)
+        if cache_key not in self.cache:
+            self.cache[cache_key] = zone_radius(draft.pos[key], paths, self.agv)
+        return self.cache[cache_key]
 
 
 # --- freezing -------------------------------------------------------------------------------

@@ -23,6 +23,8 @@ SPUR_LENGTH_M = 2.5
 """Dead ends shorter than this are artefacts of room corners, not corridors."""
 SNAP_M = 0.3
 """Explicit lane end points closer than this are one node."""
+PULL_PASSES = 200
+"""Bound on `pull_taut`'s passes; each drops up to every other vertex."""
 
 
 def skeleton_chains(space: BaseGeometry) -> list[LineString]:
@@ -105,3 +107,25 @@ def _is_spur(
     junction = first if degree[first] >= 3 else last
     half_width = boundary.distance(shapely.Point(junction))
     return bool(chain.length < max(SPUR_LENGTH_M, 1.5 * half_width))
+
+
+def pull_taut(chain: LineString, space: BaseGeometry) -> LineString:
+    """`chain` shortened while keeping its ends and its way round the obstacles: a vertex is
+    dropped where the triangle it makes with its neighbours lies in `space` (so the straighter
+    line can be swept onto the old one inside `space`), until no vertex can go. The chain is
+    first cut into `SAMPLE_SPACING_M` pieces so it can tighten round corners."""
+    points = shapely.get_coordinates(shapely.segmentize(chain, SAMPLE_SPACING_M))
+    for _ in range(PULL_PASSES):
+        if len(points) < 3:
+            break
+        triangles = shapely.polygons(
+            np.stack([points[:-2], points[1:-1], points[2:], points[:-2]], axis=1)
+        )
+        removable = shapely.covers(space, triangles) | (shapely.area(triangles) < 1e-12)
+        drop = np.zeros(len(points), dtype=bool)
+        for index in np.flatnonzero(removable) + 1:
+            drop[index] = not drop[index - 1]
+        if not drop.any():
+            break
+        points = points[~drop]
+    return LineString(points)

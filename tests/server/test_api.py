@@ -4,11 +4,15 @@ from __future__ import annotations
 
 from collections.abc import AsyncIterator, Callable
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
 from asgi_lifespan import LifespanManager
+from fastapi import FastAPI
 
+from protocol import GoTo, Hello, Pose
+from protocol.messages import Command
 from server.api import create_app
 from server.runtime import Service
 
@@ -16,17 +20,42 @@ XML = {"content-type": "application/xml"}
 
 
 @pytest.fixture
-async def client(
-    db_path: Path, make_service: Callable[..., Service]
-) -> AsyncIterator[httpx.AsyncClient]:
+async def app(db_path: Path, make_service: Callable[..., Service]) -> AsyncIterator[FastAPI]:
     app = create_app(lambda: make_service(db_path, api_token="s3cret"))
-    async with LifespanManager(app) as manager:
-        transport = httpx.ASGITransport(app=manager.app)
-        headers = {"authorization": "Bearer s3cret"}
-        async with httpx.AsyncClient(
-            transport=transport, base_url="http://t", headers=headers
-        ) as c:
-            yield c
+    async with LifespanManager(app):
+        yield app
+
+
+@pytest.fixture
+async def client(app: FastAPI) -> AsyncIterator[httpx.AsyncClient]:
+    transport = httpx.ASGITransport(app=app)
+    headers = {"authorization": "Bearer s3cret"}
+    async with httpx.AsyncClient(transport=transport, base_url="http://t", headers=headers) as c:
+        yield c
+
+
+class MemoryLink:
+    """A vehicle's command channel that keeps what it was sent (sequence numbers from 1)."""
+
+    def __init__(self) -> None:
+        self.commands: list[Command] = []
+
+    def send(self, command: Command) -> int:
+        self.commands.append(command)
+        return len(self.commands)
+
+    def close(self, reason: str) -> None:
+        self.commands.clear()
+
+
+def docked_vehicle(service: Service, vehicle: str) -> MemoryLink:
+    """A connected vehicle that has reported a pose at its dock (so the core registered it)."""
+    dock = service.admit(Hello(vehicle))
+    assert dock.pose is not None
+    link = MemoryLink()
+    service.connected(vehicle, link)
+    service.pose(vehicle, Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
+    return link
 
 
 async def test_xml_order_is_accepted_with_missions_in_loading_order(
@@ -166,3 +195,47 @@ async def test_metrics_count_order_requests(client: httpx.AsyncClient, order_xml
 async def test_unknown_vehicle_is_a_problem(client: httpx.AsyncClient) -> None:
     reply = await client.get("/vehicles/nobody")
     assert reply.status_code == 404 and reply.json()["instance"] == "/vehicles/nobody"
+
+
+async def test_vehicles_list_the_lane_granted_to_leave_the_dock(
+    app: FastAPI, client: httpx.AsyncClient, order_xml: bytes
+) -> None:
+    service: Service = app.state.service
+    docked_vehicle(service, "agv-1")
+    assert (await client.get("/vehicles/agv-1")).json()["released"] == []
+    await client.post("/orders", content=order_xml, headers=XML)
+    dock = service.docks["agv-1"]
+    access = service.warehouse.access_lane(dock)
+    (view,) = (await client.get("/vehicles")).json()
+    assert view["released"] == [access.id]
+    assert view["grants"] == [{"via": dock, "lane": access.id, "to": access.other_end(dock)}]
+
+
+async def test_released_lane_is_gone_once_the_vehicle_clears_the_node_at_its_end(
+    app: FastAPI, client: httpx.AsyncClient, order_xml: bytes
+) -> None:
+    service: Service = app.state.service
+    link = docked_vehicle(service, "agv-1")
+    await client.post("/orders", content=order_xml, headers=XML)
+    dock = service.docks["agv-1"]
+    access = service.warehouse.access_lane(dock)
+    end = access.other_end(dock)
+    events = service.hub.subscribe()
+    held: list[dict[str, Any]] = []
+    for seq, command in enumerate(link.commands, start=1):  # grows as legs are released
+        assert isinstance(command, GoTo)
+        service.done("agv-1", seq)
+        cleared = []
+        while not events.empty():
+            event = events.get_nowait()
+            cleared += [event["node"]] if event["type"] == "Cleared" else []
+        view = (await client.get("/vehicles/agv-1")).json()
+        if end in cleared:
+            break
+        assert view["released"][0] == access.id, "held, tail first, until Cleared"
+        held.append(view)
+    else:
+        pytest.fail(f"the vehicle never cleared {end}")
+    ahead = held[-1]["grants"][-1]
+    assert ahead["via"] == end
+    assert view["released"] == [ahead["lane"]] and view["grants"] == [ahead]
