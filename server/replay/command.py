@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
         sock.bind(("127.0.0.1", args.http_port))
     except OSError as error:
         raise InputError(f"--http-port {args.http_port}", f"cannot listen ({error})") from None
+    sock.listen(128)  # connections made as soon as the address is printed wait in the backlog
     host, port = sock.getsockname()[:2]
     url = f"http://{host}:{port}/"
     print(f"loadmaster replay: {url}", flush=True)
