@@ -2,7 +2,8 @@
 
 Steps: a roadmap of chains (corridor centres of the free space eroded by half the AGV's width
 plus `MARGIN_M`, or the file's explicit lanes); every station joined by one straight access lane
-to a junction on the roadmap (splitting a roadmap lane there); then the graph is made simple,
+to a junction on the roadmap (splitting a roadmap lane there); automatic roadmap lanes pulled
+taut between their junctions inside that eroded space; then the graph is made simple,
 node clear zones are sized from the lanes' geometry (`warehouse.clearance`), lanes too short to
 hold one AGV clear of both end zones are contracted (junction-junction) or their station is
 re-attached further away, and separation conflicts (corridors of lanes that share no node
@@ -36,6 +37,9 @@ MARGIN_M = 0.15
 """Extra clearance between a roadmap lane and any wall, beyond half the AGV's width."""
 SIMPLIFY_M = 0.1
 """Lane simplification tolerance; smaller than MARGIN_M, so lanes stay clear of walls."""
+ARC_SLACK_M = 0.005
+"""Buffered corners are polygons a few millimetres inside the true arc: lanes pulled taut
+against them keep this much more from walls, so still `MARGIN_M`."""
 ATTEMPTS = 6
 REACH_STEP_M = 0.5
 """How much longer a station's access lane is asked to be after an attempt failed."""
@@ -123,12 +127,13 @@ def _check_station_place(
         )
 
 
+# --- pulling the roadmap taut ----------------------------------------------------------------
 def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -> None:
     """Pull every roadmap lane taut between its junctions (the corridor centres swing wide
     through open floor), keeping the wall margin and off the space parked vehicles need. A
-    lane stays as it was where pulling would widen the clear zone at either end: lanes
-    leaving a node closer together need longer access lanes and crowd each other."""
-    space = free.buffer(-(agv.width_m / 2 + MARGIN_M))
+    lane stays as it was where pulling would leave a lane at either end too short for its
+    end zones: lanes leaving a node closer together widen its zone."""
+    space = free.buffer(-(agv.width_m / 2 + MARGIN_M + ARC_SLACK_M))
     parked = [Point(draft.pos[s]).buffer(2 * minimum_radius(agv)) for s in draft.stations]
     if parked:
         space = space.difference(shapely.union_all(parked))
@@ -136,19 +141,21 @@ def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -
     for edge, (a, b, line) in list(draft.edges.items()):
         if {a, b} & draft.stations.keys():
             continue
+        fitting = _fitting_lanes(draft, (a, b), radii, agv)
         draft.edges[edge] = (a, b, pull_taut(line, space))
-        if not _zones_fit(draft, (a, b), radii, agv):
+        if not fitting <= _fitting_lanes(draft, (a, b), radii, agv):
             draft.edges[edge] = (a, b, line)
 
 
-def _zones_fit(draft: Draft, nodes: tuple[str, str], radii: _Radii, agv: AgvSpec) -> bool:
-    """Every lane at `nodes` still holds one AGV clear of both end zones."""
-    return all(
-        draft.edges[e][2].length
-        >= radii.at(draft, draft.edges[e][0]) + radii.at(draft, draft.edges[e][1]) + agv.slot_m
+def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: _Radii, agv: AgvSpec) -> set[int]:
+    """The lanes at `nodes` long enough to hold one AGV clear of both end zones."""
+    return {
+        e
         for node in nodes
         for e in draft.incident(node)
-    )
+        if draft.edges[e][2].length
+        >= radii.at(draft, draft.edges[e][0]) + radii.at(draft, draft.edges[e][1]) + agv.slot_m
+    }
 
 
 # --- making the graph simple, every lane long enough and every lane clear of the others ----

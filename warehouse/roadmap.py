@@ -4,7 +4,8 @@
 densely sampled boundary points of the (eroded) free space approximates its medial axis; edges
 that lie inside the free space are kept, short dangling spurs (toward corners) are pruned and
 degree-2 runs are merged into chains. `explicit_chains` does the same noding for lanes drawn in
-the file. The lane-graph builder turns chains into lanes.
+the file. The lane-graph builder turns chains into lanes and, since corridor centres swing wide
+through open floor, pulls them taut with `pull_taut`.
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ SPUR_LENGTH_M = 2.5
 """Dead ends shorter than this are artefacts of room corners, not corridors."""
 SNAP_M = 0.3
 """Explicit lane end points closer than this are one node."""
-PULL_PASSES = 200
-"""Bound on `pull_taut`'s passes; each drops up to every other vertex."""
+PULL_PASSES = 400
+"""Bound on the passes of one `pull_taut` round; each slides every corner by about one piece."""
+PULL_ROUNDS = 4
+"""At most this many `pull_taut` rounds; the first removes the swings, the rest tighten."""
 
 
 def skeleton_chains(space: BaseGeometry) -> list[LineString]:
@@ -110,22 +113,37 @@ def _is_spur(
 
 
 def pull_taut(chain: LineString, space: BaseGeometry) -> LineString:
-    """`chain` shortened while keeping its ends and its way round the obstacles: a vertex is
-    dropped where the triangle it makes with its neighbours lies in `space` (so the straighter
-    line can be swept onto the old one inside `space`), until no vertex can go. The chain is
-    first cut into `SAMPLE_SPACING_M` pieces so it can tighten round corners."""
-    points = shapely.get_coordinates(shapely.segmentize(chain, SAMPLE_SPACING_M))
+    """`chain` shortened while keeping its ends and its way round the obstacles. The chain is
+    cut into `SAMPLE_SPACING_M` pieces; then, pass after pass, every other corner whose
+    triangle with its two neighbours lies in `space` is cut off (the straighter line can be
+    swept onto the old one without crossing an obstacle), so corners slide toward the
+    obstacles they wrap. Long cuts leave no points to slide along, so the result is cut into
+    pieces again, for `PULL_ROUNDS` rounds or until it stops getting shorter."""
+    line = chain
+    for _ in range(PULL_ROUNDS):
+        pulled = _cut_corners(
+            shapely.get_coordinates(shapely.segmentize(line, SAMPLE_SPACING_M)), space
+        )
+        if pulled.length > line.length - 1e-3:
+            return pulled if pulled.length < line.length else line
+        line = pulled
+    return line
+
+
+def _cut_corners(points: np.ndarray, space: BaseGeometry) -> LineString:
     for _ in range(PULL_PASSES):
         if len(points) < 3:
             break
         triangles = shapely.polygons(
             np.stack([points[:-2], points[1:-1], points[2:], points[:-2]], axis=1)
         )
-        removable = shapely.covers(space, triangles) | (shapely.area(triangles) < 1e-12)
+        corner = shapely.area(triangles) > 1e-9
+        removable = np.zeros(len(triangles), dtype=bool)
+        removable[corner] = shapely.covers(space, triangles[corner])
         drop = np.zeros(len(points), dtype=bool)
         for index in np.flatnonzero(removable) + 1:
             drop[index] = not drop[index - 1]
         if not drop.any():
             break
         points = points[~drop]
-    return LineString(points)
+    return LineString(points).simplify(0.0)
