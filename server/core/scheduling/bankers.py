@@ -53,6 +53,20 @@ def stands_in_way(state: FleetState, mover: str, other: str) -> bool:
     return position.node in stations
 
 
+def reachability(relation: Mapping[str, set[str]]) -> dict[str, set[str]]:
+    """For each vehicle, itself and everybody it waits for, directly or through others."""
+    result: dict[str, set[str]] = {}
+    for start in relation:
+        seen, stack = {start}, [start]
+        while stack:
+            for nxt in relation[stack.pop()]:
+                if nxt not in seen:
+                    seen.add(nxt)
+                    stack.append(nxt)
+        result[start] = seen
+    return result
+
+
 def order_of(relation: Mapping[str, set[str]]) -> tuple[list[str], list[str]]:
     """(vehicles in an order they can finish one by one, vehicles that never can)."""
     blocking: dict[str, list[str]] = {v: [] for v in relation}

@@ -101,19 +101,24 @@ def reaches_safe_state_alone(
 ) -> bool:
     """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?
 
-    While only `vehicle` moves, everybody else's blockers stay the same apart from `vehicle`
-    itself, so they are computed once and patched at each step.
+    A state is unsafe exactly when the waits-for relation has a cycle. While only `vehicle`
+    moves, the edges among the others stay as they are, so: if they already form a cycle,
+    moving cannot help; otherwise a cycle must run through `vehicle`, i.e. from someone it
+    waits for, along the others' fixed edges, to someone waiting for it. The others'
+    reachability is computed once; each step then costs a few set operations.
     """
     relation = bankers.waits_for(state) if relation is None else relation
     others = {w: b - {vehicle} for w, b in relation.items() if w != vehicle}
+    if bankers.order_of(others)[1]:
+        return False
+    downstream = bankers.reachability(others)
     while physical_verdict(state, vehicle).allowed:
         state = state.advanced(vehicle)
-        patched = {
-            w: (b | {vehicle}) if bankers.stands_in_way(state, vehicle, w) else b
-            for w, b in others.items()
-        }
-        patched[vehicle] = bankers.in_the_way(state, vehicle)
-        if not bankers.order_of(patched)[1]:
+        waiting_for_it = {w for w in others if bankers.stands_in_way(state, vehicle, w)}
+        reached: set[str] = set()
+        for blocker in bankers.in_the_way(state, vehicle):
+            reached |= downstream[blocker]
+        if not reached & waiting_for_it:
             return True
     return False
 
