@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import hmac
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
-from protocol.codec import MAX_LINE, LineBuffer, decode, encode
+from protocol.codec import LineBuffer, decode, encode
 from protocol.messages import (
     BAD_TOKEN,
     BAD_VERSION,
@@ -47,7 +47,6 @@ from protocol.messages import (
 )
 
 _MAX_ERROR_TEXT = 900
-_COMMANDS = (GoTo, Lift, Drop, Stop)
 
 
 @dataclass(frozen=True)
@@ -80,8 +79,8 @@ class _Phase(Enum):
 class _Connection:
     """What both ends share: framing, the outgoing buffer, line numbers, silence, closing."""
 
-    def __init__(self, now: float, max_line: int) -> None:
-        self._buffer = LineBuffer(max_line)
+    def __init__(self, now: float) -> None:
+        self._buffer = LineBuffer()
         self._outgoing = bytearray()
         self._line = 0
         self._phase = _Phase.START
@@ -175,11 +174,10 @@ class SupervisorSide(_Connection):
         ping_after: float = 2.0,
         lost_after: float = 5.0,
         now: float = 0.0,
-        max_line: int = MAX_LINE,
     ) -> None:
         if not 0.0001 <= time_scale < 1e9:
             raise ValueError(f"time_scale={time_scale!r} must be in [0.0001, 1e9)")
-        super().__init__(now, max_line)
+        super().__init__(now)
         self._phase = _Phase.HANDSHAKE
         self._token = vehicle_token
         self._scale = time_scale
@@ -225,13 +223,13 @@ class SupervisorSide(_Connection):
             self._tick(now)
         if isinstance(msg, Ping):
             self._ping, self._ping_sent_at = msg.n, self._clock
-        if not isinstance(msg, _COMMANDS):
+        if not isinstance(msg, Command):
             self._queue(msg)
             return None
         if msg.seq != UNASSIGNED:
             raise ValueError(f"{msg.VERB}: seq is assigned by the session, pass 0")
         self._seq += 1
-        command: Command = _with_seq(msg, self._seq)
+        command: Command = replace(msg, seq=self._seq)
         self._pending[self._seq] = _Pending(command, self._clock)
         self._queue(command)
         return self._seq
@@ -372,18 +370,6 @@ def _dock_from_hello(hello: Hello) -> Dock:
     return Dock(hello.dock)
 
 
-def _with_seq(command: Command, seq: int) -> Command:
-    match command:
-        case GoTo():
-            return GoTo(seq, command.waypoints, command.max_speed)
-        case Lift():
-            return Lift(seq)
-        case Drop():
-            return Drop(seq)
-        case Stop():
-            return Stop(seq)
-
-
 class VehicleSide(_Connection):
     """A vehicle's end: says HELLO, accepts commands strictly in seq order and ACKs them.
 
@@ -402,9 +388,8 @@ class VehicleSide(_Connection):
         version: int = PROTOCOL_VERSION,
         lost_after: float = 5.0,
         now: float = 0.0,
-        max_line: int = MAX_LINE,
     ) -> None:
-        super().__init__(now, max_line)
+        super().__init__(now)
         self._hello = Hello(vehicle_id, version, token, dock)
         self._lost_after = lost_after
         self._seq = UNASSIGNED

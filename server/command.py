@@ -17,7 +17,6 @@ from fastapi import FastAPI
 from server.api import create_app
 from server.runtime import Service, ServiceSettings, open_log
 from server.store import Store
-from server.web import mount_web
 from warehouse.mapfile import load_map
 
 
@@ -61,7 +60,6 @@ def run(args: argparse.Namespace) -> int:
         )
 
     app = create_app(factory, args.host, args.tcp_port)
-    mount_web(app)
     config = uvicorn.Config(app, host=args.host, port=args.http_port, log_level="warning")
     server = uvicorn.Server(config)
     try:

@@ -285,7 +285,7 @@ class Service:
         position = self.pose_fixer.position(pose.x, pose.y)
         mission = self.store.open_missions().get(vehicle)
         taken = {r.mission.id for r in self.core.vehicles.values() if r.mission}
-        if mission is not None and (mission in taken or mission in self.store.delivered()):
+        if mission in taken:  # open_missions() already leaves out delivered ones
             mission = None
         carrying = mission is not None and pose.load is not None
         at_dock = position == AtStation(dock)

@@ -12,6 +12,7 @@ from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
+from server.api.problems import problem_response
 from server.replay.session import Replay
 from server.replay.state import ReplayState
 from server.replay.stream import event_stream
@@ -54,9 +55,12 @@ def build_app(replay: Replay) -> FastAPI:
         return now_state().orders_json()
 
     @app.post("/orders")
-    async def add_order() -> JSONResponse:
-        return _problem(
-            409, "Read-only replay", "a replay shows a recorded run; it takes no orders"
+    async def add_order(request: Request) -> JSONResponse:
+        return problem_response(
+            409,
+            "Read-only replay",
+            "a replay shows a recorded run; it takes no orders",
+            request.url.path,
         )
 
     @app.get("/replay")
@@ -78,11 +82,3 @@ def build_app(replay: Replay) -> FastAPI:
 
     mount_web(app)
     return app
-
-
-def _problem(status: int, title: str, detail: str) -> JSONResponse:
-    return JSONResponse(
-        {"type": "about:blank", "title": title, "status": status, "detail": detail},
-        status_code=status,
-        media_type="application/problem+json",
-    )
