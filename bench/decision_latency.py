@@ -94,7 +94,7 @@ def orders_for(warehouse: Warehouse, pallets: int, rng: random.Random) -> list[S
 def record(vehicles: int) -> tuple[list[tuple[FleetState, str]], str, dict[str, Any]]:
     warehouse, source = pick_map(vehicles)
     orders = orders_for(warehouse, PALLETS_PER_VEHICLE * vehicles, random.Random(vehicles))
-    config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers", keep_decisions=False))
+    config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers"))
     docks = [d.id for d in warehouse.docks[:vehicles]]
     engine = Engine(warehouse, orders, docks, config)
     recorder = Recorder()

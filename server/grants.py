@@ -22,7 +22,6 @@ from shapely.ops import substring
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
-APPROACH_MARGIN_M = 0.5
 EPS = 1e-6  # metres: positions closer than this along a lane are the same place
 
 Mark = tuple[str, str]
@@ -56,14 +55,9 @@ class LaneGeometry:
         lane = warehouse.lanes[lane_id]
         to = lane.other_end(via)
         path = LineString(lane.path_from(via))
-        # measured in a straight line from the node: a lane may bend inside its clear zone
-        stop_back = lane.leave_distance(to, warehouse.nodes[to].radius_m + agv.length_m / 2)
-        stop = max(0.0, path.length - stop_back)
-        clear = min(
-            lane.leave_distance(via, warehouse.nodes[via].radius_m + agv.length_m / 2), stop
-        )
-        braking = agv.max_speed_m_s**2 / (2 * agv.max_accel_m_s2) + APPROACH_MARGIN_M
-        return cls(lane_id, via, to, path, clear, max(stop - braking, clear), stop)
+        stop = max(0.0, path.length - warehouse.stop_back_m(lane_id, to, agv.length_m))
+        clear = min(warehouse.clear_m(lane_id, via, agv.length_m), stop)
+        return cls(lane_id, via, to, path, clear, max(stop - agv.approach_m, clear), stop)
 
     def slot_s(self, ahead: int, slot_m: float) -> float:
         """Where a vehicle with `ahead` vehicles in front of it on this lane stops."""

@@ -208,7 +208,7 @@ class Service:
             raise ProtocolError(REFUSED, f"HELLO: dock {dock} belongs to {owner}")
         self.docks[vehicle] = dock
         self.store.set_dock(vehicle, dock)
-        return Dock(dock, self._dock_pose(dock))
+        return Dock(dock, self.warehouse.station_pose(dock))
 
     def _free_dock(self, vehicle: str) -> str:
         taken = set(self.docks.values())
@@ -216,12 +216,6 @@ class Service:
             if node.id not in taken:
                 return node.id
         raise ProtocolError(REFUSED, f"HELLO: no free dock for {vehicle}")
-
-    def _dock_pose(self, dock: str) -> tuple[float, float, float]:
-        node = self.warehouse.nodes[dock]
-        path = self.warehouse.access_lane(dock).path_from(dock)
-        (x0, y0), (x1, y1) = path[0], path[1]
-        return (node.x, node.y, math.atan2(y1 - y0, x1 - x0))
 
     def connected(self, vehicle: str, link: Link) -> None:
         state = self.links.setdefault(vehicle, VehicleLinkState())

@@ -34,6 +34,8 @@ def status(service: Service) -> dict[str, Any]:
         "order_violations": metrics.order_violations,
         "lower_bound_s": None,
         "decisions": metrics.decisions,
+        "missions_handed_over": metrics.missions_handed_over,
+        "pallets_lost": metrics.pallets_lost,
         "moves_held": metrics.moves_held,
         "wall_s": round(service.wall_s, 3),
         "sim_s": round(service.now(), 3),

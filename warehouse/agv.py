@@ -21,6 +21,7 @@ class AgvSpec:
     track_width_m: float = 0.5  # assumption, see module docstring
     max_accel_m_s2: float = 1.0
     follow_gap_m: float = 0.3  # free space between two AGVs queued on one lane
+    approach_margin_m: float = 0.5  # ask for the next lane this far before braking must start
 
     @property
     def max_speed_m_s(self) -> float:
@@ -34,6 +35,12 @@ class AgvSpec:
     def max_turn_rate_rad_s(self) -> float:
         """Turning on the spot: wheels at full speed in opposite directions."""
         return 2 * self.max_speed_m_s / self.track_width_m
+
+    @property
+    def approach_m(self) -> float:
+        """How far before its stop point a vehicle asks to go on, so that a grant that comes at
+        once lets it drive through without braking."""
+        return self.max_speed_m_s**2 / (2 * self.max_accel_m_s2) + self.approach_margin_m
 
     @property
     def slot_m(self) -> float:

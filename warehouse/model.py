@@ -204,6 +204,26 @@ class Warehouse:
                 return node
         return None
 
+    def stop_back_m(self, lane_id: str, to: str, vehicle_length_m: float) -> float:
+        """Along-lane distance before node `to` where a vehicle waiting to enter it has its
+        centre: its front is then at the node's clear zone, measured in a straight line."""
+        return self.lanes[lane_id].leave_distance(
+            to, self.nodes[to].radius_m + vehicle_length_m / 2
+        )
+
+    def clear_m(self, lane_id: str, via: str, vehicle_length_m: float) -> float:
+        """Along-lane distance past node `via` at which a vehicle's rear has left its zone."""
+        return self.lanes[lane_id].leave_distance(
+            via, self.nodes[via].radius_m + vehicle_length_m / 2
+        )
+
+    def station_pose(self, station_id: str) -> tuple[float, float, float]:
+        """(x, y, heading) of a vehicle parked at a station, facing out along its access lane,
+        as vehicles start in their docks."""
+        node = self.nodes[station_id]
+        (x0, y0), (x1, y1) = self.access_lane(station_id).path_from(station_id)[:2]
+        return (node.x, node.y, math.atan2(y1 - y0, x1 - x0))
+
     def access_lane(self, station_id: str) -> Lane:
         (neighbour,) = self.graph.neighbors(station_id)
         return self.lane_between(station_id, neighbour)

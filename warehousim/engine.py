@@ -24,7 +24,7 @@ from warehouse.agv import AGV, AgvSpec
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.checkers import FootprintChecker, LaneOccupancy, LoadingOrderChecker, Violation
-from warehousim.track import Track, heading_of
+from warehousim.track import Track
 from warehousim.vehicle import SimTiming, SimVehicle
 
 LogSink = Callable[[dict[str, Any]], None]
@@ -92,10 +92,8 @@ class Engine:
             self.vehicles[f"agv-{index}"] = self._make_vehicle(f"agv-{index}", dock)
 
     def _make_vehicle(self, vehicle_id: str, dock: str) -> SimVehicle:
-        node = self.warehouse.nodes[dock]
-        lane = self.warehouse.access_lane(dock)
-        outward = lane.path_from(dock)
-        track = Track(node.position, heading_of(outward[0], outward[1]))
+        x, y, heading = self.warehouse.station_pose(dock)
+        track = Track((x, y), heading)
         return SimVehicle(vehicle_id, dock, track, self.config.agv, self.config.timing)
 
     # --- running -----------------------------------------------------------------------
@@ -113,7 +111,7 @@ class Engine:
                 deadlock, detail = True, self._describe_stuck("no vehicle can move")
                 break
             at, _, subject = heapq.heappop(self._heap)
-            if subject != "tick" and self._scheduled.get(subject) != at:
+            if self._scheduled.get(subject) != at:
                 continue
             if at > self.config.max_time_s:
                 deadlock, detail = True, self._describe_stuck("time limit reached")
@@ -123,10 +121,10 @@ class Engine:
                 break
             self._sample_until(at)
             self.now = at
+            self._scheduled.pop(subject, None)
             if subject == "tick":
                 self._feed(ev.Tick(at))
             else:
-                self._scheduled.pop(subject, None)
                 self._wake(self.vehicles[subject])
             self._reschedule()
         metrics = self.supervisor.metrics
@@ -230,7 +228,8 @@ class Engine:
                 self.log(output_record(self.now, output))
             self._execute(output)
         deadline = self.supervisor.next_deadline()
-        if deadline is not None and deadline > self.now:
+        if deadline is not None and deadline > self.now and self._scheduled.get("tick") != deadline:
+            self._scheduled["tick"] = deadline
             self._push(deadline, "tick")
 
     def _execute(self, output: cmd.Output) -> None:
@@ -250,15 +249,14 @@ class Engine:
     def _proceed(self, grant: cmd.Proceed) -> None:
         vehicle = self.vehicles[grant.vehicle]
         agv = self.config.agv
-        nodes = self.warehouse.nodes
         if grant.kind == "enter":
             vehicle.release(self.now, [], 0.0, grant.to, True, None)
             return
         assert grant.lane is not None
         lane = self.warehouse.lanes[grant.lane]
         points = list(lane.path_from(grant.via))
-        stop_back = lane.leave_distance(grant.to, nodes[grant.to].radius_m + agv.length_m / 2)
-        clear = lane.leave_distance(grant.via, nodes[grant.via].radius_m + agv.length_m / 2)
+        stop_back = self.warehouse.stop_back_m(lane.id, grant.to, agv.length_m)
+        clear = self.warehouse.clear_m(lane.id, grant.via, agv.length_m)
         if self.current_lane.get(vehicle.id, lane.id) != lane.id:
             self.previous_lane[vehicle.id] = self.current_lane[vehicle.id]
         self.current_lane[vehicle.id] = lane.id

@@ -128,6 +128,8 @@ def run_simulation(
         if lower
         else None,
         "decisions": metrics.decisions,
+        "missions_handed_over": metrics.missions_handed_over,
+        "pallets_lost": metrics.pallets_lost,
         "moves_held": metrics.moves_held,
         "min_center_distance_m": round(outcome.min_center_distance_m, 3),
         "simulated_end_s": round(outcome.end_s, 2),

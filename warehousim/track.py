@@ -30,7 +30,9 @@ class Track:
         self.points: list[Point] = [start]
         self.cumulative: list[float] = [0.0]
         self.start_heading = heading
-        self.spot_turns: dict[float, tuple[float, float]] = {}  # s -> (heading in, heading out)
+        # distances of the spot turns, in order, and their (heading in, heading out)
+        self.turn_points: list[float] = []
+        self.spot_turns: dict[float, tuple[float, float]] = {}
 
     @property
     def length(self) -> float:
@@ -53,14 +55,10 @@ class Track:
             incoming = self.end_heading()
             outgoing = heading_of(self.end, point)
             if abs(turn_between(incoming, outgoing)) > SPOT_TURN:
+                self.turn_points.append(self.length)
                 self.spot_turns[self.length] = (incoming, outgoing)
             self.cumulative.append(self.length + math.dist(self.end, point))
             self.points.append(point)
-
-    def next_spot_turn(self, after: float) -> float | None:
-        """The first spot-turn distance at or beyond `after` (None if there is none)."""
-        candidates = [s for s in self.spot_turns if s >= after - 1e-9]
-        return min(candidates) if candidates else None
 
     def pose_at(self, s: float) -> tuple[float, float, float]:
         """(x, y, heading) at distance s; heading is the segment's direction."""
@@ -75,11 +73,3 @@ class Track:
         x = p[0] + f * (q[0] - p[0])
         y = p[1] + f * (q[1] - p[1])
         return (x, y, heading_of(p, q))
-
-    def distance_of(self, point: Point, from_s: float) -> float:
-        """Distance along the track of the first vertex equal to `point` at or after `from_s`."""
-        start = bisect.bisect_left(self.cumulative, from_s - 1e-9)
-        for i in range(start, len(self.points)):
-            if math.dist(self.points[i], point) < 1e-6:
-                return self.cumulative[i]
-        raise ValueError(f"{point} is not on the track after {from_s}")

@@ -23,7 +23,6 @@ class SimTiming:
     turn_rate_rad_s: float = 1.5  # spot turns; the wheels could do 8 rad/s, a controller less
     lift_s: float = 10.0
     drop_s: float = 10.0
-    approach_margin_m: float = 0.5  # ask for the next lane this far before braking must start
 
 
 @dataclass
@@ -48,7 +47,7 @@ class SimVehicle:
     leader_limit: float = math.inf  # a slot behind where the vehicle ahead was last seen
     follow_check: float | None = None  # when to look at a moving leader again
     marks: list[Mark] = field(default_factory=list)
-    turns_done: set[float] = field(default_factory=set)
+    turns_taken: int = 0  # spot turns are taken in track order, never skipped
     turning: tuple[float, float, float, float] | None = None  # (t0, t1, heading from, to)
     action: tuple[str, float] | None = None  # ("lift" | "drop", end time)
     in_front_sent: bool = True
@@ -70,14 +69,9 @@ class SimVehicle:
             t0, t1, h0, h1 = self.turning
             f = min(1.0, max(0.0, (t - t0) / max(t1 - t0, 1e-9)))
             heading = h0 + f * turn_between(h0, h1)
-        elif s in self.turns_done:
-            heading = self.track.spot_turns[s][1]
+        elif self.turns_taken and abs(self.track.turn_points[self.turns_taken - 1] - s) < 1e-6:
+            heading = self.track.spot_turns[self.track.turn_points[self.turns_taken - 1]][1]
         return x, y, heading
-
-    @property
-    def approach_distance(self) -> float:
-        v = self.agv.max_speed_m_s
-        return v * v / (2 * self.agv.max_accel_m_s2) + self.timing.approach_margin_m
 
     @property
     def stop_target(self) -> float:
@@ -118,7 +112,7 @@ class SimVehicle:
         s_now = self.s(t) if s_now is None else s_now
         v_now = self.profile.v(t)
         target = max(s_now, self.stop_target)
-        turn = self._pending_turn(s_now)
+        turn = self._pending_turn()
         if turn is not None and abs(turn - s_now) < 1e-6 and v_now < 1e-6 and target > s_now:
             self._start_turn(t, turn)
             return
@@ -133,15 +127,13 @@ class SimVehicle:
         incoming, outgoing = self.track.spot_turns[at]
         duration = abs(turn_between(incoming, outgoing)) / self.timing.turn_rate_rad_s
         self.turning = (t, t + duration, incoming, outgoing)
-        self.turns_done.add(at)
+        self.turns_taken += 1
         self.profile = Profile(t, at, at, ())
         self.settled = True
 
-    def _pending_turn(self, s_now: float) -> float | None:
-        for s in sorted(self.track.spot_turns):
-            if s >= s_now - 1e-6 and s not in self.turns_done:
-                return s
-        return None
+    def _pending_turn(self) -> float | None:
+        turns = self.track.turn_points
+        return turns[self.turns_taken] if self.turns_taken < len(turns) else None
 
     # --- events ------------------------------------------------------------------------
     def next_wake(self, t: float) -> float | None:
@@ -160,7 +152,7 @@ class SimVehicle:
                 times.append(at)
                 break
         if not self.in_front_sent and self.ahead == 0 and not self.marks:
-            approach = self.release_end - self.approach_distance
+            approach = self.release_end - self.agv.approach_m
             at = t if self.s(t) >= approach - 1e-6 else self.profile.time_at(approach)
             if at is not None:
                 times.append(at)
@@ -197,7 +189,7 @@ class SimVehicle:
         ):
             self.arrived_sent = True
             out.append(("arrived", self.release_node))
-        close = s_now >= self.release_end - self.approach_distance - 1e-6
+        close = s_now >= self.release_end - self.agv.approach_m - 1e-6
         if not self.in_front_sent and self.ahead == 0 and not self.marks and close:
             self.in_front_sent = True
             out.append(("in_front", self.release_node))

@@ -9,7 +9,7 @@ A vehicle never drives further than its last Proceed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 
@@ -20,6 +20,9 @@ class Proceed:
     via: str
     lane: str | None
     to: str
+    # why the scheduler granted it (e.g. which vehicle's advance makes the state safe): a
+    # record for logs, not part of what the vehicle is told
+    reason: str = field(default="granted", compare=False)
 
 
 @dataclass(frozen=True)

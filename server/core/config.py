@@ -15,10 +15,9 @@ class SupervisorConfig:
     k_routes: int = 3  # candidate routes tried, shortest first, before a vehicle waits
     pallet_respawn_s: float = 5.0  # VMAC rule: a new pallet appears this long after one is taken
     lost_reassign_s: float = 60.0  # a lost vehicle's mission goes to another vehicle after this
-    keep_decisions: bool = True  # keep every decision with its reason (for logs and tests)
 
     def recorded(self) -> dict[str, Any]:
         data = asdict(self)
-        for key in ("planner", "planner_params", "policy", "seed", "keep_decisions"):
+        for key in ("planner", "planner_params", "policy", "seed"):
             data.pop(key)
         return data

@@ -15,16 +15,13 @@ class VehicleMetrics:
     distance_m: float = 0.0
     parked_s: float = 0.0
     waiting_s: float = 0.0
-    holds: int = 0
     is_parked: bool = True
-    joined_at: float = 0.0
 
 
 @dataclass
 class FleetMetrics:
     vehicles: dict[str, VehicleMetrics] = field(default_factory=dict)
     decisions: int = 0
-    denied: int = 0
     moves_held: int = 0
     order_violations: int = 0
     pallets_delivered: int = 0
@@ -34,8 +31,8 @@ class FleetMetrics:
     at_last_delivery: tuple[float, float] = (0.0, 0.0)  # (parked s, waiting s) summed
     first_order_s: float | None = None  # the run's clock starts with the first order
 
-    def add_vehicle(self, vehicle: str, now: float) -> None:
-        self.vehicles[vehicle] = VehicleMetrics(joined_at=now)
+    def add_vehicle(self, vehicle: str) -> None:
+        self.vehicles[vehicle] = VehicleMetrics()
 
     def orders_arrived(self, now: float) -> None:
         if self.first_order_s is None:
@@ -56,17 +53,14 @@ class FleetMetrics:
     def waited(self, vehicle: str, seconds: float) -> None:
         self.vehicles[vehicle].waiting_s += seconds
 
-    def hold_started(self, vehicle: str) -> None:
-        self.vehicles[vehicle].holds += 1
+    def hold_started(self) -> None:
         self.moves_held += 1
 
     def drove(self, vehicle: str, metres: float) -> None:
         self.vehicles[vehicle].distance_m += metres
 
-    def decision(self, allowed: bool) -> None:
+    def decision(self) -> None:
         self.decisions += 1
-        if not allowed:
-            self.denied += 1
 
     def delivered(self, now: float, in_order: bool) -> None:
         self.pallets_delivered += 1

@@ -43,7 +43,6 @@ class DeliveryRecord:
     mission: str
     in_order: bool
     sequence: int
-    group_done: bool
     order_done: bool
 
 
@@ -98,13 +97,11 @@ class MissionBook:
         progress = self.orders[mission.order_id]
         in_order = not progress.done and mission.rank == progress.active
         progress.delivered.append(mission_id)
-        before = progress.active
         progress.advance_past_completed_groups()
         return DeliveryRecord(
             mission=mission_id,
             in_order=in_order,
             sequence=len(progress.delivered),
-            group_done=progress.active != before,
             order_done=progress.done,
         )
 

@@ -43,6 +43,3 @@ class Router:
         """Routes head -> goal -> dock, the k shortest ways to the goal first."""
         home = self.shortest_path(goal, dock)
         return [first + home[1:] for first in self._k_shortest(head, goal)]
-
-    def length(self, route: Route) -> float:
-        return self.warehouse.route_length(list(route))

@@ -29,7 +29,7 @@ from server.core.missions import MissionBook
 from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
 from server.core.planning import planner_parameters as _planner_parameters
 from server.core.routing import Route, Router
-from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Position
+from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Position, node_of
 from server.core.scheduling.policies import Verdict, make_policy
 from warehouse.model import NodeKind, Warehouse
 from warehouse.orders.missions import Mission
@@ -58,7 +58,6 @@ class VehicleRecord:
     held: Verdict | None = None
     held_since: float | None = None
     lost_since: float | None = None
-    parked_since: float | None = None
     lifted_pallet: bool = False  # the mission's pallet was taken from the loading station
 
     @property
@@ -95,7 +94,6 @@ class Supervisor:
         self.pallet_ready: dict[str, bool] = {n.id: True for n in warehouse.loading_stations}
         self.node_locks: dict[str, str] = {}  # node -> vehicle crossing it / leaving it
         self.tails: dict[str, tuple[str, str]] = {}  # vehicle -> (lane its tail is on, node)
-        self.decisions: list[dict[str, Any]] = []
         self._timers: list[_Timer] = []
         self._timer_seq = 0
         self._out: list[cmd.Output] = []
@@ -145,8 +143,7 @@ class Supervisor:
                 self.book.add(event.order_id, event.groups, event.delivered)
                 self.metrics.orders_arrived(self.now)
             case ev.OrderWithdrawn():
-                started = {v.mission.id for v in self.vehicles.values() if v.mission}
-                self.book.withdraw(event.order_id, started)
+                self.book.withdraw(event.order_id, self._missions_held())
             case ev.VehicleRegistered():
                 self._register(event)
             case ev.InFront():
@@ -173,26 +170,23 @@ class Supervisor:
             raise ValueError(f"{event.dock} is not a dock")
         if any(v.dock == event.dock for v in self.vehicles.values()):
             raise ValueError(f"dock {event.dock} belongs to another vehicle")
-        record = VehicleRecord(event.vehicle, event.dock, parked_since=self.now)
-        self.vehicles[event.vehicle] = record
-        self.metrics.add_vehicle(event.vehicle, self.now)
-        if event.position is not None and event.position != AtStation(event.dock):
-            record.phase, record.parked_since = Phase.HOMING, None
-            head = (
-                event.position.node
-                if isinstance(event.position, AtStation)
-                else event.position.toward
-            )
-            path = self.router.shortest_path(head, event.dock)
+        out_on_the_floor = event.position is not None and event.position != AtStation(event.dock)
+        if out_on_the_floor:
+            assert event.position is not None
+            path = self.router.shortest_path(node_of(event.position), event.dock)
             candidate = self.fleet.with_path(event.vehicle, path, event.position)
             try:
                 candidate.check()
             except ValueError as error:
-                del self.vehicles[event.vehicle]
                 raise ValueError(
                     f"{event.vehicle} cannot stand at {event.position}: {error}"
                 ) from None
             self.fleet = candidate
+        record = VehicleRecord(event.vehicle, event.dock)
+        self.vehicles[event.vehicle] = record
+        self.metrics.add_vehicle(event.vehicle)
+        if out_on_the_floor:
+            record.phase = Phase.HOMING
             record.ready = isinstance(event.position, AtStation)
             self.metrics.parked(event.vehicle, False)
         if event.mission is not None:
@@ -283,7 +277,7 @@ class Supervisor:
 
     def _park(self, record: VehicleRecord) -> None:
         self.fleet = self.fleet.without(record.id)
-        record.phase, record.ready, record.parked_since = Phase.PARKED, False, self.now
+        record.phase, record.ready = Phase.PARKED, False
         self.metrics.parked(record.id, True)
         self._out.append(cmd.Parked(record.id, record.dock))
 
@@ -330,10 +324,11 @@ class Supervisor:
         return record.mission is None and record.lost_since is None
 
     def _assign_missions(self) -> None:
-        idle = [r for r in self.vehicles.values() if self._available(r)]
-        taken = {r.mission.id for r in self.vehicles.values() if r.mission}
+        if not any(self._available(r) for r in self.vehicles.values()):
+            return
+        taken = self._missions_held()
         open_missions = [m for m in self.book.active_missions() if m.id not in taken]
-        if not idle or not open_missions:
+        if not open_missions:
             return
         slots = tuple(
             VehicleSlot(r.id, self._start_node(r), self._available(r))
@@ -360,6 +355,9 @@ class Supervisor:
                 True,
             )
 
+    def _missions_held(self) -> set[str]:
+        return {r.mission.id for r in self.vehicles.values() if r.mission}
+
     def _start_node(self, record: VehicleRecord) -> str:
         if record.mission is not None:
             return record.mission.truck
@@ -375,11 +373,11 @@ class Supervisor:
 
     def _route(self, record: VehicleRecord) -> None:
         position = self.position_of(record.id)
-        head = position.node if isinstance(position, AtStation) else position.toward
+        head = node_of(position)
         for route in self.router.candidates(head, record.goal, record.dock):
             candidate = self.fleet.with_path(record.id, route, position)
             verdict = self.policy.admits_state(candidate, record.id)
-            self._record_decision("route", record.id, head, verdict, route)
+            self.metrics.decision()
             if verdict.allowed:
                 was_parked = record.id not in self.fleet.positions
                 self.fleet = candidate
@@ -430,11 +428,7 @@ class Supervisor:
         """The physical locks the policy does not model: nodes being crossed, tails on lanes."""
         position = self.fleet.positions[vehicle]
         target = self.fleet.next_step(vehicle)
-        crossing = (
-            target.node
-            if isinstance(target, AtStation)
-            else (position.node if isinstance(position, AtStation) else position.toward)
-        )
+        crossing = target.node if isinstance(target, AtStation) else node_of(position)
         holder = self.node_locks.get(crossing)
         if holder is not None and holder != vehicle:
             return Verdict(False, f"{crossing} is being cleared by {holder}")
@@ -450,55 +444,37 @@ class Supervisor:
         position = self.fleet.positions[record.id]
         target = self.fleet.next_step(record.id)
         assert target is not None
-        self._record_decision("move", record.id, self._here(position), verdict, None)
+        reason = verdict.reason or "granted"
+        self.metrics.decision()
         self.fleet = self.fleet.advanced(record.id)
         record.ready, record.held, record.held_since = False, None, None
         if isinstance(target, AtStation):
             assert isinstance(position, OnLane)
             self.tails[record.id] = (position.lane, target.node)
-            self._out.append(cmd.Proceed(record.id, "enter", target.node, None, target.node))
+            self._out.append(
+                cmd.Proceed(record.id, "enter", target.node, None, target.node, reason)
+            )
             return
         lane = self.warehouse.lanes[target.lane]
         self.metrics.drove(record.id, lane.length_m)
         if isinstance(position, AtStation):
             self.node_locks[position.node] = record.id
             self._out.append(
-                cmd.Proceed(record.id, "depart", position.node, lane.id, target.toward)
+                cmd.Proceed(record.id, "depart", position.node, lane.id, target.toward, reason)
             )
         else:
             self.node_locks[position.toward] = record.id
             self.tails[record.id] = (position.lane, position.toward)
             self._out.append(
-                cmd.Proceed(record.id, "cross", position.toward, lane.id, target.toward)
+                cmd.Proceed(record.id, "cross", position.toward, lane.id, target.toward, reason)
             )
 
     def _hold(self, record: VehicleRecord, verdict: Verdict) -> None:
         if record.held is None:
             record.held_since = self.now
-            self.metrics.hold_started(record.id)
+            self.metrics.hold_started()
         if record.held != verdict:
-            node = self._here(self.fleet.positions[record.id])
-            self._record_decision("move", record.id, node, verdict, None)
+            node = node_of(self.fleet.positions[record.id])
+            self.metrics.decision()
             self._out.append(cmd.Hold(record.id, node, verdict.reason))
         record.held = verdict
-
-    @staticmethod
-    def _here(position: Position) -> str:
-        return position.node if isinstance(position, AtStation) else position.toward
-
-    def _record_decision(
-        self, kind: str, vehicle: str, node: str, verdict: Verdict, route: Route | None
-    ) -> None:
-        self.metrics.decision(verdict.allowed)
-        if self.config.keep_decisions:
-            self.decisions.append(
-                {
-                    "time": self.now,
-                    "kind": kind,
-                    "vehicle": vehicle,
-                    "node": node,
-                    "allowed": verdict.allowed,
-                    "reason": verdict.reason,
-                    "route": list(route) if route else None,
-                }
-            )

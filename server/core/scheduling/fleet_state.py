@@ -35,6 +35,11 @@ class OnLane:
 Position = AtStation | OnLane
 
 
+def node_of(position: Position) -> str:
+    """The node a vehicle stands at or drives to: the head of its route."""
+    return position.node if isinstance(position, AtStation) else position.toward
+
+
 @dataclass(frozen=True)
 class FleetState:
     """Positions, claims and lane queues of the vehicles that are out of their docks.

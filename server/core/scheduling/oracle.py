@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Hashable
 
 from server.core.scheduling.fleet_state import FleetState
-from server.core.scheduling.policies import physical_verdict
 
 
 def state_key(state: FleetState) -> Hashable:
@@ -70,5 +69,5 @@ class Oracle:
         return [
             state.advanced(v)
             for v in reversed(state.vehicles)
-            if not state.is_finished(v) and physical_verdict(state, v).allowed
+            if not state.is_finished(v) and state.step_is_possible(v)
         ]

@@ -44,25 +44,24 @@ class SafetyPolicy(Protocol):
 
 
 def physical_verdict(state: FleetState, vehicle: str) -> Verdict:
-    """Why the move is physically impossible now, or GRANTED."""
+    """Why the move is physically impossible now, or GRANTED (the rule is
+    `FleetState.step_is_possible`; this only explains a refusal)."""
+    if state.step_is_possible(vehicle):
+        return GRANTED
     target = state.next_step(vehicle)
     if target is None:
         return Verdict(False, "route ends here")
     if not state.is_front(vehicle):
         return Verdict(False, "queued behind another vehicle")
     if isinstance(target, AtStation):
-        occupant = state.station_occupant(target.node)
-        if occupant is not None:
-            return Verdict(False, f"station {target.node} occupied by {occupant}")
-        return GRANTED
-    if not state.can_enter_lane(target.lane, target.toward, ignoring=vehicle):
-        others = [v for v in state.queues.get(target.lane, ()) if v != vehicle]
-        return Verdict(False, f"lane {target.lane} taken by {', '.join(others)}")
-    return GRANTED
+        return Verdict(
+            False, f"station {target.node} occupied by {state.station_occupant(target.node)}"
+        )
+    others = [v for v in state.queues.get(target.lane, ()) if v != vehicle]
+    return Verdict(False, f"lane {target.lane} taken by {', '.join(others)}")
 
 
-def _unsafe(state: FleetState, stuck: list[str] | None = None) -> Verdict:
-    stuck = bankers.blocked_vehicles(state) if stuck is None else stuck
+def _unsafe(stuck: list[str]) -> Verdict:
     return Verdict(False, f"unsafe: {', '.join(stuck)} could not finish")
 
 
@@ -93,11 +92,12 @@ class Bankers(_AvoidsDeadlock):
     name = "bankers"
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        return GRANTED if bankers.is_safe(state) else _unsafe(state)
+        stuck = bankers.blocked_vehicles(state)
+        return _unsafe(stuck) if stuck else GRANTED
 
 
 def reaches_safe_state_alone(
-    state: FleetState, vehicle: str, relation: Mapping[str, set[str]] | None = None
+    state: FleetState, vehicle: str, relation: Mapping[str, set[str]]
 ) -> bool:
     """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?
 
@@ -107,12 +107,11 @@ def reaches_safe_state_alone(
     waits for, along the others' fixed edges, to someone waiting for it. The others'
     reachability is computed once; each step then costs a few set operations.
     """
-    relation = bankers.waits_for(state) if relation is None else relation
     others = {w: b - {vehicle} for w, b in relation.items() if w != vehicle}
     if bankers.order_of(others)[1]:
         return False
     downstream = bankers.reachability(others)
-    while physical_verdict(state, vehicle).allowed:
+    while state.step_is_possible(vehicle):
         state = state.advanced(vehicle)
         waiting_for_it = {w for w in others if bankers.stands_in_way(state, vehicle, w)}
         reached: set[str] = set()
@@ -138,7 +137,7 @@ class ModifiedBankers(_AvoidsDeadlock):
         for mover in candidates:
             if reaches_safe_state_alone(state, mover, relation):
                 return Verdict(True, f"granted: safe once {mover} advances")
-        return _unsafe(state, blocked)
+        return _unsafe(blocked)
 
 
 POLICIES: dict[str, type[Mutex] | type[Bankers] | type[ModifiedBankers]] = {

@@ -50,7 +50,7 @@ def fleets(draw: st.DrawFn) -> tuple[GridSpec, int]:
 
 def simulate(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcome:
     warehouse = grid_warehouse(spec)
-    config = SimConfig(supervisor=SupervisorConfig(policy=policy, keep_decisions=False))
+    config = SimConfig(supervisor=SupervisorConfig(policy=policy))
     engine = Engine(warehouse, orders, [d.id for d in warehouse.docks], config)
     outcome = engine.run()
     pallets = sum(len(g) for order in orders for g in order.groups)
@@ -93,7 +93,7 @@ def test_mutex_is_caught_deadlocking(make_orders: Callable[..., list[TruckOrder]
 def simulate_quietly(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcome:
     """Like `simulate`, without insisting that every pallet arrives."""
     warehouse = grid_warehouse(spec)
-    config = SimConfig(supervisor=SupervisorConfig(policy=policy, keep_decisions=False))
+    config = SimConfig(supervisor=SupervisorConfig(policy=policy))
     return Engine(warehouse, orders, [d.id for d in warehouse.docks], config).run()
 
 
@@ -104,7 +104,7 @@ def test_a_vehicle_waiting_in_front_of_a_node_is_clear_of_one_crossing_it_on_vma
         pytest.skip(f"{VMAC_MAP} is absent")
     warehouse = build_warehouse(read_floorplan(VMAC_MAP))
     orders = make_orders(warehouse, random.Random(22), 12)
-    config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers", keep_decisions=False))
+    config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers"))
     outcome = Engine(warehouse, orders, [d.id for d in warehouse.docks][:2], config).run()
     assert outcome.finished
     assert outcome.violations == []
