@@ -10,7 +10,6 @@ so vehicles on it, or parked at either station, never touch vehicles elsewhere.
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import Any
 
@@ -21,7 +20,7 @@ from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.agv import AgvSpec
-from warehouse.clearance import lane_direction, minimum_radius
+from warehouse.clearance import lane_direction, minimum_radius, smallest_angle
 from warehouse.draft import Draft, multi_lines
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
@@ -228,9 +227,7 @@ def _best_leg_pair(
             math.atan2(p1.y - via[1], p1.x - via[0]),
             math.atan2(p2.y - via[1], p2.x - via[0]),
         ]
-        if min(_angle_between(x, y) for x, y in itertools.combinations(headings, 2)) < (
-            MIN_ACCESS_ANGLE
-        ):
+        if smallest_angle(headings) < MIN_ACCESS_ANGLE:
             continue
         if not all(clear.covers(leg) for leg in legs):
             continue

@@ -73,7 +73,7 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
             _pull_roads(draft, free, radii, agv)
         short = _settle(draft, clear, radii, where)
         if not short:
-            warehouse = _freeze(draft, floorplan, agv)
+            warehouse = _freeze(draft, floorplan, radii)
             _check_reachable(warehouse, floorplan)
             return warehouse
         for name, move in short.items():
@@ -350,8 +350,8 @@ class _Radii:
 
 
 # --- freezing -------------------------------------------------------------------------------
-def _freeze(draft: Draft, floorplan: Floorplan, agv: AgvSpec) -> Warehouse:
-    radius = {k: math.ceil(r * 1000) / 1000 for k, r in _Radii(agv).of(draft).items()}
+def _freeze(draft: Draft, floorplan: Floorplan, radii: _Radii) -> Warehouse:
+    radius = {k: math.ceil(r * 1000) / 1000 for k, r in radii.of(draft).items()}
     used = {k for a, b, _ in draft.edges.values() for k in (a, b)}
     junctions = sorted(
         (k for k in draft.pos if k not in draft.stations and k in used),
@@ -384,7 +384,7 @@ def _freeze(draft: Draft, floorplan: Floorplan, agv: AgvSpec) -> Warehouse:
             a=ids[a],
             b=ids[b],
             geometry=geometry,
-            capacity=lane_capacity(line.length, radius[a], radius[b], agv.slot_m),
+            capacity=lane_capacity(line.length, radius[a], radius[b], radii.agv.slot_m),
         )
     return Warehouse(nodes=nodes, lanes=lanes, name=_name(floorplan.source))
 

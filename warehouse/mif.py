@@ -72,7 +72,7 @@ def read_floorplan(path: Path) -> Floorplan:
 
 # --- GDAL --------------------------------------------------------------------------------
 @contextmanager
-def _gdal_quiet(where: str) -> Iterator[list[str]]:
+def _gdal_quiet() -> Iterator[list[str]]:
     """Collect pyogrio's log records and Python warnings instead of letting them print."""
     messages: list[str] = []
 
@@ -100,7 +100,7 @@ def _read_raw(path: Path) -> tuple[dict, Sequence[bytes | None], list[list[objec
     where = str(path)
     if not path.is_file():
         raise MapError(where, "no such file")
-    with _gdal_quiet(where) as messages:
+    with _gdal_quiet() as messages:
         try:
             meta, _fids, geometries, fields = pyogrio.raw.read(str(path))
         except Exception as error:  # GDAL reports through many exception types
@@ -136,7 +136,8 @@ def _mid_path(path: Path) -> Path | None:
 def _delimiter(path: Path) -> str:
     mif = path.with_suffix(".mif") if path.suffix.lower() == ".mid" else path
     try:
-        header = mif.read_bytes()[:4096].decode("latin-1")
+        with mif.open("rb") as stream:
+            header = stream.read(4096).decode("latin-1")
     except OSError:
         return "\t"
     found = re.search(r'^\s*delimiter\s+"(.)"', header, re.IGNORECASE | re.MULTILINE)
