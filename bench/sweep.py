@@ -16,10 +16,12 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from server.core.planning import PLANNER_NAMES
+from server.core.scheduling.policies import POLICY_NAMES
 from warehousim.runner import SCENARIOS, is_clean, run_scenario
 
-PLANNERS = ("munkres_sa", "munkres", "greedy", "cyclic", "most_requested")
-POLICIES = ("modified_bankers", "bankers")
+PLANNERS = PLANNER_NAMES
+POLICIES = tuple(p for p in POLICY_NAMES if p != "mutex")  # mutex deadlocks by design
 METRICS = ("makespan_s", "distance_m", "idle_pct", "waiting_pct", "moves_held", "wall_s")
 
 

@@ -8,29 +8,32 @@ points are computed once per map (two per lane plus the stations).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from server.core.scheduling.fleet_state import AtStation, OnLane, Position
 from server.grants import LaneGeometry
-from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
 
-def standing_points(warehouse: Warehouse, agv: AgvSpec) -> list[tuple[Point, Position]]:
+def standing_points(
+    warehouse: Warehouse, geometry: Callable[[str, str], LaneGeometry]
+) -> list[tuple[Point, Position]]:
     """Every place a vehicle can be at rest, with the position it means."""
     points: list[tuple[Point, Position]] = [
         (node.position, AtStation(node.id)) for node in warehouse.nodes.values() if node.is_station
     ]
     for lane in warehouse.lanes.values():
         for via in (lane.a, lane.b):
-            geometry = LaneGeometry.of(warehouse, agv, lane.id, via)
-            points.append((geometry.point_at(geometry.stop_s), OnLane(lane.id, geometry.to)))
+            driven = geometry(lane.id, via)
+            points.append((driven.point_at(driven.stop_s), OnLane(lane.id, driven.to)))
     return points
 
 
 class PoseFixer:
-    def __init__(self, warehouse: Warehouse, agv: AgvSpec) -> None:
-        points = standing_points(warehouse, agv)
+    def __init__(self, warehouse: Warehouse, geometry: Callable[[str, str], LaneGeometry]) -> None:
+        points = standing_points(warehouse, geometry)
         self._xy = np.array([p for p, _ in points], dtype=float)
         self._positions = [position for _, position in points]
 

@@ -63,6 +63,14 @@ class Releases:
         self.previous: dict[str, str] = {}  # vehicle -> lane its tail is still on
         self.occupants: dict[str, list[str]] = {}  # lane -> vehicles on it, front first
         self.seen: dict[tuple[str, str], Point] = {}  # (vehicle, lane) -> latest POSE there
+        self._geometries: dict[tuple[str, str], LaneGeometry] = {}
+
+    def geometry(self, lane: str, via: str) -> LaneGeometry:
+        """The lane driven from `via`; built once (the map never changes)."""
+        key = (lane, via)
+        if key not in self._geometries:
+            self._geometries[key] = LaneGeometry.of(self.warehouse, self.agv, lane, via)
+        return self._geometries[key]
 
     def grant(self, proceed: cmd.Proceed) -> list[Leg]:
         """The legs of one core grant (and the physical bookkeeping that goes with it)."""
@@ -73,7 +81,7 @@ class Releases:
             track.released_s, track.open_leg = leg.end_s, leg
             return [leg]
         assert proceed.lane is not None
-        geometry = LaneGeometry.of(self.warehouse, self.agv, proceed.lane, proceed.via)
+        geometry = self.geometry(proceed.lane, proceed.via)
         vehicles = self.occupants.setdefault(proceed.lane, [])
         ahead = len(vehicles)
         limit = self._leader_limit(geometry, vehicles[-1]) if vehicles else math.inf
@@ -97,9 +105,7 @@ class Releases:
 
     def place(self, vehicle: str, lane: str, toward: str) -> None:
         """A vehicle found standing at the stop point in front of `toward` (after a restart)."""
-        geometry = LaneGeometry.of(
-            self.warehouse, self.agv, lane, self.warehouse.lanes[lane].other_end(toward)
-        )
+        geometry = self.geometry(lane, self.warehouse.lanes[lane].other_end(toward))
         self.occupants.setdefault(lane, []).append(vehicle)
         self.tracks[vehicle] = Track(geometry, geometry.stop_s, None, True)
 

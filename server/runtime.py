@@ -116,7 +116,7 @@ class Service:
         self.clock = SimClock(s.speed, store.clock(), wall)
         self._wall = wall
         self.releases = Releases(warehouse, agv)
-        self.pose_fixer = PoseFixer(warehouse, agv)
+        self.pose_fixer = PoseFixer(warehouse, self.releases.geometry)
         self.links: dict[str, VehicleLinkState] = {}
         self.poses: dict[str, PoseRecord] = {}
         self.docks: dict[str, str] = store.docks()

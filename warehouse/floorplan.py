@@ -7,7 +7,9 @@ walls from `obstacles`; the lane-graph builder erodes `free_space` by the AGV's 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
+from shapely.geometry import mapping
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.model import NodeKind
@@ -36,3 +38,12 @@ class Floorplan:
     @property
     def free_space(self) -> BaseGeometry:
         return self.floor.difference(self.obstacles)
+
+    def to_geojson(self) -> dict[str, Any]:
+        """The floor and the obstacles as GeoJSON polygons (kind "floor" / "obstacles")."""
+        features = [
+            {"type": "Feature", "geometry": mapping(geometry), "properties": {"kind": kind}}
+            for kind, geometry in (("floor", self.floor), ("obstacles", self.obstacles))
+            if not geometry.is_empty
+        ]
+        return {"type": "FeatureCollection", "features": features}

@@ -309,10 +309,6 @@ const HANDLERS = {
   },
   Proceed(r) {
     const v = vehicle(r.vehicle);
-    // Without Cleared events (the live stream sends outputs only) a grant from `via` means
-    // every lane before the one ending at `via` is behind the vehicle.
-    const behind = v.grants.findIndex((g) => g.to === r.via);
-    if (behind > 0) v.grants.splice(0, behind);
     v.grants.push({ via: r.via, lane: r.lane, to: r.to });
     advanceRoute(v, r.to);
     v.state = "moving";
@@ -645,8 +641,7 @@ function draw(now) {
 // --- panels ---------------------------------------------------------------------------------
 function describeState(v) {
   if (v.lost) return "lost";
-  const what = v.state === "idle" ? "idle" : v.state;
-  return v.carrying ? `${what}, carrying ${v.carrying}` : what;
+  return v.carrying ? `${v.state}, carrying ${v.carrying}` : v.state;
 }
 
 function renderVehicleList() {

@@ -17,7 +17,6 @@ from typing import Any
 
 from fastapi import FastAPI, Request, Response
 from fastapi.responses import StreamingResponse
-from shapely.geometry import mapping
 
 from server.api.problems import Problem, install
 from server.fleet import FleetServer
@@ -156,12 +155,12 @@ def _routes(app: FastAPI) -> None:
     async def get_map(request: Request) -> dict[str, Any]:
         service = _service(request)
         data = service.warehouse.to_geojson()
-        data["floorplan"] = _floorplan_geojson(service)
+        data["floorplan"] = _floorplan(service)
         return data
 
     @app.get("/map/floorplan", summary="Floor and obstacles as GeoJSON polygons")
     async def get_floorplan(request: Request) -> dict[str, Any]:
-        return _floorplan_geojson(_service(request))
+        return _floorplan(_service(request))
 
     @app.get("/events", summary="Server-sent events: poses and core notices as JSON")
     async def get_events(request: Request) -> StreamingResponse:
@@ -194,13 +193,6 @@ def _routes(app: FastAPI) -> None:
         )
 
 
-def _floorplan_geojson(service: Service) -> dict[str, Any]:
-    features: list[dict[str, Any]] = []
+def _floorplan(service: Service) -> dict[str, Any]:
     plan = service.floorplan
-    if plan is not None:
-        for kind, geometry in (("floor", plan.floor), ("obstacles", plan.obstacles)):
-            if not geometry.is_empty:
-                features.append(
-                    {"type": "Feature", "geometry": mapping(geometry), "properties": {"kind": kind}}
-                )
-    return {"type": "FeatureCollection", "features": features}
+    return plan.to_geojson() if plan is not None else {"type": "FeatureCollection", "features": []}

@@ -10,8 +10,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-import shapely
-
 from server.replay.log import RunLog
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
@@ -36,29 +34,13 @@ def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
     if path.suffix.lower() in (".geojson", ".json"):
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
-            return Warehouse.from_geojson(data), _feature_collection([])
+            return Warehouse.from_geojson(data), {"type": "FeatureCollection", "features": []}
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise InputError(str(path), f"not a lane graph GeoJSON ({error})") from None
     bundle = load_map(path)
-    plan = bundle.floorplan
-    features = [_polygon_feature(plan.floor, "floor"), _polygon_feature(plan.obstacles, "obstacle")]
-    return bundle.warehouse, _feature_collection([f for f in features if f is not None])
+    return bundle.warehouse, bundle.floorplan.to_geojson()
 
 
 def _find_map(path: Path, log_dir: Path) -> Path | None:
     candidates = [path] if path.is_absolute() else [path, log_dir / path, REPO_ROOT / path]
     return next((p for p in candidates if p.is_file()), None)
-
-
-def _polygon_feature(geometry: shapely.Geometry, kind: str) -> dict[str, Any] | None:
-    if geometry.is_empty:
-        return None
-    return {
-        "type": "Feature",
-        "geometry": shapely.geometry.mapping(geometry),
-        "properties": {"kind": kind},
-    }
-
-
-def _feature_collection(features: list[dict[str, Any]]) -> dict[str, Any]:
-    return {"type": "FeatureCollection", "features": features}

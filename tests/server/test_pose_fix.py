@@ -5,6 +5,7 @@ from __future__ import annotations
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.grants import LaneGeometry
 from server.pose_fix import PoseFixer
+from server.releases import Releases
 from warehouse.agv import AGV
 from warehouse.synthetic import GridSpec, grid_warehouse
 
@@ -12,7 +13,9 @@ from warehouse.synthetic import GridSpec, grid_warehouse
 def test_station_centre_means_at_station() -> None:
     warehouse = grid_warehouse(GridSpec(seed=3))
     dock = warehouse.nodes["Dock-2"]
-    assert PoseFixer(warehouse, AGV).position(dock.x + 0.05, dock.y) == AtStation("Dock-2")
+    assert PoseFixer(warehouse, Releases(warehouse, AGV).geometry).position(
+        dock.x + 0.05, dock.y
+    ) == AtStation("Dock-2")
 
 
 def test_stop_point_means_on_lane_toward_that_node() -> None:
@@ -20,4 +23,6 @@ def test_stop_point_means_on_lane_toward_that_node() -> None:
     lane = next(lane for lane in warehouse.lanes.values() if lane.a.startswith("n"))
     geometry = LaneGeometry.of(warehouse, AGV, lane.id, lane.a)
     x, y = geometry.point_at(geometry.stop_s)
-    assert PoseFixer(warehouse, AGV).position(x, y - 0.02) == OnLane(lane.id, lane.b)
+    assert PoseFixer(warehouse, Releases(warehouse, AGV).geometry).position(x, y - 0.02) == OnLane(
+        lane.id, lane.b
+    )

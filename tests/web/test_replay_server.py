@@ -180,5 +180,5 @@ def test_floorplan_of_a_mif_map_becomes_floor_and_obstacle_polygons(tmp_path: Pa
     log.write_text(json.dumps({"header": "loadmaster-run", "map": str(reference)}) + "\n")
     warehouse, floorplan = rp.load_replay_map(rp.read_log(log))
     kinds = {f["properties"]["kind"] for f in floorplan["features"]}
-    assert kinds == {"floor", "obstacle"}
+    assert kinds == {"floor", "obstacles"}
     assert warehouse.docks
