@@ -53,10 +53,6 @@ class LaneOccupancy:
     def leave(self, vehicle: str, lane: str) -> None:
         self.on_lane[lane] = [(v, t) for v, t in self.on_lane.get(lane, []) if v != vehicle]
 
-    def ahead_of(self, vehicle: str, lane: str) -> int:
-        names = [v for v, _ in self.on_lane.get(lane, [])]
-        return names.index(vehicle) if vehicle in names else 0
-
     def occupants(self, lane: str) -> list[str]:
         return [v for v, _ in self.on_lane.get(lane, [])]
 

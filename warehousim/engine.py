@@ -176,11 +176,6 @@ class Engine:
             return
         self._last_progress = self.now
         self.occupancy.leave(vehicle.id, lane)
-        for other in self.occupancy.occupants(lane):
-            follower = self.vehicles[other]
-            if self.current_lane.get(other) == lane:
-                follower.ahead = self.occupancy.ahead_of(other, lane)
-                follower.retarget(self.now)
 
     def _follow_leaders(self) -> None:
         """Keep every follower a slot behind where the vehicle ahead of it on its lane is.
@@ -193,6 +188,7 @@ class Engine:
             follower = self.vehicles[vehicle_id]
             occupants = self.occupancy.occupants(lane)
             index = occupants.index(vehicle_id)
+            follower.ahead = index
             limit, leader = math.inf, None
             if index > 0:
                 leader = self.vehicles[occupants[index - 1]]
@@ -261,7 +257,6 @@ class Engine:
             self.previous_lane[vehicle.id] = self.current_lane[vehicle.id]
         self.current_lane[vehicle.id] = lane.id
         self.occupancy.enter(self.now, vehicle.id, lane.id, grant.to)
-        vehicle.ahead = self.occupancy.ahead_of(vehicle.id, lane.id)
         vehicle.release(self.now, points, stop_back, grant.to, False, (grant.via, clear))
         self.lane_end_s[(vehicle.id, lane.id)] = vehicle.track.length
 

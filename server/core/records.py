@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import fields, is_dataclass
 from typing import Any
 
+from warehouse.orders.missions import Mission
+
 
 def fields_of(obj: object) -> dict[str, Any]:
     """The dataclass's fields without `time`, with tuples, sets and positions made JSON-ready."""
@@ -16,17 +18,19 @@ def fields_of(obj: object) -> dict[str, Any]:
     for item in fields(obj):  # type: ignore[arg-type]
         if item.name == "time":
             continue
-        data[item.name] = _plain(item.name, getattr(obj, item.name))
+        data[item.name] = _plain(getattr(obj, item.name))
     return data
 
 
-def _plain(name: str, value: object) -> Any:
-    if name == "groups" and isinstance(value, tuple):
-        return [[m.id for m in group] for group in value]
+def _plain(value: object) -> Any:
+    """JSON-ready: a mission by its id (an order's groups become lists of ids), tuples as
+    lists, sets sorted, positions as {"OnLane": {...}}."""
+    if isinstance(value, Mission):
+        return value.id
     if isinstance(value, frozenset):
         return sorted(value)
     if isinstance(value, tuple):
-        return list(value)
+        return [_plain(item) for item in value]
     if is_dataclass(value) and not isinstance(value, type):
         return {type(value).__name__: vars(value)}
     return value

@@ -64,8 +64,8 @@ class FleetState:
         """Make a state; `lane_order` gives the front-first order where several share a lane."""
         queues: dict[str, tuple[str, ...]] = dict(lane_order or {})
         for vehicle, position in sorted(positions.items()):
-            if isinstance(position, OnLane) and vehicle not in queues.get(position.lane, ()):
-                queues[position.lane] = (*queues.get(position.lane, ()), vehicle)
+            if isinstance(position, OnLane):
+                _join(queues, position.lane, vehicle)
         state = cls(warehouse, dict(positions), dict(paths), queues)
         state.check()
         return state
@@ -132,12 +132,10 @@ class FleetState:
         position = self.positions[vehicle]
         queues = dict(self.queues)
         if isinstance(position, OnLane):
-            queues[position.lane] = tuple(v for v in queues[position.lane] if v != vehicle)
-            if not queues[position.lane]:
-                del queues[position.lane]
+            _leave(queues, position.lane, vehicle)
         path = self.paths[vehicle]
         if isinstance(target, OnLane):
-            queues[target.lane] = (*queues.get(target.lane, ()), vehicle)
+            _join(queues, target.lane, vehicle)
             path = path[1:]
         positions = {**self.positions, vehicle: target}
         paths = {**self.paths, vehicle: path}
@@ -148,23 +146,22 @@ class FleetState:
         queues = dict(self.queues)
         old = self.positions.get(vehicle)
         if isinstance(old, OnLane) and old != position:
-            queues[old.lane] = tuple(v for v in queues[old.lane] if v != vehicle)
-            if not queues[old.lane]:
-                del queues[old.lane]
-        if isinstance(position, OnLane) and vehicle not in queues.get(position.lane, ()):
-            queues[position.lane] = (*queues.get(position.lane, ()), vehicle)
+            _leave(queues, old.lane, vehicle)
+        if isinstance(position, OnLane):
+            _join(queues, position.lane, vehicle)
         positions = {**self.positions, vehicle: position}
         paths = {**self.paths, vehicle: path}
         return FleetState(self.warehouse, positions, paths, queues)
 
     def without(self, vehicle: str) -> FleetState:
         """The state once `vehicle` is parked in its dock and out of everybody's way."""
-        queues = {
-            lane: tuple(v for v in queue if v != vehicle) for lane, queue in self.queues.items()
-        }
+        queues = dict(self.queues)
+        position = self.positions[vehicle]
+        if isinstance(position, OnLane):
+            _leave(queues, position.lane, vehicle)
         positions = {v: p for v, p in self.positions.items() if v != vehicle}
         paths = {v: p for v, p in self.paths.items() if v != vehicle}
-        return FleetState(self.warehouse, positions, paths, {k: q for k, q in queues.items() if q})
+        return FleetState(self.warehouse, positions, paths, queues)
 
     # --- integrity -----------------------------------------------------------------------
     def check(self) -> None:
@@ -204,3 +201,18 @@ class FleetState:
                 heads.add(on.toward)
             if len(heads) > 1:
                 raise ValueError(f"lane {lane_id} has vehicles driving both ways")
+
+
+def _join(queues: dict[str, tuple[str, ...]], lane: str, vehicle: str) -> None:
+    """Put `vehicle` at the back of the lane's queue (once)."""
+    if vehicle not in queues.get(lane, ()):
+        queues[lane] = (*queues.get(lane, ()), vehicle)
+
+
+def _leave(queues: dict[str, tuple[str, ...]], lane: str, vehicle: str) -> None:
+    """Take `vehicle` out of the lane's queue; an emptied lane has no entry."""
+    remaining = tuple(v for v in queues[lane] if v != vehicle)
+    if remaining:
+        queues[lane] = remaining
+    else:
+        del queues[lane]

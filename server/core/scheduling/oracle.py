@@ -28,41 +28,37 @@ class Oracle:
         self._max_states = max_states
 
     def is_truly_safe(self, state: FleetState) -> bool:
-        stack: list[tuple[FleetState, list[FleetState]]] = []
         root = state_key(state)
-        if root in self._known:
-            return self._known[root]
-        on_stack: set[Hashable] = {root}
-        stack.append((state, self._successors(state)))
+        if root not in self._known:
+            if _all_finished(state):
+                self._known[root] = True
+            else:
+                self._search(root, state)
+        return self._known[root]
+
+    def _search(self, root_key: Hashable, root: FleetState) -> None:
+        """Depth first over the moves. Every move advances one vehicle along its route, so the
+        moves form a DAG: no state recurs on its own branch. The first safe state reached
+        makes every state on the branch above it safe, the root included."""
+        stack: list[tuple[Hashable, list[FleetState]]] = [(root_key, self._successors(root))]
         while stack:
-            current, successors = stack[-1]
-            key = state_key(current)
-            if all(current.is_finished(v) for v in current.vehicles):
-                self._known[key] = True
-            if self._known.get(key):
-                stack.pop()
-                on_stack.discard(key)
-                if stack:
-                    self._known[state_key(stack[-1][0])] = True
-                continue
+            key, successors = stack[-1]
             if not successors:
-                self._known.setdefault(key, False)
+                self._known[key] = False  # every way on was unsafe
                 stack.pop()
-                on_stack.discard(key)
                 continue
             nxt = successors.pop()
             nxt_key = state_key(nxt)
-            if nxt_key in self._known:
-                if self._known[nxt_key]:
-                    self._known[key] = True
-                continue
-            if nxt_key in on_stack:
-                continue
-            if len(self._known) > self._max_states:
-                raise RuntimeError(f"oracle gave up after {self._max_states} states")
-            on_stack.add(nxt_key)
-            stack.append((nxt, self._successors(nxt)))
-        return self._known[root]
+            if nxt_key not in self._known and _all_finished(nxt):
+                self._known[nxt_key] = True
+            verdict = self._known.get(nxt_key)
+            if verdict:
+                self._known.update((k, True) for k, _ in stack)
+                return
+            if verdict is None:
+                if len(self._known) > self._max_states:
+                    raise RuntimeError(f"oracle gave up after {self._max_states} states")
+                stack.append((nxt_key, self._successors(nxt)))
 
     @staticmethod
     def _successors(state: FleetState) -> list[FleetState]:
@@ -71,3 +67,7 @@ class Oracle:
             for v in reversed(state.vehicles)
             if not state.is_finished(v) and state.step_is_possible(v)
         ]
+
+
+def _all_finished(state: FleetState) -> bool:
+    return all(state.is_finished(v) for v in state.vehicles)
