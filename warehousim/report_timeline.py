@@ -15,6 +15,7 @@ from collections import defaultdict
 from dataclasses import dataclass, field
 from typing import Any
 
+from server.core.metrics import fleet_percent
 from warehouse.errors import InputError
 from warehouse.model import Warehouse
 from warehousim.report_log import Record, RunLog
@@ -200,12 +201,11 @@ def computed_metrics(
     are averaged over the vehicles.
     """
     span = max(timeline.deliveries) if timeline.deliveries else end_s
-    n = max(1, len(timeline.vehicles))
-    per = max(span, 1e-9) * n
+    n = len(timeline.vehicles)
     return {
         "distance_m": round(sum(distance.values()), 2),
         "makespan_s": round(span, 2),
-        "idle_pct": round(100 * timeline.time_in("parked", span) / per, 2),
-        "waiting_pct": round(100 * timeline.time_in("held", span) / per, 2),
+        "idle_pct": fleet_percent(timeline.time_in("parked", span), n, span),
+        "waiting_pct": fleet_percent(timeline.time_in("held", span), n, span),
         "pallets_delivered": len(timeline.deliveries),
     }

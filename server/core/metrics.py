@@ -10,6 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 
+def fleet_percent(seconds: float, vehicles: int, span_s: float) -> float:
+    """Time summed over the vehicles as a share of their time in the span: Table III's idle %
+    and waiting % (the paper's "average over vehicles")."""
+    return round(100 * seconds / max(1, vehicles) / max(span_s, 1e-9), 2)
+
+
 @dataclass
 class VehicleMetrics:
     distance_m: float = 0.0
@@ -99,12 +105,11 @@ class FleetMetrics:
         With `at_last_delivery` the percentages cover [0, last delivery] (a finished run, as in
         the paper); otherwise [0, now] with the totals accrued so far (a live run).
         """
-        n = max(1, len(self.vehicles))
+        n = len(self.vehicles)
         parked, waiting = self.at_last_delivery if at_last_delivery else self._sums()
-        span = max(span_s, 1e-9)
         return {
             "distance_m": round(self.distance_m, 2),
             "makespan_s": round(span_s, 2),
-            "idle_pct": round(100 * parked / n / span, 2),
-            "waiting_pct": round(100 * waiting / n / span, 2),
+            "idle_pct": fleet_percent(parked, n, span_s),
+            "waiting_pct": fleet_percent(waiting, n, span_s),
         }

@@ -10,6 +10,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
+from server.core.metrics import fleet_percent
 from warehouse.model import Warehouse
 
 
@@ -216,8 +217,7 @@ class ReplayState:
     def status_json(self) -> dict[str, Any]:
         """Table III figures over [0, now], keyed as the live `/status` (distance counts the
         granted lanes, as the core does)."""
-        n = max(1, len(self.vehicles))
-        span = max(self.now, 1e-9)
+        n = len(self.vehicles)
         vehicles = self.vehicles.values()
         return {
             "distance_m": round(sum(v.distance_m for v in vehicles), 2),
@@ -225,8 +225,8 @@ class ReplayState:
             "makespan_s": round(self.last_delivery_s, 2),
             "pallets_delivered": sum(len(o.delivered) for o in self.orders.values()),
             "pallets_ordered": sum(len(g) for o in self.orders.values() for g in o.groups),
-            "idle_pct": round(100 * sum(v.parked_s for v in vehicles) / n / span, 2),
-            "waiting_pct": round(100 * sum(v.waiting_s for v in vehicles) / n / span, 2),
+            "idle_pct": fleet_percent(sum(v.parked_s for v in vehicles), n, self.now),
+            "waiting_pct": fleet_percent(sum(v.waiting_s for v in vehicles), n, self.now),
             "vehicles": len(self.vehicles),
             "held": sum(1 for v in vehicles if v.state == "held"),
             "live": False,
