@@ -173,6 +173,8 @@ class SupervisorSide(_Connection):
         max_attempts: int = 3,
         ping_after: float = 2.0,
         lost_after: float = 5.0,
+        max_bad_lines: int = 100,
+        error_replies_per_s: float = 2.0,
         now: float = 0.0,
     ) -> None:
         if not 0.0001 <= time_scale < 1e9:
@@ -191,6 +193,7 @@ class SupervisorSide(_Connection):
         self._ping = 0
         self._ping_sent_at: float | None = None
         self._last_pose_t: float | None = None
+        self._budget = _BadLineBudget(max_bad_lines, error_replies_per_s, now)
         self.welcome: Welcome | None = None
         """The WELCOME sent, once the handshake succeeded (vehicle id, dock, scale)."""
 
@@ -260,6 +263,17 @@ class SupervisorSide(_Connection):
         """Nothing received for `lost_after` seconds: treat the vehicle as gone."""
         return now - self._last_received >= self._lost_after
 
+    def next_deadline(self) -> float | None:
+        """When `poll` next has work (a resend, a PING): the shell must call it by then, however
+        chatty the vehicle is, since reads alone never run the timers."""
+        if self._phase is not _Phase.READY:
+            return None
+        ping = min(self._last_received, self._last_sent) + self._ping_after
+        if self._ping_sent_at is not None:
+            ping = max(ping, self._ping_sent_at + self._ping_after)
+        resends = (p.sent_at + self._resend_after for p in self._pending.values())
+        return min(ping, *resends) if self._pending else ping
+
     def _maybe_ping(self, now: float) -> None:
         """PING a vehicle that is silent, and also one the supervisor has been silent to, so a
         vehicle that watches for silence (and brakes) always hears the supervisor."""
@@ -313,13 +327,20 @@ class SupervisorSide(_Connection):
             raise ProtocolError(BAD_TOKEN, f"HELLO: wrong or missing token for {hello.vehicle_id}")
 
     def _ready(self, item: Message | ProtocolViolation) -> SupervisorEvent | None:
-        if isinstance(item, ProtocolViolation):
-            self._reply_error(item)
-            return item
-        event = self._check(item)
+        event = item if isinstance(item, ProtocolViolation) else self._check(item)
         if isinstance(event, ProtocolViolation):
-            self._reply_error(event)
+            self._bad_line(event)
         return event
+
+    def _bad_line(self, violation: ProtocolViolation) -> None:
+        """Answer a bad line within the budget: replies are rate-limited, and a peer that keeps
+        sending bad lines is cut off, so a flood costs the supervisor little."""
+        verdict = self._budget.spend(self._clock)
+        if verdict is _Spend.REPLY:
+            self._reply_error(violation)
+        elif verdict is _Spend.CUT_OFF:
+            self._queue(Error(violation.error.code, "too many bad lines: closing"))
+            self._queue(Bye("too many bad lines"))
 
     def _check(self, msg: Message) -> SupervisorEvent | None:
         """Validate a vehicle message against the connection state; None drops it silently."""
@@ -362,6 +383,38 @@ class SupervisorSide(_Connection):
             )
         self._last_pose_t = pose.t
         return pose
+
+
+class _Spend(Enum):
+    REPLY = "reply"
+    QUIET = "quiet"
+    CUT_OFF = "cut_off"
+
+
+class _BadLineBudget:
+    """How a supervisor answers bad lines: the first few all get an ERROR, then at most
+    `replies_per_s` a second (a token bucket); the `max_lines`-th closes the connection."""
+
+    _BURST = 10.0
+
+    def __init__(self, max_lines: int, replies_per_s: float, now: float) -> None:
+        self._max_lines = max_lines
+        self._rate = replies_per_s
+        self._tokens = self._BURST
+        self._refilled_at = now
+        self.bad_lines = 0
+
+    def spend(self, now: float) -> _Spend:
+        self.bad_lines += 1
+        if self.bad_lines >= self._max_lines:
+            return _Spend.CUT_OFF
+        elapsed = max(0.0, now - self._refilled_at)
+        self._tokens = min(self._BURST, self._tokens + elapsed * self._rate)
+        self._refilled_at = now
+        if self._tokens >= 1.0:
+            self._tokens -= 1.0
+            return _Spend.REPLY
+        return _Spend.QUIET
 
 
 def _dock_from_hello(hello: Hello) -> Dock:

@@ -1,10 +1,11 @@
 """The vehicles' TCP side: one asyncio task per connection around a `SupervisorSide` session.
 
 Bytes go into the sans-I/O session, its events go to the `Service`; what the session queues
-is written back with a bounded drain. Reads wake at least every `poll_s` so resends and PINGs
-happen; a connection that sends no HELLO within `handshake_s`, or stays silent for `idle_s`,
-is closed. Shutdown says BYE to every vehicle and waits for the tasks (3.11 has no
-`close_clients`, so the connections are tracked here).
+is written back with a bounded drain. The session's timers (resends, PINGs) run after every
+read and at the session's own deadline, so a vehicle that talks at 10 Hz is PINGed like a quiet
+one; a connection that sends no HELLO within `handshake_s`, or stays silent for `idle_s`,
+is closed and its vehicle id is free again. Shutdown says BYE to every vehicle and waits for
+the tasks (3.11 has no `close_clients`, so the connections are tracked here).
 """
 
 from __future__ import annotations
@@ -77,18 +78,17 @@ class Connection:
         try:
             while not self.session.should_close and not self._closing:
                 try:
-                    async with asyncio.timeout(self.fleet.poll_s):
+                    async with asyncio.timeout(self._read_timeout(time.monotonic())):
                         data = await self.reader.read(READ_CHUNK)
                 except TimeoutError:
                     data = None
                 now = time.monotonic()
-                if data is None:
-                    if self._expired(now, opened, last_data):
-                        break
-                    self._handle(self.session.poll(now))
-                else:
+                if data is not None:
                     last_data = now
                     self._handle(self.session.receive(data, now))
+                elif self._expired(now, opened, last_data):
+                    break
+                self._handle(self.session.poll(now))
                 self._flush()
                 async with asyncio.timeout(self.fleet.drain_s):
                     await self.writer.drain()
@@ -102,6 +102,13 @@ class Connection:
             with contextlib.suppress(ConnectionError, TimeoutError):
                 async with asyncio.timeout(self.fleet.drain_s):
                     await self.writer.wait_closed()
+
+    def _read_timeout(self, now: float) -> float:
+        """Wake for the session's next timer, and at least every `poll_s` for the checks."""
+        deadline = self.session.next_deadline()
+        if deadline is None:
+            return self.fleet.poll_s
+        return max(0.0, min(self.fleet.poll_s, deadline - now))
 
     def _expired(self, now: float, opened: float, last_data: float) -> bool:
         if self.vehicle is None and now - opened >= self.fleet.handshake_s:
@@ -149,7 +156,7 @@ class FleetServer:
         *,
         poll_s: float = 0.5,
         handshake_s: float = 10.0,
-        idle_s: float = 60.0,
+        idle_s: float = 10.0,
         drain_s: float = 5.0,
     ) -> None:
         self.service = service

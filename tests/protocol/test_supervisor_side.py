@@ -262,3 +262,40 @@ def test_dock_that_cannot_go_on_the_wire_refuses_the_vehicle_instead_of_crashing
 def test_time_scale_that_cannot_be_sent_is_refused_at_construction(scale: float) -> None:
     with pytest.raises(ValueError, match="time_scale"):
         SupervisorSide(time_scale=scale)
+
+
+def test_a_chatty_vehicle_still_gets_pings_when_the_supervisor_has_been_quiet() -> None:
+    side = _ready(ping_after=2.0, lost_after=5.0)
+    for tenth in range(1, 25):  # POSE at 10 Hz, nothing sent back for 2.4 s
+        now = tenth / 10
+        side.receive(f"POSE {now} 0 0 0\n".encode(), now=now)
+        deadline = side.next_deadline()
+        assert deadline is not None
+        if now >= deadline:
+            side.poll(now)
+    assert _lines(side.data_to_send()) == ["PING 1"]
+
+
+def test_next_deadline_is_the_earliest_resend_or_ping() -> None:
+    side = _ready(resend_after=1.0, ping_after=2.0)
+    assert side.next_deadline() == 2.0
+    side.send(Lift(), now=0.5)
+    assert side.next_deadline() == 1.5
+    side.receive(b"ACK 1\n", now=0.6)
+    assert side.next_deadline() == 2.5  # the LIFT reset the quiet time; the ACK the silence
+
+
+def test_bad_lines_get_rate_limited_replies_and_a_flood_closes_the_connection() -> None:
+    side = _ready(max_bad_lines=50, error_replies_per_s=2.0)
+    side.receive(b"POSE 1 2\n" * 30, now=1.0)
+    replies = _lines(side.data_to_send())
+    assert len(replies) == 10 and all(r.startswith("ERROR bad-syntax") for r in replies)
+    assert not side.should_close
+    side.receive(b"POSE 1 2\n", now=2.0)  # a second later: two more replies may go out
+    assert len(_lines(side.data_to_send())) == 1
+    side.receive(b"POSE 1 2\n" * 30, now=2.0)
+    assert _lines(side.data_to_send())[-2:] == [
+        "ERROR bad-syntax too many bad lines: closing",
+        "BYE too many bad lines",
+    ]
+    assert side.should_close

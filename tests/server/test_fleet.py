@@ -100,3 +100,32 @@ async def test_shutdown_says_bye(fleet: FleetServer) -> None:
     await fleet.stop()
     assert (await _line(reader)).startswith("BYE")
     await _close(writer)
+
+
+async def test_a_vehicle_posing_at_10_hz_is_pinged_over_tcp(
+    tmp_path: Path, make_service: Callable[..., Service]
+) -> None:
+    service = make_service(tmp_path / "s.db", ping_after_s=0.3)
+    server = FleetServer(service, poll_s=5.0)  # a read timeout alone would never fire
+    await service.start()
+    await server.start("127.0.0.1", 0)
+    try:
+        reader, writer = await _open(server)
+        await _say(writer, b"HELLO agv-1 1 dock=Dock-1\n")
+        await _line(reader)
+        received: list[str] = []
+
+        async def listen() -> None:
+            while True:
+                received.append(await _line(reader))
+
+        listener = asyncio.create_task(listen())
+        for tenth in range(12):
+            await _say(writer, f"POSE {tenth / 10} 0 0 0\n".encode())
+            await asyncio.sleep(0.1)
+        listener.cancel()
+        assert any(line.startswith("PING ") for line in received)
+        await _close(writer)
+    finally:
+        await server.stop()
+        await service.stop()
