@@ -8,7 +8,8 @@ driver (the agent's TCP client, a test) decides when simulated time moves and wh
 
 Commands run in the order they came: a GOTO is released at once (it extends the path being
 driven) unless a LIFT or DROP is waiting before it; a LIFT or DROP starts once the vehicle has
-come to rest. STOP acts at once and cancels everything not yet started, answering FAIL for it.
+come to rest, and one that is done already (a LIFT with a pallet on board, a DROP without) is
+DONE at once. STOP acts at once and cancels everything not yet started, answering FAIL for it.
 """
 
 from __future__ import annotations
@@ -98,11 +99,11 @@ class VehicleDriver:
         return self._start_waiting()
 
     def forget_commands(self) -> None:
-        """A new connection: seqs restart, so stop tracking old ones.
-
-        What was already released is still driven to its end (the vehicle then stops there) and
-        a lift or drop under way still finishes; commands not yet started are dropped.
+        """A new connection starts with nothing released: brake, drop every released waypoint
+        and every command not yet started (seqs restart; the supervisor releases again from
+        where the vehicle stands). A lift or drop under way still finishes: it is physical.
         """
+        self._vehicle.stop()
         self._waiting.clear()
         self._released.clear()
         self._stop = None
@@ -200,6 +201,9 @@ class VehicleDriver:
         self._stepped_since_release = False
 
     def _start_action(self, command: Lift | Drop) -> list[VehicleMessage]:
+        if self._vehicle.carrying == isinstance(command, Lift):
+            # done already: a supervisor that lost track (a restart) may ask again
+            return [Done(command.seq)]
         try:
             if isinstance(command, Lift):
                 pallet = self._nearest_pallet()

@@ -9,20 +9,32 @@ just ahead of it was last seen (its latest POSE on that lane, or the lane start 
 arrives): that vehicle only moves forward, so this is safe whatever it does next, whether it
 turns on the spot at a sharp vertex or is still accelerating. Each POSE of that vehicle moves
 the follower up again, and so does the vehicle leaving the lane.
+
+A vehicle on a new connection has forgotten what it was released (a supervisor restart, its own
+restart, a dropped link): `resume` checks its first POSE against what the core says it holds
+and releases the rest of its current grant from where it stands, reporting the marks it passed
+while nobody listened. A pose that does not fit the claim raises `Misplaced`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from shapely.geometry import Point as ShapelyPoint
+
 from server.core import commands as cmd
+from server.core.scheduling.fleet_state import OnLane, Position
 from server.grants import EPS, LaneGeometry, Leg, Mark, enter_leg, lane_legs, lane_marks, split
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
 Release = tuple[str, Leg]
 """A leg to send to a vehicle."""
+
+ON_LANE_M = 0.5
+"""A resuming vehicle this far from the lane it holds (or a station from its centre) is off it."""
 
 FOLLOW_STEP_M = 0.2
 """A follower held back by the vehicle ahead gets a new leg once it may go this much further
@@ -47,6 +59,21 @@ class HeldLane:
     via: str | None
     lane: str
     to: str | None
+
+
+class Misplaced(ValueError):
+    """A resuming vehicle is not where its claim allows; the message says where and why."""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """What the core holds for a vehicle, as `resume` needs it: its position, whether the
+    node it last crossed (or station it left) is still uncleared, and the lane its tail is on
+    (the access lane while it enters a station)."""
+
+    position: Position
+    clearing: bool = False
+    tail_lane: str | None = None
 
 
 @dataclass
@@ -103,6 +130,125 @@ class Releases:
         )
         return legs
 
+    def restore(
+        self, tails: Mapping[str, tuple[str, str]], queues: Mapping[str, tuple[str, ...]]
+    ) -> None:
+        """Who is on which lane after a supervisor restart: a vehicle whose tail is still on a
+        lane is ahead of everyone queued there."""
+        self.occupants = {lane: list(queue) for lane, queue in queues.items()}
+        for vehicle, (lane, _node) in tails.items():
+            self.occupants.setdefault(lane, []).insert(0, vehicle)
+            self.previous[vehicle] = lane
+
+    def resume(self, vehicle: str, claim: Claim, pose: Point, dock: str) -> Outcome:
+        """Release the rest of `vehicle`'s grant from `pose`; the marks it already passed come
+        back at once. Raises Misplaced if the pose does not fit the claim."""
+        position = claim.position
+        if isinstance(position, OnLane):
+            return self._resume_on_lane(vehicle, position, claim, pose)
+        if claim.tail_lane is not None:
+            return self._resume_entering(vehicle, position.node, claim.tail_lane, pose)
+        self.forget(vehicle)
+        station = self.warehouse.nodes[position.node].position
+        if _dist(pose, station) > ON_LANE_M:
+            where = "in its dock" if position.node == dock else f"at {position.node}"
+            raise Misplaced(
+                f"{vehicle} should stand {where} but is {_dist(pose, station):.2f} m from it"
+            )
+        return Outcome()
+
+    def _resume_entering(self, vehicle: str, station: str, lane: str, pose: Point) -> Outcome:
+        geometry = self.geometry(lane, self.warehouse.lanes[lane].other_end(station))
+        self._check_on(vehicle, geometry, pose)
+        start = geometry.along(pose)
+        if geometry.path.length - start <= ON_LANE_M:
+            outcome = Outcome()
+            self.tracks[vehicle] = Track(geometry, start)
+            self._reached(vehicle, [("arrived", station)], outcome)
+            return outcome
+        leg = enter_leg(geometry, start)
+        self.tracks[vehicle] = Track(geometry, leg.end_s, leg, True)
+        self.seen[(vehicle, lane)] = pose
+        return Outcome(releases=[(vehicle, leg)])
+
+    def _resume_on_lane(self, vehicle: str, position: OnLane, claim: Claim, pose: Point) -> Outcome:
+        lane = self.warehouse.lanes[position.lane]
+        geometry = self.geometry(lane.id, lane.other_end(position.toward))
+        vehicles = self.occupants.setdefault(lane.id, [])
+        if vehicle not in vehicles:
+            vehicles.append(vehicle)
+        ahead = vehicles.index(vehicle)
+        on_lane = geometry.path.distance(ShapelyPoint(pose)) <= ON_LANE_M
+        start = geometry.along(pose) if on_lane else 0.0
+        if not on_lane and not self._short_of(vehicle, geometry, pose):
+            off = geometry.path.distance(ShapelyPoint(pose))
+            raise Misplaced(
+                f"{vehicle} holds lane {lane.id} toward {position.toward} but stands "
+                f"{off:.2f} m from it and not at {geometry.via}"
+            )
+        self._check_order(vehicle, geometry, vehicles, start)
+        marks = lane_marks(geometry, ahead)
+        if not claim.clearing:
+            marks = [(s, m) for s, m in marks if m[0] != "cleared"]
+        limit = self._leader_limit(geometry, vehicles[ahead - 1]) if ahead else math.inf
+        end = max(start, min(geometry.slot_s(ahead, self.agv.slot_m), limit))
+        legs, passed = split(geometry, start, end, [(s, m) for s, m in marks if s <= end + EPS])
+        entry: tuple[Point, ...] = () if on_lane else (geometry.point_at(0.0),)
+        if legs and entry:
+            legs[0].waypoints = (*entry, *legs[0].waypoints)
+            entry = ()
+        self.tracks[vehicle] = Track(
+            geometry,
+            legs[-1].end_s if legs else start,
+            legs[-1] if legs else None,
+            ahead == 0,
+            [(s, m) for s, m in marks if s > end + EPS],
+            entry,
+        )
+        if on_lane:
+            self.seen[(vehicle, lane.id)] = pose
+        outcome = Outcome(releases=[(vehicle, leg) for leg in legs])
+        self._reached(vehicle, passed, outcome)
+        return outcome
+
+    def _short_of(self, vehicle: str, geometry: LaneGeometry, pose: Point) -> bool:
+        """The vehicle has not reached the start of the lane it was granted: it stands on the
+        lane its tail is on, or at the station or node it is leaving."""
+        via = self.warehouse.nodes[geometry.via].position
+        if _dist(pose, via) <= ON_LANE_M:
+            return True
+        previous = self.previous.get(vehicle)
+        if previous is None:
+            return False
+        back = self.geometry(previous, self.warehouse.lanes[previous].other_end(geometry.via))
+        if back.path.distance(ShapelyPoint(pose)) > ON_LANE_M:
+            return False
+        self.seen[(vehicle, previous)] = pose
+        return True
+
+    def _check_on(self, vehicle: str, geometry: LaneGeometry, pose: Point) -> None:
+        off = geometry.path.distance(ShapelyPoint(pose))
+        if off > ON_LANE_M:
+            raise Misplaced(f"{vehicle} holds lane {geometry.lane} but stands {off:.2f} m from it")
+
+    def _check_order(
+        self, vehicle: str, geometry: LaneGeometry, vehicles: list[str], start: float
+    ) -> None:
+        """Vehicles on one lane keep their order, at least a body length apart."""
+        index = vehicles.index(vehicle)
+        for other_index, other in enumerate(vehicles):
+            seen = self.seen.get((other, geometry.lane))
+            if other == vehicle or seen is None:
+                continue
+            ahead_of_me = other_index < index
+            gap = geometry.along(seen) - start if ahead_of_me else start - geometry.along(seen)
+            if gap < self.agv.length_m:
+                order = "behind" if ahead_of_me else "ahead of"
+                raise Misplaced(
+                    f"{vehicle} should be {order} {other} on lane {geometry.lane} "
+                    f"but is {gap:.2f} m from it along the lane"
+                )
+
     def place(self, vehicle: str, lane: str, toward: str) -> None:
         """A vehicle found standing at the stop point in front of `toward` (after a restart)."""
         geometry = self.geometry(lane, self.warehouse.lanes[lane].other_end(toward))
@@ -140,14 +286,20 @@ class Releases:
         track = self.tracks.get(vehicle)
         if track is not None and track.open_leg is leg:
             track.open_leg = None
-        outcome = Outcome(marks=[(vehicle, mark) for mark in leg.marks])
-        for kind, _node in leg.marks:
+        outcome = Outcome()
+        self._reached(vehicle, leg.marks, outcome)
+        return outcome
+
+    def _reached(self, vehicle: str, marks: list[Mark], outcome: Outcome) -> None:
+        """The vehicle passed these marks: report them; leaving a lane moves followers up."""
+        track = self.tracks.get(vehicle)
+        outcome.marks.extend((vehicle, mark) for mark in marks)
+        for kind, _node in marks:
             if kind == "cleared" and vehicle in self.previous:
                 self._leave(vehicle, self.previous.pop(vehicle), outcome)
             elif kind == "arrived" and track is not None:
                 self._leave(vehicle, track.geometry.lane, outcome)
-                del self.tracks[vehicle]
-        return outcome
+                self.tracks.pop(vehicle, None)
 
     def lanes_of(self, vehicle: str) -> list[HeldLane]:
         """The lanes `vehicle` is on or has been granted and not yet cleared, tail first: what
@@ -212,3 +364,7 @@ class Releases:
             track.entry = ()
             track.released_s, track.open_leg = legs[-1].end_s, legs[-1]
             outcome.releases.extend((vehicle, leg) for leg in legs)
+
+
+def _dist(a: Point, b: Point) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])

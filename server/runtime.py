@@ -23,6 +23,7 @@ from protocol.messages import REFUSED, Command
 from server.clock import SimClock
 from server.core import commands as cmd
 from server.core import events as ev
+from server.core import recovery
 from server.core.config import SupervisorConfig
 from server.core.records import event_record, fields_of, output_record
 from server.core.scheduling.fleet_state import AtStation, OnLane
@@ -31,8 +32,8 @@ from server.grants import Leg
 from server.hub import EventHub
 from server.intake import PlannedOrder, plan, read_body
 from server.pose_fix import PoseFixer
-from server.releases import Outcome, Releases
-from server.store import Store
+from server.releases import Claim, Misplaced, Outcome, Releases
+from server.store import Delivery, HistoryEntry, Store
 from server.telemetry import Telemetry
 from warehouse.agv import AGV, AgvSpec
 from warehouse.floorplan import Floorplan
@@ -63,6 +64,9 @@ class ServiceSettings:
     pose_stream_hz: float = 10.0
     stall_s: float = 1200.0  # simulated seconds without progress that count as a deadlock
     housekeeping_s: float = 0.25
+    # wall seconds a restarted supervisor waits for the vehicles that hold lanes to come back
+    # before it declares the missing ones lost (they keep their lanes) and grants again
+    recovery_grace_s: float = 15.0
 
 
 @dataclass
@@ -91,6 +95,9 @@ class VehicleLinkState:
     last_heard: float = 0.0
     contacts: int = 0
     published_at: float = -math.inf
+    # a new connection: the vehicle has forgotten what it was released, and its first POSE
+    # says where it really is
+    awaiting_pose: bool = False
 
 
 class Service:
@@ -129,7 +136,9 @@ class Service:
         self._last_progress = self.clock.now()
         self._rearm = asyncio.Event()
         self._tasks: list[asyncio.Task[None]] = []
-        self._restore_orders()
+        self._stored_state = ""
+        self._recovery_ends = math.inf
+        self._restore()
 
     # --- lifecycle -------------------------------------------------------------------------
     async def start(self) -> None:
@@ -181,12 +190,22 @@ class Service:
         self.orders[planned.id] = OrderInfo(planned.id, planned.truck, fmt, now)
         self.feed(ev.OrderAdded(now, planned.id, planned.groups, delivered))
 
-    def _restore_orders(self) -> None:
+    def _restore(self) -> None:
+        """After a restart: the orders, then the core's safety state, then withdrawals (a
+        withdrawal leaves the missions vehicles hold alone, so they must be back first)."""
+        state = self.store.core_state()  # read first: feeding the orders stores a new one
         delivered = frozenset(self.store.delivered())
-        for stored in self.store.orders():
+        stored_orders = self.store.orders()
+        for stored in stored_orders:
             sourced = read_body(stored.body, stored.format, f"stored order {stored.id}")
             planned = plan(sourced, stored.id, self.warehouse)
             self._accept(planned, stored.format, self.now(), delivered)
+        if state is not None:
+            recovery.restore(self.core, state)
+            self.releases.restore(self.core.tails, self.core.fleet.queues)
+            self.lost = set(self.core.vehicles)
+            self._recovery_ends = self._wall() + self.settings.recovery_grace_s
+        for stored in stored_orders:
             if stored.withdrawn:
                 self.feed(ev.OrderWithdrawn(self.now(), stored.id))
 
@@ -218,19 +237,40 @@ class Service:
         raise ProtocolError(REFUSED, f"HELLO: no free dock for {vehicle}")
 
     def connected(self, vehicle: str, link: Link) -> None:
+        """A new connection starts with nothing released: what the old one was told is
+        dropped, never resent; the vehicle's first POSE decides what it gets."""
         state = self.links.setdefault(vehicle, VehicleLinkState())
         state.link, state.by_seq, state.last_heard = link, {}, self._wall()
+        state.undone, state.awaiting_pose = [], True
         self.telemetry.vehicles_connected.set(self.connected_count)
-        if vehicle in self.core.vehicles:
-            self._back(vehicle)
-            for item in list(state.undone):
-                self._send(vehicle, item)
 
     def disconnected(self, vehicle: str, link: Link) -> None:
         state = self.links.get(vehicle)
-        if state is not None and state.link is link:
-            state.link, state.by_seq = None, {}
+        if state is None or state.link is not link:
+            return
+        state.link, state.by_seq = None, {}
         self.telemetry.vehicles_connected.set(self.connected_count)
+        if vehicle not in self.core.vehicles:
+            self._unclaim(vehicle)
+        elif vehicle not in self.lost:
+            self.lost.add(vehicle)
+            self.feed(ev.VehicleLost(self.now(), vehicle))
+
+    def release_dock(self, vehicle: str) -> str:
+        """Free the dock a vehicle claimed (a bogus id, a vehicle taken out of the fleet).
+        KeyError: it has none; ValueError: it is connected, or the core still counts on it."""
+        dock = self.docks[vehicle]
+        state = self.links.get(vehicle)
+        if state is not None and state.link is not None:
+            raise ValueError(f"{vehicle} is connected; it must leave before its dock is freed")
+        if vehicle in self.core.vehicles:
+            raise ValueError(f"{vehicle} is part of the fleet; its dock cannot be freed")
+        self._unclaim(vehicle)
+        return dock
+
+    def _unclaim(self, vehicle: str) -> None:
+        self.docks.pop(vehicle, None)
+        self.store.release_dock(vehicle)
 
     @property
     def connected_count(self) -> int:
@@ -238,9 +278,10 @@ class Service:
 
     def heard(self, vehicle: str) -> None:
         state = self.links.get(vehicle)
-        if state is not None:
-            state.last_heard = self._wall()
-        if vehicle in self.lost:
+        if state is None:
+            return
+        state.last_heard = self._wall()
+        if vehicle in self.lost and not state.awaiting_pose:
             self._back(vehicle)
 
     def _back(self, vehicle: str) -> None:
@@ -251,12 +292,18 @@ class Service:
     # --- vehicles: messages ----------------------------------------------------------------
     def pose(self, vehicle: str, pose: Pose) -> None:
         wall = self._wall()
+        state = self.links[vehicle]
         self.heard(vehicle)
         self.poses[vehicle] = PoseRecord(pose.x, pose.y, pose.theta, pose.speed, pose.load, wall)
+        if state.awaiting_pose:
+            state.awaiting_pose = False
+            if vehicle in self.core.vehicles:
+                self._resume(vehicle, pose)
+            else:
+                self._register(vehicle, pose)
         if vehicle not in self.core.vehicles:
-            self._register(vehicle, pose)
+            return
         self._apply(self.releases.leader_moved(vehicle, pose.x, pose.y))
-        state = self.links[vehicle]
         if wall - state.published_at >= 1.0 / self.settings.pose_stream_hz:
             state.published_at = wall
             self.hub.publish(
@@ -273,24 +320,52 @@ class Service:
             )
 
     def _register(self, vehicle: str, pose: Pose) -> None:
-        """First pose of a vehicle the core does not know: register it where it stands, with
-        the mission the database says it had (after a restart)."""
+        """First pose of a vehicle the core does not know: it joins where it stands, which must
+        be a place a vehicle can be at rest (its dock, a station, a stop point), and its dock
+        claim is stored only now that it is a real member of the fleet."""
         dock = self.docks[vehicle]
         position = self.pose_fixer.position(pose.x, pose.y)
-        mission = self.store.open_missions().get(vehicle)
-        taken = {r.mission.id for r in self.core.vehicles.values() if r.mission}
-        if mission in taken:  # open_missions() already leaves out delivered ones
-            mission = None
-        carrying = mission is not None and pose.load is not None
         at_dock = position == AtStation(dock)
-        self.feed(
-            ev.VehicleRegistered(
-                self.now(), vehicle, dock, None if at_dock else position, mission, carrying
+        try:
+            self.feed(
+                ev.VehicleRegistered(self.now(), vehicle, dock, None if at_dock else position)
             )
-        )
+        except ValueError as error:  # it must reconnect from a place where it can join
+            self._alarm(vehicle, f"not registered: {error}")
+            return
+        self.store.set_dock(vehicle, dock)
         if isinstance(position, OnLane):
             self.releases.place(vehicle, position.lane, position.toward)
             self.feed(ev.InFront(self.now(), vehicle, position.toward))
+
+    def _resume(self, vehicle: str, pose: Pose) -> None:
+        """A known vehicle on a new connection: check its pose against its claim, settle its
+        load, release the rest of its grant from where it stands."""
+        core = self.core
+        position = core.position_of(vehicle)
+        tail = core.tails.get(vehicle)
+        entering = tail is not None and isinstance(position, AtStation)
+        claim = Claim(
+            position,
+            clearing=tail is not None or vehicle in core.node_locks.values(),
+            tail_lane=tail[0] if tail is not None and entering else None,
+        )
+        dock = core.vehicles[vehicle].dock
+        try:
+            outcome = self.releases.resume(vehicle, claim, (pose.x, pose.y), dock)
+        except Misplaced as misplaced:
+            self._alarm(vehicle, str(misplaced))
+            self.feed(ev.VehicleMisplaced(self.now(), vehicle, str(misplaced)))
+            return
+        self.lost.discard(vehicle)
+        self.feed(ev.VehicleResumed(self.now(), vehicle, pose.load))
+        self._apply(outcome)
+
+    def _alarm(self, vehicle: str, reason: str) -> None:
+        self.telemetry.alarms.inc()
+        self.hub.publish(
+            {"type": "alarm", "t": round(self.now(), 3), "vehicle": vehicle, "reason": reason}
+        )
 
     def done(self, vehicle: str, seq: int) -> None:
         self.heard(vehicle)
@@ -309,9 +384,6 @@ class Service:
     def _finished(self, vehicle: str, item: Item) -> None:
         self._last_progress = self.now()
         if item == "lift":
-            record = self.core.vehicles[vehicle]
-            if record.mission is not None:
-                self.store.lifted(record.mission.id, self.now())
             self.feed(ev.Lifted(self.now(), vehicle))
         elif item == "drop":
             self.feed(ev.Dropped(self.now(), vehicle))
@@ -365,14 +437,40 @@ class Service:
 
     def _feed(self, event: ev.Event) -> None:
         record = event_record(event.time, event)
+        lifting = self.core.vehicles.get(getattr(event, "vehicle", ""))
+        mission = lifting.mission.id if lifting is not None and lifting.mission else None
+        outputs = self.core.handle(event)
+        self._commit(event, mission, outputs)
         self._write(record)
         if not isinstance(event, ev.Tick | ev.OrderAdded):
             self.hub.publish({"type": record["event"], **record})
-        for output in self.core.handle(event):
+        for output in outputs:
             self._write(output_record(self.core.now, output))
             self._execute(output)
         self.telemetry.decisions.set(self.core.metrics.decisions)
         self._rearm.set()
+
+    def _commit(self, event: ev.Event, mission: str | None, outputs: list[cmd.Output]) -> None:
+        """Store what the event changed before any command it caused goes out, so the store
+        always knows at least what the vehicles were told."""
+        now = self.core.now
+        history: list[HistoryEntry] = []
+        deliveries: list[Delivery] = []
+        if isinstance(event, ev.Lifted):
+            history.append(HistoryEntry(now, "lifted", event.vehicle, mission))
+        for output in outputs:
+            if isinstance(output, cmd.MissionAssigned):
+                history.append(HistoryEntry(now, "assigned", output.vehicle, output.mission))
+            elif isinstance(output, cmd.Delivered):
+                history.append(HistoryEntry(now, "delivered", output.vehicle, output.mission))
+                deliveries.append(
+                    Delivery(output.mission, output.order_id, output.vehicle, now, output.sequence)
+                )
+        state = json.dumps(recovery.snapshot(self.core), sort_keys=True)
+        changed = state != self._stored_state
+        self._stored_state = state
+        if changed or history or deliveries:
+            self.store.commit_change(json.loads(state) if changed else None, history, deliveries)
 
     def _execute(self, output: cmd.Output) -> None:
         match output:
@@ -383,12 +481,7 @@ class Service:
                 self._queue(output.vehicle, "lift")
             case cmd.Drop():
                 self._queue(output.vehicle, "drop")
-            case cmd.MissionAssigned():
-                self.store.assign(output.mission, output.vehicle, self.core.now)
             case cmd.Delivered():
-                self.store.deliver(
-                    output.mission, output.order_id, output.vehicle, self.core.now, output.sequence
-                )
                 self.telemetry.pallets_delivered.inc()
             case cmd.Hold():
                 self.telemetry.holds.inc()
@@ -443,6 +536,11 @@ class Service:
                 silent = wall - state.last_heard >= self.settings.lost_after_s
                 if silent and vehicle in self.core.vehicles and vehicle not in self.lost:
                     self.lost.add(vehicle)
+                    self.feed(ev.VehicleLost(self.now(), vehicle))
+            if wall >= self._recovery_ends:
+                self._recovery_ends = math.inf
+                for vehicle in sorted(self.core.recovering):
+                    self._alarm(vehicle, "did not come back after the restart: declared lost")
                     self.feed(ev.VehicleLost(self.now(), vehicle))
             self.store.save_clock(self.now())
             poses = {

@@ -1,30 +1,55 @@
 """The supervisor's SQLite file: what must survive a restart (WAL journal, one connection).
 
-Accepted orders (raw body, format, id, time), vehicles and their docks, mission assignments,
-pallet lifts, deliveries, and the simulation clock. Writes commit at once, so an order is on
-disk before its 201 is sent. sqlite3 in the event loop is fine at this size (a write is well
-under a millisecond in WAL mode with synchronous=NORMAL).
+Accepted orders (raw body, format, id, time), vehicles and their docks, deliveries, the core's
+safety state (`server.core.recovery`) and an append-only history of assignments, lifts and
+drops, and the simulation clock. Writes commit at once, so an order is on disk before its 201
+is sent; what one core event changed (state, history, deliveries) commits as one transaction,
+before any command it produced goes out. sqlite3 in the event loop is fine at this size (a
+write is well under a millisecond in WAL mode with synchronous=NORMAL).
 """
 
 from __future__ import annotations
 
+import json
 import sqlite3
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS orders (
     id TEXT PRIMARY KEY, format TEXT NOT NULL, body BLOB NOT NULL, added_s REAL NOT NULL,
     withdrawn INTEGER NOT NULL DEFAULT 0);
 CREATE TABLE IF NOT EXISTS vehicles (id TEXT PRIMARY KEY, dock TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS assignments (
-    mission TEXT PRIMARY KEY, vehicle TEXT NOT NULL, assigned_s REAL NOT NULL,
-    lifted_s REAL);
+CREATE TABLE IF NOT EXISTS history (
+    seq INTEGER PRIMARY KEY AUTOINCREMENT, t REAL NOT NULL, kind TEXT NOT NULL,
+    vehicle TEXT NOT NULL, mission TEXT);
+CREATE TABLE IF NOT EXISTS core_state (id INTEGER PRIMARY KEY CHECK (id = 1), state TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS deliveries (
     mission TEXT PRIMARY KEY, order_id TEXT NOT NULL, vehicle TEXT NOT NULL,
     delivered_s REAL NOT NULL, sequence INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS clock (id INTEGER PRIMARY KEY CHECK (id = 1), sim_s REAL NOT NULL);
 """
+
+
+@dataclass(frozen=True)
+class HistoryEntry:
+    """One change of a mission's hands: "assigned", "lifted", "delivered", "handed_over"."""
+
+    t: float
+    kind: str
+    vehicle: str
+    mission: str | None
+
+
+@dataclass(frozen=True)
+class Delivery:
+    mission: str
+    order_id: str
+    vehicle: str
+    t: float
+    sequence: int
 
 
 @dataclass(frozen=True)
@@ -72,34 +97,54 @@ class Store:
             "INSERT OR REPLACE INTO vehicles (id, dock) VALUES (?, ?)", (vehicle, dock)
         )
 
+    def release_dock(self, vehicle: str) -> None:
+        self._db.execute("DELETE FROM vehicles WHERE id = ?", (vehicle,))
+
     def docks(self) -> dict[str, str]:
         return dict(self._db.execute("SELECT id, dock FROM vehicles").fetchall())
 
-    def assign(self, mission: str, vehicle: str, now: float) -> None:
-        self._db.execute(
-            "INSERT OR REPLACE INTO assignments (mission, vehicle, assigned_s) VALUES (?, ?, ?)",
-            (mission, vehicle, now),
-        )
+    def commit_change(
+        self,
+        state: dict[str, Any] | None,
+        history: Iterable[HistoryEntry] = (),
+        deliveries: Iterable[Delivery] = (),
+    ) -> None:
+        """What one core event changed, in one transaction; `state` None leaves it as it was."""
+        db = self._db
+        db.execute("BEGIN")
+        try:
+            db.executemany(
+                "INSERT INTO history (t, kind, vehicle, mission) VALUES (?, ?, ?, ?)",
+                [(h.t, h.kind, h.vehicle, h.mission) for h in history],
+            )
+            db.executemany(
+                "INSERT OR IGNORE INTO deliveries VALUES (?, ?, ?, ?, ?)",
+                [(d.mission, d.order_id, d.vehicle, d.t, d.sequence) for d in deliveries],
+            )
+            if state is not None:
+                db.execute(
+                    "INSERT OR REPLACE INTO core_state (id, state) VALUES (1, ?)",
+                    (json.dumps(state, separators=(",", ":")),),
+                )
+        except BaseException:
+            db.execute("ROLLBACK")
+            raise
+        db.execute("COMMIT")
 
-    def lifted(self, mission: str, now: float) -> None:
-        self._db.execute("UPDATE assignments SET lifted_s = ? WHERE mission = ?", (now, mission))
+    def core_state(self) -> dict[str, Any] | None:
+        row = self._db.execute("SELECT state FROM core_state WHERE id = 1").fetchone()
+        return None if row is None else dict(json.loads(row[0]))
 
-    def deliver(self, mission: str, order_id: str, vehicle: str, now: float, sequence: int) -> None:
-        self._db.execute(
-            "INSERT OR IGNORE INTO deliveries VALUES (?, ?, ?, ?, ?)",
-            (mission, order_id, vehicle, now, sequence),
-        )
+    def history(self) -> list[HistoryEntry]:
+        rows = self._db.execute("SELECT t, kind, vehicle, mission FROM history ORDER BY seq")
+        return [HistoryEntry(*row) for row in rows]
+
+    def deliveries(self) -> list[Delivery]:
+        rows = self._db.execute("SELECT * FROM deliveries ORDER BY delivered_s, sequence")
+        return [Delivery(*row) for row in rows]
 
     def delivered(self) -> set[str]:
         return {row[0] for row in self._db.execute("SELECT mission FROM deliveries")}
-
-    def open_missions(self) -> dict[str, str]:
-        """vehicle -> the mission it was last given and has not delivered."""
-        rows = self._db.execute(
-            "SELECT vehicle, mission FROM assignments WHERE mission NOT IN "
-            "(SELECT mission FROM deliveries) ORDER BY assigned_s, rowid"
-        )
-        return dict(rows.fetchall())
 
     # --- clock -----------------------------------------------------------------------------
     def save_clock(self, sim_s: float) -> None:

@@ -23,6 +23,11 @@ class Telemetry:
         self.protocol_errors = Counter(
             "loadmaster_protocol_errors", "Protocol violations by vehicles", registry=r
         )
+        self.alarms = Counter(
+            "loadmaster_alarms",
+            "Safety alarms: misplaced vehicles, vehicles lost in recovery, footprint overlaps",
+            registry=r,
+        )
         self.order_requests = Counter(
             "loadmaster_order_requests", "POST /orders requests by outcome", ["status"], registry=r
         )

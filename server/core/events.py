@@ -96,6 +96,28 @@ class VehicleBack:
 
 
 @dataclass(frozen=True)
+class VehicleResumed:
+    """A vehicle on a new connection whose reported pose fits what the core holds for it (the
+    shell checked it). `load` is the pallet it reports on board (None: empty): the core settles
+    a lift or drop that finished while nobody listened, and asks again for one still owed."""
+
+    time: float
+    vehicle: str
+    load: str | None
+
+
+@dataclass(frozen=True)
+class VehicleMisplaced:
+    """A vehicle's reported pose contradicts its claim (two vehicles facing each other on a
+    lane, a follower ahead of its leader, a vehicle off its lanes). It keeps everything it
+    holds and is granted nothing until it resumes where it should be."""
+
+    time: float
+    vehicle: str
+    reason: str
+
+
+@dataclass(frozen=True)
 class Tick:
     """Time passed; lets timers (pallet respawn, lost-vehicle hand-over) fire."""
 
@@ -113,5 +135,7 @@ Event = (
     | Dropped
     | VehicleLost
     | VehicleBack
+    | VehicleResumed
+    | VehicleMisplaced
     | Tick
 )

@@ -11,6 +11,11 @@ every waiting vehicle's next move (policy), oldest request first.
 Besides the policy's abstract state the supervisor keeps two transient physical locks that can
 delay but never deadlock: the node a vehicle is crossing (or the station it is leaving), and the
 lane its tail is still on, both freed by `Cleared`.
+
+After a restart (`server.core.recovery.restore`) the supervisor grants, plans and routes
+nothing while any vehicle that holds lanes is `recovering`: each must resume (its pose checked
+against its claim by the shell), be found misplaced, or be declared lost first. A missing grant
+only costs time; a grant made against a fleet state nobody has confirmed could cost a collision.
 """
 
 from __future__ import annotations
@@ -59,6 +64,7 @@ class VehicleRecord:
     held_since: float | None = None
     lost_since: float | None = None
     lifted_pallet: bool = False  # the mission's pallet was taken from the loading station
+    fault: str | None = None  # why it is held whatever the policy says (misplaced)
 
     @property
     def goal(self) -> str:
@@ -69,11 +75,16 @@ class VehicleRecord:
         return self.dock
 
 
+class TimerKind(StrEnum):
+    PALLET = "pallet"  # a loading station has its next pallet ready
+    LOST = "lost"  # a lost vehicle's mission goes back to the pool
+
+
 @dataclass(order=True)
-class _Timer:
+class Timer:
     time: float
     seq: int
-    kind: str = field(compare=False)
+    kind: TimerKind = field(compare=False)
     subject: str = field(compare=False)
 
 
@@ -94,12 +105,14 @@ class Supervisor:
         self.pallet_ready: dict[str, bool] = {n.id: True for n in warehouse.loading_stations}
         self.node_locks: dict[str, str] = {}  # node -> vehicle crossing it / leaving it
         self.tails: dict[str, tuple[str, str]] = {}  # vehicle -> (lane its tail is on, node)
-        self._timers: list[_Timer] = []
+        self._timers: list[Timer] = []
         self._timer_seq = 0
         self._out: list[cmd.Output] = []
         self._unproductive_plan: object = None
         self._verdicts_for: FleetState | None = None
         self._verdicts: dict[str, Verdict] = {}
+        self.recovering: set[str] = set()
+        """Restored vehicles holding lanes whose real position nobody has confirmed yet."""
 
     # --- public ------------------------------------------------------------------------
     def handle(self, event: ev.Event) -> list[cmd.Output]:
@@ -108,11 +121,21 @@ class Supervisor:
         self._advance_clock(event.time)
         self._apply(event)
         self._fire_timers()
-        self._assign_missions()
-        self._route_vehicles()
-        self._decide_moves()
+        if not self.recovering:
+            self._assign_missions()
+            self._route_vehicles()
+            self._decide_moves()
         out, self._out = self._out, []
         return out
+
+    @property
+    def timers(self) -> list[Timer]:
+        """Pending timers, soonest first (what a snapshot must keep)."""
+        return sorted(self._timers)
+
+    def start_timer(self, time: float, kind: TimerKind, subject: str) -> None:
+        """Arm a timer (a restored one)."""
+        self._start_timer(time, kind, subject)
 
     def next_deadline(self) -> float | None:
         """When the next timer fires: a shell must send a Tick by then."""
@@ -159,7 +182,13 @@ class Supervisor:
             case ev.VehicleLost():
                 self._on_lost(event.vehicle)
             case ev.VehicleBack():
-                self.vehicles[event.vehicle].lost_since = None
+                record = self.vehicles[event.vehicle]
+                if record.fault is None and event.vehicle not in self.recovering:
+                    record.lost_since = None
+            case ev.VehicleResumed():
+                self._on_resumed(self.vehicles[event.vehicle], event.load)
+            case ev.VehicleMisplaced():
+                self._on_misplaced(self.vehicles[event.vehicle], event.reason)
             case ev.Tick():
                 pass
 
@@ -234,7 +263,7 @@ class Supervisor:
         if not self.pallet_ready[station]:
             return
         self.pallet_ready[station] = False
-        self._start_timer(self.now + self.config.pallet_respawn_s, "pallet", station)
+        self._start_timer(self.now + self.config.pallet_respawn_s, TimerKind.PALLET, station)
         record.busy, record.lifted_pallet = True, True
         self._out.append(cmd.Lift(record.id, station))
 
@@ -271,9 +300,40 @@ class Supervisor:
 
     def _on_lost(self, vehicle: str) -> None:
         record = self.vehicles[vehicle]
-        record.lost_since = self.now
-        if record.mission is not None:
-            self._start_timer(self.now + self.config.lost_reassign_s, "lost", vehicle)
+        self.recovering.discard(vehicle)
+        if record.lost_since is None:
+            record.lost_since = self.now
+        if record.mission is not None and not record.lifted_pallet:
+            self._start_timer(self.now + self.config.lost_reassign_s, TimerKind.LOST, vehicle)
+
+    def _on_resumed(self, record: VehicleRecord, load: str | None) -> None:
+        """Settle what happened to the vehicle's load while nobody listened."""
+        self.recovering.discard(record.id)
+        record.lost_since, record.fault = None, None
+        mission = record.mission
+        if record.phase == Phase.LOADING and record.busy and mission is not None:
+            if load is not None:
+                self._on_lifted(record.id)
+            else:
+                self._out.append(cmd.Lift(record.id, mission.loading_station))
+        elif record.phase == Phase.UNLOADING and record.busy and mission is not None:
+            if load is None:
+                self._on_dropped(record.id)
+            else:
+                self._out.append(cmd.Drop(record.id, mission.truck))
+        elif record.carrying is not None and load is None:
+            self.metrics.mission_handed_over(True)
+            record.mission, record.carrying, record.lifted_pallet = None, None, False
+            record.phase, record.needs_route = Phase.HOMING, True
+        elif record.carrying is None and load is not None:
+            self._on_misplaced(record, f"reports pallet {load} on board but should carry none")
+
+    def _on_misplaced(self, record: VehicleRecord, reason: str) -> None:
+        self.recovering.discard(record.id)
+        record.fault = reason
+        if record.lost_since is None:
+            record.lost_since = self.now
+        self._out.append(cmd.Hold(record.id, node_of(self.position_of(record.id)), reason))
 
     def _park(self, record: VehicleRecord) -> None:
         self.fleet = self.fleet.without(record.id)
@@ -282,19 +342,19 @@ class Supervisor:
         self._out.append(cmd.Parked(record.id, record.dock))
 
     # --- timers ------------------------------------------------------------------------
-    def _start_timer(self, time: float, kind: str, subject: str) -> None:
+    def _start_timer(self, time: float, kind: TimerKind, subject: str) -> None:
         self._timer_seq += 1
-        heapq.heappush(self._timers, _Timer(time, self._timer_seq, kind, subject))
+        heapq.heappush(self._timers, Timer(time, self._timer_seq, kind, subject))
 
     def _fire_timers(self) -> None:
         while self._timers and self._timers[0].time <= self.now:
             timer = heapq.heappop(self._timers)
-            if timer.kind == "pallet":
+            if timer.kind is TimerKind.PALLET:
                 self.pallet_ready[timer.subject] = True
                 for record in self._waiting_for_pallet(timer.subject):
                     self._try_lift(record)
                     break
-            elif timer.kind == "lost":
+            elif timer.kind is TimerKind.LOST:
                 self._hand_over_mission(self.vehicles[timer.subject])
 
     def _waiting_for_pallet(self, station: str) -> Iterator[VehicleRecord]:
@@ -305,11 +365,12 @@ class Supervisor:
                 yield record
 
     def _hand_over_mission(self, record: VehicleRecord) -> None:
-        """A vehicle lost for too long gives its mission back (its pallet, if any, is lost)."""
-        if record.lost_since is None or record.mission is None:
+        """A vehicle lost for too long gives back a mission it has not lifted a pallet for; a
+        pallet on board stays with its vehicle, which delivers it when it is back."""
+        if record.lost_since is None or record.mission is None or record.lifted_pallet:
             return
-        self.metrics.mission_handed_over(record.lifted_pallet)
-        record.mission, record.carrying, record.lifted_pallet = None, None, False
+        self.metrics.mission_handed_over(False)
+        record.mission, record.carrying = None, None
         record.phase, record.needs_route = Phase.HOMING, True
 
     def _advance_clock(self, time: float) -> None:
@@ -402,6 +463,7 @@ class Supervisor:
             and not r.busy
             and r.id in self.fleet.positions
             and r.lost_since is None
+            and r.fault is None
             and r.id not in clearing
         ]
         for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):

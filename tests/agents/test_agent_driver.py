@@ -98,12 +98,6 @@ def test_lift_away_from_any_station_still_carries_an_unknown_pallet_and_drop_emp
     assert lifted.load == UNKNOWN_PALLET
 
 
-def test_drop_without_a_pallet_fails_with_the_reason() -> None:
-    driver = _driver()
-    (fail,) = driver.accept(Drop(1))
-    assert isinstance(fail, Fail) and fail.seq == 1 and "not carrying" in fail.reason
-
-
 def test_stop_brakes_and_fails_every_goto_it_cancels_then_is_done_at_rest() -> None:
     driver = _driver()
     driver.accept(GoTo(1, ((9.0, 1.0),)))
@@ -125,13 +119,27 @@ def test_wall_contacts_are_reported_when_the_count_changes() -> None:
     assert [c.count for c in contacts] == sorted({c.count for c in contacts})
 
 
-def test_after_forget_commands_the_released_path_is_driven_but_not_reported() -> None:
+def test_after_forget_commands_the_vehicle_brakes_and_drives_nothing_more() -> None:
     driver = _driver()
+    start = driver.vehicle.pose[:2]
     driver.accept(GoTo(1, ((6.0, 1.0),)))
     _run(driver, 1.0)
     driver.forget_commands()
     assert _not_poses(_run(driver, 20.0)) == []
-    assert math.dist(driver.vehicle.pose[:2], (6.0, 1.0)) < 0.05
+    assert math.dist(driver.vehicle.pose[:2], (6.0, 1.0)) > 2.0
+    assert math.dist(driver.vehicle.pose[:2], start) < 1.5
+
+
+def test_a_lift_with_a_pallet_on_board_is_done_at_once() -> None:
+    driver = _driver()
+    driver.accept(Lift(1))
+    _run(driver, 15.0)
+    assert driver.load is not None
+    assert driver.accept(Lift(2)) == [Done(2)]
+    driver.accept(Drop(3))
+    _run(driver, 30.0)
+    assert driver.load is None
+    assert driver.accept(Drop(4)) == [Done(4)]
 
 
 def test_advance_pauses_right_after_a_done_so_the_supervisor_can_answer() -> None:

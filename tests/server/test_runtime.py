@@ -40,7 +40,7 @@ async def test_silent_vehicle_is_lost_and_comes_back_when_heard_again(
     await service.stop()
 
 
-async def test_reconnected_vehicle_gets_what_it_had_not_finished(
+async def test_reconnected_vehicle_is_released_its_grant_again_from_where_it_stands(
     db_path: Path, make_service: Callable[..., Service], order_xml: bytes
 ) -> None:
     service = make_service(db_path)
@@ -53,10 +53,14 @@ async def test_reconnected_vehicle_gets_what_it_had_not_finished(
     sent = [c for c in first.commands if isinstance(c, GoTo)]
     assert sent, "the vehicle was released a path"
     service.disconnected("agv-1", first)
+    assert "agv-1" in service.lost
     second = MemoryLink()
     service.admit(Hello("agv-1"))
     service.connected("agv-1", second)
+    assert second.commands == [], "nothing stale is resent before the vehicle says where it is"
+    service.pose("agv-1", Pose(1.0, dock.pose[0], dock.pose[1], 0.0))
     assert [c.waypoints for c in second.commands if isinstance(c, GoTo)] == [
         c.waypoints for c in sent
     ]
+    assert "agv-1" not in service.lost
     await service.stop()

@@ -10,7 +10,7 @@ import pytest
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.config import SupervisorConfig
-from server.core.supervisor import Phase, Supervisor
+from server.core.supervisor import Phase, Supervisor, TimerKind
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehouse.orders.missions import plan_missions
 from warehouse.orders.model import Stop, TruckOrder
@@ -109,7 +109,7 @@ def test_no_grant_before_the_previous_node_is_cleared(star: Warehouse) -> None:
 def test_a_waiting_vehicle_lifts_when_the_next_pallet_appears(star: Warehouse) -> None:
     supervisor = fleet(star, SupervisorConfig(planner="munkres", pallet_respawn_s=5.0))
     supervisor.pallet_ready["Loading-A"] = False
-    supervisor._start_timer(7.0, "pallet", "Loading-A")
+    supervisor.start_timer(7.0, TimerKind.PALLET, "Loading-A")
     supervisor.handle(order_added(star, [{"A": 1}]))
     (record,) = [r for r in supervisor.vehicles.values() if r.mission]
     supervisor.handle(ev.InFront(1.0, record.id, "hub"))
