@@ -14,10 +14,9 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from warehouse.agv import AgvSpec
+from warehouse.footprint import Pose, footprints_overlap
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
-
-Pose = tuple[float, float, float]
 
 
 @dataclass
@@ -55,30 +54,6 @@ class LaneOccupancy:
 
     def occupants(self, lane: str) -> list[str]:
         return [v for v, _ in self.on_lane.get(lane, [])]
-
-
-def _corners(pose: Pose, agv: AgvSpec) -> list[tuple[float, float]]:
-    x, y, h = pose
-    c, s = math.cos(h), math.sin(h)
-    hl, hw = agv.length_m / 2, agv.width_m / 2
-    return [
-        (x + c * dx - s * dy, y + s * dx + c * dy)
-        for dx, dy in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))
-    ]
-
-
-def footprints_overlap(a: Pose, b: Pose, agv: AgvSpec, tolerance: float = 1e-3) -> bool:
-    """Separating axis test on two AGV rectangles; touching within `tolerance` is no overlap."""
-    if math.dist(a[:2], b[:2]) >= 2 * agv.half_diagonal_m:
-        return False
-    ca, cb = _corners(a, agv), _corners(b, agv)
-    for heading in (a[2], a[2] + math.pi / 2, b[2], b[2] + math.pi / 2):
-        ax, ay = math.cos(heading), math.sin(heading)
-        pa = [px * ax + py * ay for px, py in ca]
-        pb = [px * ax + py * ay for px, py in cb]
-        if max(pa) <= min(pb) + tolerance or max(pb) <= min(pa) + tolerance:
-            return False
-    return True
 
 
 @dataclass
