@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TextIO
 
-from protocol import Dock, GoTo, Hello, Lift, Pose, ProtocolError
+from protocol import Dock, GoTo, Hello, Lift, Pose, ProtocolError, Stop
 from protocol import Drop as DropCommand
 from protocol.messages import REFUSED, Command
 from server.clock import SimClock
@@ -33,6 +33,7 @@ from server.hub import EventHub
 from server.intake import PlannedOrder, plan, read_body
 from server.pose_fix import PoseFixer
 from server.releases import Claim, Misplaced, Outcome, Releases
+from server.safety_monitor import Encounter, SafetyMonitor, Severity
 from server.store import Delivery, HistoryEntry, Store
 from server.telemetry import Telemetry
 from warehouse.agv import AGV, AgvSpec
@@ -67,6 +68,7 @@ class ServiceSettings:
     # wall seconds a restarted supervisor waits for the vehicles that hold lanes to come back
     # before it declares the missing ones lost (they keep their lanes) and grants again
     recovery_grace_s: float = 15.0
+    stop_on_overlap: bool = True  # halt the whole fleet when two reported footprints overlap
 
 
 @dataclass
@@ -131,6 +133,9 @@ class Service:
         self.lost: set[str] = set()
         self.hub = EventHub()
         self.telemetry = Telemetry()
+        self.monitor = SafetyMonitor(agv)
+        self.halted: str | None = None
+        """Why the fleet is stopped (an overlap, an operator), or None while it runs."""
         self._log = log
         self._started_wall = wall()
         self._last_progress = self.clock.now()
@@ -303,6 +308,8 @@ class Service:
                 self._register(vehicle, pose)
         if vehicle not in self.core.vehicles:
             return
+        for encounter in self.monitor.observe(vehicle, (pose.x, pose.y, pose.theta), wall):
+            self._encountered(encounter)
         self._apply(self.releases.leader_moved(vehicle, pose.x, pose.y))
         if wall - state.published_at >= 1.0 / self.settings.pose_stream_hz:
             state.published_at = wall
@@ -360,6 +367,49 @@ class Service:
         self.lost.discard(vehicle)
         self.feed(ev.VehicleResumed(self.now(), vehicle, pose.load))
         self._apply(outcome)
+
+    def _encountered(self, encounter: Encounter) -> None:
+        a, b = encounter.vehicles
+        what = "overlap" if encounter.severity is Severity.OVERLAP else "come within"
+        reason = f"{a} and {b} {what} {abs(encounter.gap_m):.2f} m at {encounter.at[0]:.2f}, " + (
+            f"{encounter.at[1]:.2f}"
+        )
+        if encounter.severity is Severity.OVERLAP:
+            self.telemetry.overlaps.inc()
+        else:
+            self.telemetry.near_misses.inc()
+        self._write(
+            {
+                "t": round(self.now(), 3),
+                "safety": str(encounter.severity),
+                "vehicles": [a, b],
+                "gap_m": round(encounter.gap_m, 3),
+            }
+        )
+        self._alarm(a, reason)
+        if encounter.severity is Severity.OVERLAP and self.settings.stop_on_overlap:
+            self.halt(f"safety monitor: {reason}")
+
+    def halt(self, reason: str) -> None:
+        """Stop every vehicle now and send nothing more until `resume_fleet`. The core goes on
+        deciding; what it grants meanwhile is released when the fleet resumes."""
+        if self.halted is not None:
+            return
+        self.halted = reason
+        self.hub.publish({"type": "halted", "t": round(self.now(), 3), "reason": reason})
+        for state in self.links.values():
+            if state.link is not None:
+                state.link.send(Stop(0))
+
+    def resume_fleet(self) -> None:
+        """Go on after a halt: each vehicle is released its grant again from its next POSE,
+        exactly as after a reconnect."""
+        if self.halted is None:
+            return
+        self.halted = None
+        self.hub.publish({"type": "resumed", "t": round(self.now(), 3)})
+        for state in self.links.values():
+            state.undone, state.by_seq, state.awaiting_pose = [], {}, state.link is not None
 
     def _alarm(self, vehicle: str, reason: str) -> None:
         self.telemetry.alarms.inc()
@@ -500,8 +550,8 @@ class Service:
 
     def _send(self, vehicle: str, item: Item) -> None:
         state = self.links[vehicle]
-        if state.link is None:
-            return  # sent when it reconnects
+        if state.link is None or self.halted is not None:
+            return  # a reconnect or the end of the halt releases it again
         if isinstance(item, Leg):
             command: Command = GoTo(0, item.waypoints)
         else:

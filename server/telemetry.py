@@ -28,6 +28,16 @@ class Telemetry:
             "Safety alarms: misplaced vehicles, vehicles lost in recovery, footprint overlaps",
             registry=r,
         )
+        self.overlaps = Counter(
+            "loadmaster_footprint_overlaps",
+            "Pairs of vehicles whose reported footprints overlapped (safety monitor)",
+            registry=r,
+        )
+        self.near_misses = Counter(
+            "loadmaster_near_misses",
+            "Pairs of vehicles whose reported footprints came within the near-miss distance",
+            registry=r,
+        )
         self.order_requests = Counter(
             "loadmaster_order_requests", "POST /orders requests by outcome", ["status"], registry=r
         )

@@ -27,10 +27,11 @@ def corners(pose: Pose, agv: AgvSpec) -> list[tuple[float, float]]:
 
 def footprint_gap(a: Pose, b: Pose, agv: AgvSpec) -> float:
     """The largest separation of the two rectangles along any of their four axes: positive
-    when they are apart (a lower bound on the distance), zero or negative when they overlap
-    (the overlap depth along the best axis)."""
-    if math.dist(a[:2], b[:2]) >= 2 * agv.half_diagonal_m:
-        return math.dist(a[:2], b[:2]) - 2 * agv.half_diagonal_m
+    when they are apart (a lower bound on their distance, exact for two AGVs in a row on a
+    lane), negative when they overlap (the overlap depth along the shallowest axis)."""
+    apart = math.dist(a[:2], b[:2]) - 2 * agv.half_diagonal_m
+    if apart >= agv.length_m:  # far apart: the cheap bound is good enough
+        return apart
     ca, cb = corners(a, agv), corners(b, agv)
     best = -math.inf
     for heading in (a[2], a[2] + math.pi / 2, b[2], b[2] + math.pi / 2):
@@ -43,4 +44,6 @@ def footprint_gap(a: Pose, b: Pose, agv: AgvSpec) -> float:
 
 def footprints_overlap(a: Pose, b: Pose, agv: AgvSpec, tolerance: float = 1e-3) -> bool:
     """Separating axis test on two AGV rectangles; touching within `tolerance` is no overlap."""
+    if math.dist(a[:2], b[:2]) >= 2 * agv.half_diagonal_m:
+        return False
     return footprint_gap(a, b, agv) < -tolerance
