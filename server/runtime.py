@@ -58,7 +58,7 @@ class ServiceSettings:
     planner: str = "munkres_sa"
     policy: str = "modified_bankers"
     seed: int = 0
-    vehicle_token: str | None = None
+    vehicle_token: str | Mapping[str, str] | None = None  # one for all, or per vehicle
     api_token: str | None = None
     lost_after_s: float = 5.0  # wall seconds of silence before VehicleLost
     ping_after_s: float = 2.0
