@@ -14,6 +14,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any, Protocol, TextIO
 
@@ -40,8 +41,14 @@ from warehouse.agv import AGV, AgvSpec
 from warehouse.floorplan import Floorplan
 from warehouse.model import Warehouse
 
-Item = Leg | str
-"""What a vehicle was told and has not finished: a GOTO leg, or "lift" / "drop"."""
+
+class Action(StrEnum):
+    LIFT = "lift"
+    DROP = "drop"
+
+
+Item = Leg | Action
+"""What a vehicle was told and has not finished: a GOTO leg, a lift or a drop."""
 
 
 class Link(Protocol):
@@ -433,9 +440,9 @@ class Service:
 
     def _finished(self, vehicle: str, item: Item) -> None:
         self._last_progress = self.now()
-        if item == "lift":
+        if item is Action.LIFT:
             self.feed(ev.Lifted(self.now(), vehicle))
-        elif item == "drop":
+        elif item is Action.DROP:
             self.feed(ev.Dropped(self.now(), vehicle))
         elif isinstance(item, Leg):
             self._apply(self.releases.done(vehicle, item))
@@ -528,9 +535,9 @@ class Service:
                 for leg in self.releases.grant(output):
                     self._queue(output.vehicle, leg)
             case cmd.Lift():
-                self._queue(output.vehicle, "lift")
+                self._queue(output.vehicle, Action.LIFT)
             case cmd.Drop():
-                self._queue(output.vehicle, "drop")
+                self._queue(output.vehicle, Action.DROP)
             case cmd.Delivered():
                 self.telemetry.pallets_delivered.inc()
             case cmd.Hold():
@@ -555,7 +562,7 @@ class Service:
         if isinstance(item, Leg):
             command: Command = GoTo(0, item.waypoints)
         else:
-            command = Lift(0) if item == "lift" else DropCommand(0)
+            command = Lift(0) if item is Action.LIFT else DropCommand(0)
         state.by_seq[state.link.send(command)] = item
 
     def _write(self, record: dict[str, Any]) -> None:
