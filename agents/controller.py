@@ -23,6 +23,9 @@ from itertools import pairwise
 from warehouse.agv import AGV, AgvSpec
 
 TURN_ON_SPOT_RAD = math.radians(45)  # heading error above which the vehicle turns in place
+# from rest a smaller error is turned out on the spot too: an arc started standing still would
+# leave a short path off its line (0.75 rad over 1 m ended 7 cm off the last waypoint)
+TURN_FROM_REST_RAD = math.radians(15)
 ALIGNED_RAD = math.radians(1)  # a turn on the spot ends when the error is below this
 GENTLE_RAD = math.radians(2)  # bends below this are passed at full speed
 MIN_BEND_SPEED_FRACTION = 0.15  # of max speed, for a bend just under TURN_ON_SPOT_RAD
@@ -99,7 +102,10 @@ class PathFollower:
         lookahead = LOOKAHEAD_MIN_M + LOOKAHEAD_S * abs(speed)
         tx, ty = path.lookahead(self._s, self._seg, lookahead)
         alpha = _wrap(math.atan2(ty - y, tx - x) - theta)
-        if self._spin_dir == 0.0 and abs(alpha) > TURN_ON_SPOT_RAD:
+        resting = abs(speed) < STOPPED_M_S
+        if self._spin_dir == 0.0 and abs(alpha) > (
+            TURN_FROM_REST_RAD if resting else TURN_ON_SPOT_RAD
+        ):
             self._spin_dir = math.copysign(1.0, alpha)
         if self._spin_dir != 0.0 and abs(alpha) < ALIGNED_RAD:
             self._spin_dir = 0.0

@@ -45,7 +45,7 @@ class Connection:
         self.session = SupervisorSide(
             s.vehicle_token,
             s.speed,
-            admit=fleet.service.admit,
+            admit=fleet.links.admit,
             ping_after=s.ping_after_s,
             lost_after=s.lost_after_s,
             now=time.monotonic(),
@@ -72,7 +72,7 @@ class Connection:
             self.writer.write(data)
 
     async def run(self) -> None:
-        service = self.fleet.service
+        links = self.fleet.links
         opened = time.monotonic()
         last_data = opened
         try:
@@ -96,7 +96,7 @@ class Connection:
             pass
         finally:
             if self.vehicle is not None:
-                service.disconnected(self.vehicle, self)
+                links.disconnected(self.vehicle, self)
             self._flush()
             self.writer.close()
             with contextlib.suppress(ConnectionError, TimeoutError):
@@ -123,30 +123,30 @@ class Connection:
             try:
                 self._dispatch(event)
             except ValueError as error:  # the core refused an event: report it, keep the link
-                self.fleet.service.protocol_error(self.vehicle, "unexpected", str(error))
+                self.fleet.links.protocol_error(self.vehicle, "unexpected", str(error))
 
     def _dispatch(self, event: SupervisorEvent) -> None:
-        service = self.fleet.service
+        links = self.fleet.links
         match event:
             case Hello():
                 self.vehicle = event.vehicle_id
-                service.connected(event.vehicle_id, self)
+                links.connected(event.vehicle_id, self)
             case ProtocolViolation():
-                service.protocol_error(self.vehicle, event.error.code, event.error.detail)
+                links.protocol_error(self.vehicle, event.error.code, event.error.detail)
             case _ if self.vehicle is None:
                 pass
             case Pose():
-                service.pose(self.vehicle, event)
+                links.pose(self.vehicle, event)
             case Done():
-                service.done(self.vehicle, event.seq)
+                links.done(self.vehicle, event.seq)
             case Fail():
-                service.failed(self.vehicle, event.seq, event.reason)
+                links.failed(self.vehicle, event.seq, event.reason)
             case Contact():
-                service.contact(self.vehicle, event.count)
+                links.contact(self.vehicle, event.count)
             case Bye():
                 self._closing = True
             case _:
-                service.heard(self.vehicle)
+                links.heard(self.vehicle)
 
 
 class FleetServer:
@@ -160,6 +160,7 @@ class FleetServer:
         drain_s: float = 5.0,
     ) -> None:
         self.service = service
+        self.links = service.goto
         self.poll_s, self.handshake_s, self.idle_s, self.drain_s = (
             poll_s,
             handshake_s,

@@ -18,7 +18,7 @@ def status(service: Service) -> dict[str, Any]:
     row = metrics.table_row(span, at_last_delivery=finished)
     return {
         "map": service.map_name,
-        "orders": sorted(service.orders),
+        "orders": sorted(service.desk.orders),
         "vehicles": len(core.vehicles),
         "planner": core.parameters["planner"],
         "policy": core.parameters["policy"],
@@ -51,13 +51,13 @@ def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:
     """One vehicle; `released` and `grants` are the lanes it holds (granted and not yet
     cleared), tail first, so a page opened mid-run draws its reservations at once."""
     core = service.core
-    held = service.releases.lanes_of(vehicle)
+    held = service.lanes_of(vehicle)
     record = core.vehicles.get(vehicle)
     pose = service.poses.get(vehicle)
-    link = service.links.get(vehicle)
+    link = service.goto.states.get(vehicle)
     return {
         "id": vehicle,
-        "dock": service.docks.get(vehicle),
+        "dock": service.docks.owners.get(vehicle),
         "registered": record is not None,
         "connected": link is not None and link.link is not None,
         "lost": vehicle in service.lost,
@@ -87,12 +87,12 @@ def _position(position: Position) -> dict[str, Any]:
 
 
 def vehicle_ids(service: Service) -> list[str]:
-    return sorted(set(service.core.vehicles) | set(service.links))
+    return sorted(set(service.core.vehicles) | set(service.goto.states))
 
 
 def order_view(service: Service, order_id: str) -> dict[str, Any]:
     progress = service.core.book.orders[order_id]
-    info = service.orders[order_id]
+    info = service.desk.orders[order_id]
     delivered = set(progress.delivered)
     missions = {m.id: m for group in progress.groups for m in group}
     stops: dict[int, dict[str, int]] = {}

@@ -94,7 +94,7 @@ def _routes(app: FastAPI) -> None:
             )
         body = await _read_limited(request)
         try:
-            planned = service.add_order(body, fmt, "request body")
+            planned = service.desk.add(body, fmt, "request body")
         except IntakeError as error:
             service.telemetry.order_requests.labels(str(error.status)).inc()
             raise Problem(
@@ -117,12 +117,12 @@ def _routes(app: FastAPI) -> None:
     @app.get("/orders", summary="Every order with its progress")
     async def get_orders(request: Request) -> list[dict[str, Any]]:
         service = _service(request)
-        return [order_view(service, order_id) for order_id in service.orders]
+        return [order_view(service, order_id) for order_id in service.desk.orders]
 
     @app.get("/orders/{order_id}", summary="One order: state, per-stop progress, loaded pallets")
     async def get_order(order_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
-        if order_id not in service.orders:
+        if order_id not in service.desk.orders:
             raise Problem(404, "No such order", f"order {order_id} is unknown")
         return order_view(service, order_id)
 
@@ -130,9 +130,9 @@ def _routes(app: FastAPI) -> None:
     async def delete_order(order_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
         _authorise(request)
-        if order_id not in service.orders:
+        if order_id not in service.desk.orders:
             raise Problem(404, "No such order", f"order {order_id} is unknown")
-        service.withdraw_order(order_id)
+        service.desk.withdraw(order_id)
         return order_view(service, order_id)
 
     @app.get("/vehicles", summary="Every vehicle: pose, phase, mission, route, connection")

@@ -7,7 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from shapely.affinity import rotate, translate
 from shapely.geometry import GeometryCollection, LineString, Point, Polygon, box
@@ -213,6 +213,7 @@ def test_a_route_through_shelf_aisles_touches_no_wall() -> None:
     bend=st.floats(-math.pi, math.pi),
     second=st.floats(0.5, 6.0),
 )
+@example(heading=0.75, first=0.5, bend=0.0, second=0.5)  # an arc from rest once ended 7 cm off
 def test_any_two_leg_path_ends_at_its_final_waypoint_without_passing_it(
     heading: float, first: float, bend: float, second: float
 ) -> None:

@@ -50,11 +50,11 @@ class MemoryLink:
 
 def docked_vehicle(service: Service, vehicle: str) -> MemoryLink:
     """A connected vehicle that has reported a pose at its dock (so the core registered it)."""
-    dock = service.admit(Hello(vehicle))
+    dock = service.goto.admit(Hello(vehicle))
     assert dock.pose is not None
     link = MemoryLink()
-    service.connected(vehicle, link)
-    service.pose(vehicle, Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
+    service.goto.connected(vehicle, link)
+    service.goto.pose(vehicle, Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
     return link
 
 
@@ -204,7 +204,7 @@ async def test_vehicles_list_the_lane_granted_to_leave_the_dock(
     docked_vehicle(service, "agv-1")
     assert (await client.get("/vehicles/agv-1")).json()["released"] == []
     await client.post("/orders", content=order_xml, headers=XML)
-    dock = service.docks["agv-1"]
+    dock = service.docks.owners["agv-1"]
     access = service.warehouse.access_lane(dock)
     (view,) = (await client.get("/vehicles")).json()
     assert view["released"] == [access.id]
@@ -217,14 +217,14 @@ async def test_released_lane_is_gone_once_the_vehicle_clears_the_node_at_its_end
     service: Service = app.state.service
     link = docked_vehicle(service, "agv-1")
     await client.post("/orders", content=order_xml, headers=XML)
-    dock = service.docks["agv-1"]
+    dock = service.docks.owners["agv-1"]
     access = service.warehouse.access_lane(dock)
     end = access.other_end(dock)
     events = service.hub.subscribe()
     held: list[dict[str, Any]] = []
     for seq, command in enumerate(link.commands, start=1):  # grows as legs are released
         assert isinstance(command, GoTo)
-        service.done("agv-1", seq)
+        service.goto.done("agv-1", seq)
         cleared = []
         while not events.empty():
             event = events.get_nowait()

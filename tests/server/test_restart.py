@@ -31,13 +31,13 @@ class Vehicle:
     def __init__(self, service: Service, pose: tuple[float, float], load: str | None) -> None:
         self.service, self.link = service, MemoryLink()
         self.x, self.y, self.load, self.t = pose[0], pose[1], load, 0.0
-        service.admit(Hello("agv-1"))
-        service.connected("agv-1", self.link)
+        service.goto.admit(Hello("agv-1"))
+        service.goto.connected("agv-1", self.link)
         self.report()
 
     def report(self) -> None:
         self.t += 0.1
-        self.service.pose("agv-1", Pose(self.t, self.x, self.y, 0.0, None, self.load))
+        self.service.goto.pose("agv-1", Pose(self.t, self.x, self.y, 0.0, None, self.load))
 
     def step(self) -> bool:
         if not self.link.commands:
@@ -51,7 +51,7 @@ class Vehicle:
         else:
             self.load = None
         self.report()
-        self.service.done("agv-1", seq)
+        self.service.goto.done("agv-1", seq)
         return True
 
 
@@ -61,7 +61,7 @@ async def test_restarted_supervisor_finishes_the_order_once_and_in_order(
     first = make_service(db_path)
     dock = first.warehouse.nodes["Dock-1"]
     vehicle = Vehicle(first, dock.position, None)
-    first.add_order(order_xml, "xml", "test")
+    first.desk.add(order_xml, "xml", "test")
     moves_while_carrying_a = 0
     while moves_while_carrying_a < 2 and vehicle.step():
         if vehicle.load == "A":

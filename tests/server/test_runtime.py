@@ -28,14 +28,14 @@ async def test_silent_vehicle_is_lost_and_comes_back_when_heard_again(
 ) -> None:
     service = make_service(db_path, lost_after_s=0.05, housekeeping_s=0.01)
     await service.start()
-    dock = service.admit(Hello("agv-1"))
+    dock = service.goto.admit(Hello("agv-1"))
     assert dock.pose is not None
     x, y, _ = dock.pose
-    service.connected("agv-1", MemoryLink())
-    service.pose("agv-1", Pose(0.0, x, y, 0.0))
+    service.goto.connected("agv-1", MemoryLink())
+    service.goto.pose("agv-1", Pose(0.0, x, y, 0.0))
     await asyncio.sleep(0.2)
     assert "agv-1" in service.lost and service.core.vehicles["agv-1"].lost_since is not None
-    service.pose("agv-1", Pose(1.0, x, y, 0.0))
+    service.goto.pose("agv-1", Pose(1.0, x, y, 0.0))
     assert "agv-1" not in service.lost and service.core.vehicles["agv-1"].lost_since is None
     await service.stop()
 
@@ -44,21 +44,21 @@ async def test_reconnected_vehicle_is_released_its_grant_again_from_where_it_sta
     db_path: Path, make_service: Callable[..., Service], order_xml: bytes
 ) -> None:
     service = make_service(db_path)
-    dock = service.admit(Hello("agv-1"))
+    dock = service.goto.admit(Hello("agv-1"))
     first = MemoryLink()
-    service.connected("agv-1", first)
+    service.goto.connected("agv-1", first)
     assert dock.pose is not None
-    service.pose("agv-1", Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
-    service.add_order(order_xml, "xml", "test")
+    service.goto.pose("agv-1", Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
+    service.desk.add(order_xml, "xml", "test")
     sent = [c for c in first.commands if isinstance(c, GoTo)]
     assert sent, "the vehicle was released a path"
-    service.disconnected("agv-1", first)
+    service.goto.disconnected("agv-1", first)
     assert "agv-1" in service.lost
     second = MemoryLink()
-    service.admit(Hello("agv-1"))
-    service.connected("agv-1", second)
+    service.goto.admit(Hello("agv-1"))
+    service.goto.connected("agv-1", second)
     assert second.commands == [], "nothing stale is resent before the vehicle says where it is"
-    service.pose("agv-1", Pose(1.0, dock.pose[0], dock.pose[1], 0.0))
+    service.goto.pose("agv-1", Pose(1.0, dock.pose[0], dock.pose[1], 0.0))
     assert [c.waypoints for c in second.commands if isinstance(c, GoTo)] == [
         c.waypoints for c in sent
     ]

@@ -67,13 +67,13 @@ async def test_an_overlap_reported_live_halts_the_fleet_and_counts_in_status(
     service = make_service(db_path)
     links = {}
     for vehicle in ("agv-1", "agv-2"):
-        dock = service.admit(Hello(vehicle))
+        dock = service.goto.admit(Hello(vehicle))
         links[vehicle] = _Link()
-        service.connected(vehicle, links[vehicle])
+        service.goto.connected(vehicle, links[vehicle])
         assert dock.pose is not None
-        service.pose(vehicle, Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
+        service.goto.pose(vehicle, Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
     x, y = service.poses["agv-1"].x, service.poses["agv-1"].y
-    service.pose("agv-2", Pose(1.0, x + 0.2, y, 0.0))  # driven into agv-1, say by hand
+    service.goto.pose("agv-2", Pose(1.0, x + 0.2, y, 0.0))  # driven into agv-1, say by hand
     view = status(service)
     assert view["footprint_overlaps"] == 1 and view["halted"] is not None
     assert all(isinstance(link.commands[-1], Stop) for link in links.values())

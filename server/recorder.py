@@ -1,0 +1,128 @@
+"""What the live service decides and sees, told once to every observer that keeps a record.
+
+The service reports each core event, each core output and each fact its shells observe (poses,
+alarms, safety encounters, halts) to one `Recorder`; observers pick what they need: the run log
+writes JSON lines in WAREHOUSim's shapes, the event hub streams to the web page, telemetry
+counts for /metrics. None of them decides anything, and the service knows none of them.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any, Protocol, TextIO
+
+from server.core import commands as cmd
+from server.core import events as ev
+from server.core.records import event_record, fields_of, output_record
+from server.hub import EventHub
+from server.telemetry import Telemetry
+
+
+class Note(StrEnum):
+    """Facts a shell observed, as opposed to what the core decided."""
+
+    POSE = "pose"  # one vehicle's latest pose, for the live page (droppable)
+    POSES = "poses"  # every vehicle's pose, a few times a second, for the run log
+    ALARM = "alarm"  # a vehicle misplaced, lost in recovery, or two footprints too close
+    ENCOUNTER = "safety"  # the safety monitor's finding: an overlap or a near miss
+    FAIL = "fail"  # a vehicle could not do a command
+    PROTOCOL_ERROR = "protocol_error"
+    HALTED = "halted"
+    RESUMED = "resumed"
+
+
+class Observer(Protocol):
+    def event(self, event: ev.Event, record: dict[str, Any]) -> None: ...
+
+    def output(self, output: cmd.Output, record: dict[str, Any]) -> None: ...
+
+    def note(self, note: Note, record: dict[str, Any]) -> None: ...
+
+
+@dataclass
+class Recorder:
+    observers: list[Observer] = field(default_factory=list)
+
+    def event(self, event: ev.Event) -> None:
+        record = event_record(event.time, event)
+        for observer in self.observers:
+            observer.event(event, record)
+
+    def output(self, t: float, output: cmd.Output) -> None:
+        record = output_record(t, output)
+        for observer in self.observers:
+            observer.output(output, record)
+
+    def note(self, note: Note, t: float, **fields: Any) -> None:
+        record = {"t": round(t, 3), **fields}
+        for observer in self.observers:
+            observer.note(note, record)
+
+
+@dataclass
+class RunLog:
+    """The --log file: core events and outputs, poses and safety findings, one JSON a line."""
+
+    stream: TextIO
+
+    def event(self, event: ev.Event, record: dict[str, Any]) -> None:
+        self._write(record)
+
+    def output(self, output: cmd.Output, record: dict[str, Any]) -> None:
+        self._write(record)
+
+    def note(self, note: Note, record: dict[str, Any]) -> None:
+        if note is Note.POSES:
+            self._write(record)
+        elif note in (Note.ENCOUNTER, Note.ALARM, Note.HALTED, Note.RESUMED):
+            self._write({**record, "note": str(note)})
+
+    def _write(self, record: dict[str, Any]) -> None:
+        self.stream.write(json.dumps(record) + "\n")
+
+
+@dataclass
+class HubFeed:
+    """The live page's event stream: what changed, as it happens."""
+
+    hub: EventHub
+    _QUIET = (ev.Tick, ev.OrderAdded)
+
+    def event(self, event: ev.Event, record: dict[str, Any]) -> None:
+        if not isinstance(event, self._QUIET):
+            self.hub.publish({"type": record["event"], **record})
+
+    def output(self, output: cmd.Output, record: dict[str, Any]) -> None:
+        self.hub.publish({"type": type(output).__name__, "t": record["t"], **fields_of(output)})
+
+    def note(self, note: Note, record: dict[str, Any]) -> None:
+        if note is Note.POSES:
+            return
+        self.hub.publish({"type": str(note), **record}, droppable=note is Note.POSE)
+
+
+@dataclass
+class TelemetryFeed:
+    """Counters for /metrics."""
+
+    telemetry: Telemetry
+
+    def event(self, event: ev.Event, record: dict[str, Any]) -> None:
+        pass
+
+    def output(self, output: cmd.Output, record: dict[str, Any]) -> None:
+        if isinstance(output, cmd.Delivered):
+            self.telemetry.pallets_delivered.inc()
+        elif isinstance(output, cmd.Hold):
+            self.telemetry.holds.inc()
+
+    def note(self, note: Note, record: dict[str, Any]) -> None:
+        t = self.telemetry
+        if note is Note.ALARM:
+            t.alarms.inc()
+        elif note is Note.PROTOCOL_ERROR:
+            t.protocol_errors.inc()
+        elif note is Note.ENCOUNTER:
+            (t.overlaps if record["severity"] == "overlap" else t.near_misses).inc()
