@@ -9,8 +9,9 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 
 WORKDIR /app
 COPY . .
-# The same install step as on a workstation; maps/ and orders/ stay in /app for the services.
-RUN pip install . \
+# The same install as .ci/wheel_check (a non-editable wheel, pinned by constraints.txt); maps/
+# and orders/ also stay in /app so the services can name them by path.
+RUN pip install . --constraint constraints.txt \
     && useradd --create-home --uid 10001 loadmaster \
     && mkdir /data \
     && chown loadmaster /data

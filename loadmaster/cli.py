@@ -13,10 +13,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from loadmaster.assets import REFERENCE_MAP, SCENARIOS
 from warehouse.errors import InputError
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_MAP = REPO_ROOT / "maps" / "vmac2011.mif"
 
 # subcommand -> module whose run(args) implements it
 _COMMANDS = {
@@ -36,18 +34,18 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("map", help="build the lane graph of a MIF/MID floorplan and report it")
-    p.add_argument("map", type=Path, nargs="?", default=DEFAULT_MAP)
+    p.add_argument("map", type=Path, nargs="?", default=REFERENCE_MAP)
     p.add_argument("--png", type=Path, help="write a picture of floorplan and lane graph")
     p.add_argument("--geojson", type=Path, help="write the lane graph as GeoJSON")
     p.add_argument("--json", action="store_true", help="print the quality figures as JSON")
 
     p = sub.add_parser("orders", help="validate truck order files against a map, list missions")
     p.add_argument("files", type=Path, nargs="+")
-    p.add_argument("--map", type=Path, default=DEFAULT_MAP)
+    p.add_argument("--map", type=Path, default=REFERENCE_MAP)
     p.add_argument("--json", action="store_true")
 
     p = sub.add_parser("sim", help="run WAREHOUSim, the discrete-event simulator")
-    p.add_argument("--scenario", choices=["s1", "s2", "s3"])
+    p.add_argument("--scenario", choices=SCENARIOS)
     p.add_argument("--map", type=Path)
     p.add_argument("--orders", type=Path, nargs="+")
     p.add_argument("--vehicles", type=int)
@@ -58,7 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
 
     p = sub.add_parser("serve", help="run the supervisor service (REST + TCP)")
-    p.add_argument("--map", type=Path, default=DEFAULT_MAP)
+    p.add_argument("--map", type=Path, default=REFERENCE_MAP)
     p.add_argument("--host", default="127.0.0.1")
     p.add_argument("--http-port", type=int, default=8000)
     p.add_argument("--tcp-port", type=int, default=7000)
@@ -74,12 +72,12 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("agent", help="run one vehicle agent driving a pymunk AGV")
     p.add_argument("--id", required=True)
     p.add_argument("--supervisor", default="127.0.0.1:7000", help="HOST:PORT")
-    p.add_argument("--map", type=Path, default=DEFAULT_MAP)
+    p.add_argument("--map", type=Path, default=REFERENCE_MAP)
     p.add_argument("--dock", required=True)
     p.add_argument("--token")
 
     p = sub.add_parser("demo", help="supervisor + four agents + the S1 orders, on loopback")
-    p.add_argument("--scenario", choices=["s1", "s2", "s3"], default="s1")
+    p.add_argument("--scenario", choices=SCENARIOS, default="s1")
     p.add_argument("--speed", type=float, default=10.0)
     p.add_argument("--http-port", type=int, default=8000)
     p.add_argument("--tcp-port", type=int, default=7000)

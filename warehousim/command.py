@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
         map_path = map_path or scenario_map
         order_paths = order_paths or scenario_orders
     if map_path is None or not order_paths:
-        raise InputError("loadmaster sim", "give --scenario, or --map and --orders")
+        raise InputError("--scenario", "give --scenario, or --map and --orders")
     with contextlib.ExitStack() as stack:
         log = stack.enter_context(open(args.log, "w", encoding="utf-8")) if args.log else None
         result = run_simulation(

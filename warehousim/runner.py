@@ -13,6 +13,7 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
+from loadmaster.assets import REFERENCE_MAP, SCENARIOS, scenario_orders
 from server.core.planning import PLANNER_NAMES
 from server.core.scheduling.policies import POLICY_NAMES
 from warehouse.errors import InputError
@@ -22,17 +23,19 @@ from warehouse.orders import plan_missions, read_order_file
 from warehousim.bounds import makespan_lower_bound
 from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-SCENARIOS = ("s1", "s2", "s3")
-REFERENCE_MAP = REPO_ROOT / "maps" / "vmac2011.mif"
-
 
 def scenario_files(name: str) -> tuple[Path, list[Path]]:
-    """The reference warehouse and the order files of paper scenario `name` (s1, s2, s3)."""
-    if name not in SCENARIOS:
-        raise InputError(name, f"unknown scenario; choose one of {', '.join(SCENARIOS)}")
-    folder = REPO_ROOT / "orders" / name
-    return REFERENCE_MAP, sorted(folder.glob("*.xml"))
+    """The reference warehouse and the order files of paper scenario `name` (s1, s2, s3).
+
+    Both ship as package data (`loadmaster.assets`), so an installed copy finds them too.
+    """
+    try:
+        orders = scenario_orders(name)
+    except KeyError:
+        raise InputError(name, f"unknown scenario; choose one of {', '.join(SCENARIOS)}") from None
+    if not orders:
+        raise InputError(name, "the scenario's order files are missing from this installation")
+    return REFERENCE_MAP, orders
 
 
 def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[TruckOrder]:

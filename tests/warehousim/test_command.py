@@ -53,6 +53,15 @@ def test_bad_input_is_one_line_and_exit_status_2(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1
+    assert err.count("loadmaster sim:") == 1
+
+
+def test_scenario_orders_come_from_the_installed_package_not_the_working_directory(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.chdir(tmp_path)
+    assert main(["sim", "--scenario", "s1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["pallets_delivered"] == 12
 
 
 def test_a_bad_order_file_is_named_with_its_line(tmp_path, capsys):
