@@ -15,9 +15,10 @@ from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI, Request, Response
-from fastapi.responses import StreamingResponse
+from fastapi import FastAPI, Request
 
+from server.api import openapi
+from server.api.openapi import ORDER_BODY, EventStream, PrometheusText, problems
 from server.api.problems import Problem, install
 from server.fleet import FleetServer
 from server.intake import IntakeError, body_format
@@ -47,6 +48,7 @@ def create_app(
 
     app = FastAPI(title="Loadmaster supervisor", lifespan=lifespan)
     install(app)
+    openapi.install(app)
     _routes(app)
     mount_web(app)
     return app
@@ -82,7 +84,13 @@ async def _read_limited(request: Request) -> bytes:
 
 
 def _routes(app: FastAPI) -> None:
-    @app.post("/orders", status_code=201, summary="Add one truck order (XML or JSON)")
+    @app.post(
+        "/orders",
+        status_code=201,
+        summary="Add one truck order (XML or JSON)",
+        openapi_extra=ORDER_BODY,
+        responses=problems(400, 401, 409, 413, 415, 422),
+    )
     async def post_order(request: Request) -> dict[str, Any]:
         service = _service(request)
         _authorise(request)
@@ -114,19 +122,27 @@ def _routes(app: FastAPI) -> None:
             "missions": [[m.id for m in group] for group in planned.groups],
         }
 
-    @app.get("/orders", summary="Every order with its progress")
+    @app.get("/orders", summary="Every order with its progress", responses=problems(401))
     async def get_orders(request: Request) -> list[dict[str, Any]]:
         service = _service(request)
         return [order_view(service, order_id) for order_id in service.orders]
 
-    @app.get("/orders/{order_id}", summary="One order: state, per-stop progress, loaded pallets")
+    @app.get(
+        "/orders/{order_id}",
+        summary="One order: state, per-stop progress, loaded pallets",
+        responses=problems(401, 404, 422),
+    )
     async def get_order(order_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
         if order_id not in service.orders:
             raise Problem(404, "No such order", f"order {order_id} is unknown")
         return order_view(service, order_id)
 
-    @app.delete("/orders/{order_id}", summary="Withdraw what has not started")
+    @app.delete(
+        "/orders/{order_id}",
+        summary="Withdraw what has not started",
+        responses=problems(401, 404, 422),
+    )
     async def delete_order(order_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
         _authorise(request)
@@ -135,35 +151,56 @@ def _routes(app: FastAPI) -> None:
         service.withdraw_order(order_id)
         return order_view(service, order_id)
 
-    @app.get("/vehicles", summary="Every vehicle: pose, phase, mission, route, connection")
+    @app.get(
+        "/vehicles",
+        summary="Every vehicle: pose, phase, mission, route, connection",
+        responses=problems(401),
+    )
     async def get_vehicles(request: Request) -> list[dict[str, Any]]:
         service = _service(request)
         return [vehicle_view(service, v) for v in vehicle_ids(service)]
 
-    @app.get("/vehicles/{vehicle_id}", summary="One vehicle")
+    @app.get("/vehicles/{vehicle_id}", summary="One vehicle", responses=problems(401, 404, 422))
     async def get_vehicle(vehicle_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
         if vehicle_id not in vehicle_ids(service):
             raise Problem(404, "No such vehicle", f"vehicle {vehicle_id} is unknown")
         return vehicle_view(service, vehicle_id)
 
-    @app.get("/status", summary="The run's figures, as `loadmaster sim --json` reports them")
+    @app.get(
+        "/status",
+        summary="The run's figures, as `loadmaster sim --json` reports them",
+        responses=problems(401),
+    )
     async def get_status(request: Request) -> dict[str, Any]:
         return status(_service(request))
 
-    @app.get("/map", summary="The lane graph as GeoJSON, with the floorplan's walls")
+    @app.get(
+        "/map",
+        summary="The lane graph as GeoJSON, with the floorplan's walls",
+        responses=problems(401),
+    )
     async def get_map(request: Request) -> dict[str, Any]:
         service = _service(request)
         data = service.warehouse.to_geojson()
         data["floorplan"] = _floorplan(service)
         return data
 
-    @app.get("/map/floorplan", summary="Floor and obstacles as GeoJSON polygons")
+    @app.get(
+        "/map/floorplan",
+        summary="Floor and obstacles as GeoJSON polygons",
+        responses=problems(401),
+    )
     async def get_floorplan(request: Request) -> dict[str, Any]:
         return _floorplan(_service(request))
 
-    @app.get("/events", summary="Server-sent events: poses and core notices as JSON")
-    async def get_events(request: Request) -> StreamingResponse:
+    @app.get(
+        "/events",
+        summary="Server-sent events: poses and core notices as JSON",
+        response_class=EventStream,
+        responses=problems(401),
+    )
+    async def get_events(request: Request) -> EventStream:
         service = _service(request)
         queue = service.hub.subscribe()
 
@@ -181,16 +218,16 @@ def _routes(app: FastAPI) -> None:
             finally:
                 service.hub.unsubscribe(queue)
 
-        return StreamingResponse(
-            stream(), media_type="text/event-stream", headers={"Cache-Control": "no-cache"}
-        )
+        return EventStream(stream(), headers={"Cache-Control": "no-cache"})
 
-    @app.get("/metrics", summary="Prometheus metrics")
-    async def get_metrics(request: Request) -> Response:
-        return Response(
-            _service(request).telemetry.render(),
-            media_type="text/plain; version=0.0.4; charset=utf-8",
-        )
+    @app.get(
+        "/metrics",
+        summary="Prometheus metrics (text exposition format 0.0.4)",
+        response_class=PrometheusText,
+        responses=problems(401),
+    )
+    async def get_metrics(request: Request) -> PrometheusText:
+        return PrometheusText(_service(request).telemetry.render())
 
 
 def _floorplan(service: Service) -> dict[str, Any]:
