@@ -1,7 +1,12 @@
 # Loadmaster on one host: the supervisor, four vehicle agents and a one-shot order poster.
 # Run from the repository root: docker compose -f docker/compose.yaml up --build
 # Then open http://localhost:8000/ and watch the S1 orders being loaded.
+# The supervisor listens on all interfaces, so writes need the api token: set
+# LOADMASTER_API_TOKEN in the environment or an .env file (the default is for the demo only).
 name: loadmaster
+
+x-api-token: &api-token
+  LOADMASTER_API_TOKEN: ${LOADMASTER_API_TOKEN:-loadmaster-demo-token}
 
 x-agent: &agent
   image: loadmaster:latest
@@ -25,6 +30,7 @@ services:
       - --tcp-port=7000
       - --db=/data/loadmaster.db
       - --speed=10
+    environment: *api-token
     ports:
       - "8000:8000"
     volumes:
@@ -63,16 +69,18 @@ services:
       supervisor:
         condition: service_healthy
     restart: "no"
+    environment: *api-token
     entrypoint:
       - python
       - -c
       - |
-        import pathlib, sys, urllib.request
+        import os, pathlib, sys, urllib.request
+        token = os.environ["LOADMASTER_API_TOKEN"]
         for path in sorted(pathlib.Path("/app/orders/s1").glob("*.xml")):
             request = urllib.request.Request(
                 "http://supervisor:8000/orders",
                 data=path.read_bytes(),
-                headers={"Content-Type": "application/xml"},
+                headers={"Content-Type": "application/xml", "Authorization": f"Bearer {token}"},
                 method="POST",
             )
             with urllib.request.urlopen(request, timeout=10) as answer:

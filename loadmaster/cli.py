@@ -66,7 +66,26 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", default="modified_bankers")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--vehicle-token", help="shared secret vehicles must present (default: off)")
-    p.add_argument("--api-token", help="bearer token for write endpoints (default: off)")
+    p.add_argument(
+        "--vehicle-token-file",
+        type=Path,
+        help="file with one token for every vehicle, or `vehicle_id token` lines",
+    )
+    p.add_argument(
+        "--api-token",
+        help="bearer token for write endpoints (default: $LOADMASTER_API_TOKEN; needed unless "
+        "--host is a loopback address)",
+    )
+    p.add_argument("--api-token-file", type=Path, help="file whose first line is the api token")
+    p.add_argument(
+        "--read-token", help="bearer token for reading the API (default: $LOADMASTER_READ_TOKEN)"
+    )
+    p.add_argument("--read-token-file", type=Path, help="file whose first line is the read token")
+    p.add_argument(
+        "--insecure-no-auth",
+        action="store_true",
+        help="serve a non-loopback --host without an api token (anyone may post and delete)",
+    )
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
 
     p = sub.add_parser("agent", help="run one vehicle agent driving a pymunk AGV")

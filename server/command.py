@@ -15,25 +15,44 @@ import uvicorn
 from fastapi import FastAPI
 
 from server.api import create_app
+from server.credentials import (
+    API_TOKEN_ENV,
+    READ_TOKEN_ENV,
+    Credentials,
+    check_exposure,
+    token,
+    vehicle_tokens,
+)
 from server.runtime import Service, ServiceSettings, open_log
 from server.store import Store
 from warehouse.mapfile import load_map
 
 
-def settings_from(args: argparse.Namespace) -> ServiceSettings:
+def credentials_from(args: argparse.Namespace) -> Credentials:
+    return Credentials(
+        api_token=token("--api-token", args.api_token, args.api_token_file, API_TOKEN_ENV),
+        read_token=token("--read-token", args.read_token, args.read_token_file, READ_TOKEN_ENV),
+        vehicle_token=vehicle_tokens(args.vehicle_token, args.vehicle_token_file),
+    )
+
+
+def settings_from(args: argparse.Namespace, credentials: Credentials) -> ServiceSettings:
     return ServiceSettings(
         speed=args.speed,
         planner=args.planner,
         policy=args.policy,
         seed=args.seed,
-        vehicle_token=args.vehicle_token,
-        api_token=args.api_token,
+        # SupervisorSide takes a mapping too; ServiceSettings' annotation says str only
+        vehicle_token=credentials.vehicle_token,  # type: ignore[arg-type]
+        api_token=credentials.api_token,
     )
 
 
 def run(args: argparse.Namespace) -> int:
+    credentials = credentials_from(args)
+    check_exposure(args.host, credentials, args.insecure_no_auth)
     bundle = load_map(args.map)
-    settings = settings_from(args)
+    settings = settings_from(args, credentials)
     log = open_log(
         args.log,
         {
@@ -59,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
             log=log,
         )
 
-    app = create_app(factory, args.host, args.tcp_port)
+    app = create_app(factory, args.host, args.tcp_port, read_token=credentials.read_token)
     config = uvicorn.Config(app, host=args.host, port=args.http_port, log_level="warning")
     server = uvicorn.Server(config)
     try:

@@ -1,15 +1,14 @@
 """The FastAPI application around one `Service`; its lifespan starts and stops the service and
 the vehicles' TCP server in the same event loop as uvicorn.
 
-`create_app(factory, tcp_host, tcp_port)`: the factory builds the Service when the app starts
-(so the database opens in the serving loop); `app.state.service` and `app.state.fleet` are set
-while it runs.
+`create_app(factory, tcp_host, tcp_port, read_token)`: the factory builds the Service when the
+app starts (so the database opens in the serving loop); `app.state.service` and
+`app.state.fleet` are set while it runs. Who may read and write: `server.api.auth`.
 """
 
 from __future__ import annotations
 
 import asyncio
-import hmac
 import json
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
@@ -18,6 +17,7 @@ from typing import Any
 from fastapi import FastAPI, Request
 
 from server.api import openapi
+from server.api.auth import READ, WRITE, login
 from server.api.openapi import ORDER_BODY, EventStream, PrometheusText, problems
 from server.api.problems import Problem, install
 from server.fleet import FleetServer
@@ -31,7 +31,10 @@ KEEPALIVE_S = 15.0
 
 
 def create_app(
-    factory: Callable[[], Service], tcp_host: str = "127.0.0.1", tcp_port: int = 0
+    factory: Callable[[], Service],
+    tcp_host: str = "127.0.0.1",
+    tcp_port: int = 0,
+    read_token: str | None = None,
 ) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -47,8 +50,10 @@ def create_app(
             await service.stop()
 
     app = FastAPI(title="Loadmaster supervisor", lifespan=lifespan)
+    app.state.read_token = read_token
     install(app)
     openapi.install(app)
+    app.add_api_route("/login", login, methods=["GET"], include_in_schema=False)
     _routes(app)
     mount_web(app)
     return app
@@ -57,18 +62,6 @@ def create_app(
 def _service(request: Request) -> Service:
     service: Service = request.app.state.service
     return service
-
-
-def _authorise(request: Request) -> None:
-    token = _service(request).settings.api_token
-    if token is None:
-        return
-    given = request.headers.get("authorization", "")
-    scheme, _, value = given.partition(" ")
-    if scheme.lower() != "bearer" or not hmac.compare_digest(
-        value.strip().encode(), token.encode()
-    ):
-        raise Problem(401, "Unauthorized", "Authorization: Bearer <api token> is required")
 
 
 async def _read_limited(request: Request) -> bytes:
@@ -89,11 +82,11 @@ def _routes(app: FastAPI) -> None:
         status_code=201,
         summary="Add one truck order (XML or JSON)",
         openapi_extra=ORDER_BODY,
+        dependencies=WRITE,
         responses=problems(400, 401, 409, 413, 415, 422),
     )
     async def post_order(request: Request) -> dict[str, Any]:
         service = _service(request)
-        _authorise(request)
         fmt = body_format(request.headers.get("content-type", ""))
         if fmt is None:
             service.telemetry.order_requests.labels("415").inc()
@@ -122,7 +115,12 @@ def _routes(app: FastAPI) -> None:
             "missions": [[m.id for m in group] for group in planned.groups],
         }
 
-    @app.get("/orders", summary="Every order with its progress", responses=problems(401))
+    @app.get(
+        "/orders",
+        summary="Every order with its progress",
+        dependencies=READ,
+        responses=problems(401),
+    )
     async def get_orders(request: Request) -> list[dict[str, Any]]:
         service = _service(request)
         return [order_view(service, order_id) for order_id in service.orders]
@@ -130,6 +128,7 @@ def _routes(app: FastAPI) -> None:
     @app.get(
         "/orders/{order_id}",
         summary="One order: state, per-stop progress, loaded pallets",
+        dependencies=READ,
         responses=problems(401, 404, 422),
     )
     async def get_order(order_id: str, request: Request) -> dict[str, Any]:
@@ -141,11 +140,11 @@ def _routes(app: FastAPI) -> None:
     @app.delete(
         "/orders/{order_id}",
         summary="Withdraw what has not started",
+        dependencies=WRITE,
         responses=problems(401, 404, 422),
     )
     async def delete_order(order_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
-        _authorise(request)
         if order_id not in service.orders:
             raise Problem(404, "No such order", f"order {order_id} is unknown")
         service.withdraw_order(order_id)
@@ -154,22 +153,47 @@ def _routes(app: FastAPI) -> None:
     @app.get(
         "/vehicles",
         summary="Every vehicle: pose, phase, mission, route, connection",
+        dependencies=READ,
         responses=problems(401),
     )
     async def get_vehicles(request: Request) -> list[dict[str, Any]]:
         service = _service(request)
         return [vehicle_view(service, v) for v in vehicle_ids(service)]
 
-    @app.get("/vehicles/{vehicle_id}", summary="One vehicle", responses=problems(401, 404, 422))
+    @app.get(
+        "/vehicles/{vehicle_id}",
+        summary="One vehicle",
+        dependencies=READ,
+        responses=problems(401, 404, 422),
+    )
     async def get_vehicle(vehicle_id: str, request: Request) -> dict[str, Any]:
         service = _service(request)
         if vehicle_id not in vehicle_ids(service):
             raise Problem(404, "No such vehicle", f"vehicle {vehicle_id} is unknown")
         return vehicle_view(service, vehicle_id)
 
+    @app.delete(
+        "/vehicles/{vehicle_id}/dock",
+        summary="Free the dock a vehicle claimed, so that a vehicle gone for good (or a bogus "
+        "HELLO) does not keep it",
+        dependencies=WRITE,
+        responses=problems(401, 404, 409, 422),
+    )
+    async def release_dock(vehicle_id: str, request: Request) -> dict[str, str]:
+        service = _service(request)
+        try:
+            # Service.release_dock(vehicle) -> dock is the lead's (server/runtime.py)
+            dock: str = service.release_dock(vehicle_id)  # type: ignore[attr-defined]
+        except KeyError:
+            raise Problem(404, "No dock", f"vehicle {vehicle_id} holds no dock") from None
+        except ValueError as error:
+            raise Problem(409, "Dock in use", str(error)) from None
+        return {"vehicle": vehicle_id, "dock": dock}
+
     @app.get(
         "/status",
         summary="The run's figures, as `loadmaster sim --json` reports them",
+        dependencies=READ,
         responses=problems(401),
     )
     async def get_status(request: Request) -> dict[str, Any]:
@@ -178,6 +202,7 @@ def _routes(app: FastAPI) -> None:
     @app.get(
         "/map",
         summary="The lane graph as GeoJSON, with the floorplan's walls",
+        dependencies=READ,
         responses=problems(401),
     )
     async def get_map(request: Request) -> dict[str, Any]:
@@ -189,6 +214,7 @@ def _routes(app: FastAPI) -> None:
     @app.get(
         "/map/floorplan",
         summary="Floor and obstacles as GeoJSON polygons",
+        dependencies=READ,
         responses=problems(401),
     )
     async def get_floorplan(request: Request) -> dict[str, Any]:
@@ -197,6 +223,7 @@ def _routes(app: FastAPI) -> None:
     @app.get(
         "/events",
         summary="Server-sent events: poses and core notices as JSON",
+        dependencies=READ,
         response_class=EventStream,
         responses=problems(401),
     )
@@ -223,6 +250,7 @@ def _routes(app: FastAPI) -> None:
     @app.get(
         "/metrics",
         summary="Prometheus metrics (text exposition format 0.0.4)",
+        dependencies=READ,
         response_class=PrometheusText,
         responses=problems(401),
     )

@@ -88,6 +88,15 @@ def test_compose_runs_a_supervisor_four_agents_and_an_order_poster() -> None:
 
 
 @needs_compose
+def test_the_exposed_supervisor_has_an_api_token_and_the_order_poster_sends_it() -> None:
+    services = _resolved()["services"]
+    assert "--host=0.0.0.0" in services["supervisor"]["command"]
+    token = services["supervisor"]["environment"]["LOADMASTER_API_TOKEN"]
+    assert token and services["orders"]["environment"]["LOADMASTER_API_TOKEN"] == token
+    assert "Bearer" in " ".join(services["orders"]["entrypoint"])
+
+
+@needs_compose
 def test_every_path_the_services_use_is_in_the_repository() -> None:
     """The image holds the repository at /app, so /app/... paths must exist here."""
     text = json.dumps(_resolved()["services"])

@@ -1,8 +1,10 @@
 """Schemathesis against the live app's own /openapi.json: no 5xx, answers as documented.
 
 A real uvicorn on an ephemeral port in a thread (the service's timers need a running loop);
-requests come from cases generated from the document, valid ones and invalid ones. The event
-stream never ends, so GET /events is left out here (tests/server/test_command.py reads it).
+requests come from cases generated from the document, valid ones and invalid ones, with the
+api token (read and write tokens are both set). The event stream never ends, so GET /events is
+left out here (tests/server/test_command.py reads it). Service.release_dock is faked until the
+service has it.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from server.api import create_app
 from server.runtime import Service
 
 TOKEN = "fuzz-token"
+READ_TOKEN = "fuzz-read-token"
 CHECKS = [
     not_a_server_error,
     status_code_conformance,
@@ -38,9 +41,16 @@ CHECKS = [
 EXAMPLES = 60
 
 
+def _no_dock(service: Service, vehicle: str) -> str:
+    raise KeyError(vehicle)
+
+
 @pytest.fixture
-def live_url(db_path: Path, make_service: Callable[..., Service]) -> Iterator[str]:
-    app = create_app(lambda: make_service(db_path, api_token=TOKEN))
+def live_url(
+    db_path: Path, make_service: Callable[..., Service], monkeypatch: pytest.MonkeyPatch
+) -> Iterator[str]:
+    monkeypatch.setattr(Service, "release_dock", _no_dock, raising=False)
+    app = create_app(lambda: make_service(db_path, api_token=TOKEN), read_token=READ_TOKEN)
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
