@@ -13,6 +13,7 @@ import shutil
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -143,7 +144,24 @@ REFERENCE_MAP = REPO / "maps" / "vmac2011.mif"
 @pytest.fixture(scope="session")
 def live_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """`loadmaster serve` on the reference map at 5x speed, with one agent in Dock-1."""
-    folder = tmp_path_factory.mktemp("live")
+    with _live(tmp_path_factory.mktemp("live")) as url:
+        yield url
+
+
+@pytest.fixture(scope="session")
+def guarded_live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, str]]:
+    """As `live_url`, with an api token and a read token given in files: (url, api token)."""
+    folder = tmp_path_factory.mktemp("guarded")
+    (folder / "api.token").write_text("page-api-token\n")
+    (folder / "read.token").write_text("page-read-token\n")
+    tokens = ["--api-token-file", str(folder / "api.token")]
+    tokens += ["--read-token-file", str(folder / "read.token")]
+    with _live(folder, *tokens) as url:
+        yield url, "page-api-token"
+
+
+@contextmanager
+def _live(folder: Path, *options: str) -> Iterator[str]:
     serve, found = start_server(
         [
             "serve",
@@ -157,6 +175,7 @@ def live_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
             str(folder / "live.db"),
             "--speed",
             "5",
+            *options,
         ],
         r"loadmaster serve: (http://\S+?)/? tcp (\S+)",
     )
