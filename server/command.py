@@ -42,8 +42,7 @@ def settings_from(args: argparse.Namespace, credentials: Credentials) -> Service
         planner=args.planner,
         policy=args.policy,
         seed=args.seed,
-        # SupervisorSide takes a mapping too; ServiceSettings' annotation says str only
-        vehicle_token=credentials.vehicle_token,  # type: ignore[arg-type]
+        vehicle_token=credentials.vehicle_token,
         api_token=credentials.api_token,
     )
 

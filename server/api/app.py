@@ -182,8 +182,7 @@ def _routes(app: FastAPI) -> None:
     async def release_dock(vehicle_id: str, request: Request) -> dict[str, str]:
         service = _service(request)
         try:
-            # Service.release_dock(vehicle) -> dock is the lead's (server/runtime.py)
-            dock: str = service.release_dock(vehicle_id)  # type: ignore[attr-defined]
+            dock = service.release_dock(vehicle_id)
         except KeyError:
             raise Problem(404, "No dock", f"vehicle {vehicle_id} holds no dock") from None
         except ValueError as error:

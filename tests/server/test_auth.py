@@ -10,6 +10,7 @@ import pytest
 from asgi_lifespan import LifespanManager
 from fastapi import FastAPI
 
+from protocol import Hello
 from server.api import create_app
 from server.api.auth import COOKIE
 from server.api.problems import PROBLEM
@@ -89,43 +90,34 @@ async def test_the_cookie_writes_only_with_this_servers_origin(
     assert (await client.post("/orders", content=order_xml, headers=page)).status_code == 201
 
 
-class FakeDocks:
-    """Stands in for Service.release_dock (the service's own is the lead's to write)."""
+class MemoryLink:
+    def send(self, command: object) -> int:
+        return 1
 
-    def __init__(self) -> None:
-        self.docks = {"evil-1": "Dock-1", "agv-1": "Dock-2"}
-        self.connected = {"agv-1"}
-
-    def release_dock(self, vehicle: str) -> str:
-        if vehicle in self.connected:
-            raise ValueError(f"{vehicle} is connected")
-        return self.docks.pop(vehicle)
+    def close(self, reason: str) -> None:
+        pass
 
 
-@pytest.fixture
-def docks(monkeypatch: pytest.MonkeyPatch) -> FakeDocks:
-    fake = FakeDocks()
-    monkeypatch.setattr(
-        Service, "release_dock", lambda _, vehicle: fake.release_dock(vehicle), raising=False
-    )
-    return fake
-
-
-async def test_releasing_a_claimed_dock_frees_it(
-    client: httpx.AsyncClient, docks: FakeDocks
-) -> None:
+async def test_releasing_a_claimed_dock_frees_it(client: httpx.AsyncClient, app: FastAPI) -> None:
+    service: Service = app.state.service
+    dock = service.admit(Hello("evil-1")).station  # a HELLO that claimed a dock, then went silent
     reply = await client.delete("/vehicles/evil-1/dock", headers=bearer(WRITE))
     assert reply.status_code == 200
-    assert reply.json() == {"vehicle": "evil-1", "dock": "Dock-1"}
-    assert "evil-1" not in docks.docks
+    assert reply.json() == {"vehicle": "evil-1", "dock": dock}
+    assert "evil-1" not in service.docks
+    assert service.admit(Hello("agv-9")).station == dock  # free for the next vehicle
 
 
-@pytest.mark.parametrize(("vehicle", "status"), [("nobody", 404), ("evil-1", 401), ("agv-1", 409)])
+@pytest.mark.parametrize(("vehicle", "status"), [("nobody", 404), ("agv-1", 409), ("evil-1", 401)])
 async def test_dock_release_refusals_are_problems(
-    client: httpx.AsyncClient, docks: FakeDocks, vehicle: str, status: int
+    client: httpx.AsyncClient, app: FastAPI, vehicle: str, status: int
 ) -> None:
+    service: Service = app.state.service
+    service.admit(Hello("evil-1"))
+    service.admit(Hello("agv-1"))
+    service.connected("agv-1", MemoryLink())
     token = READ if status == 401 else WRITE
     reply = await client.delete(f"/vehicles/{vehicle}/dock", headers=bearer(token))
     assert reply.status_code == status
     assert reply.headers["content-type"] == PROBLEM
-    assert vehicle in docks.docks or vehicle == "nobody"
+    assert {"evil-1", "agv-1"} <= set(service.docks)

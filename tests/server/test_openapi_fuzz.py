@@ -3,8 +3,7 @@
 A real uvicorn on an ephemeral port in a thread (the service's timers need a running loop);
 requests come from cases generated from the document, valid ones and invalid ones, with the
 api token (read and write tokens are both set). The event stream never ends, so GET /events is
-left out here (tests/server/test_command.py reads it). Service.release_dock is faked until the
-service has it.
+left out here (tests/server/test_command.py reads it).
 """
 
 from __future__ import annotations
@@ -41,15 +40,8 @@ CHECKS = [
 EXAMPLES = 60
 
 
-def _no_dock(service: Service, vehicle: str) -> str:
-    raise KeyError(vehicle)
-
-
 @pytest.fixture
-def live_url(
-    db_path: Path, make_service: Callable[..., Service], monkeypatch: pytest.MonkeyPatch
-) -> Iterator[str]:
-    monkeypatch.setattr(Service, "release_dock", _no_dock, raising=False)
+def live_url(db_path: Path, make_service: Callable[..., Service]) -> Iterator[str]:
     app = create_app(lambda: make_service(db_path, api_token=TOKEN), read_token=READ_TOKEN)
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
     thread = threading.Thread(target=server.run, daemon=True)
