@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from loadmaster.cli import main
+from loadmaster.cli import _parser, main
+from server.command import credentials_from, settings_from
 from server.credentials import (
     API_TOKEN_ENV,
     Credentials,
@@ -95,3 +96,17 @@ def test_serve_on_all_interfaces_without_a_token_exits_2_with_one_line(
     err = capsys.readouterr().err.strip()
     assert err.startswith("loadmaster serve: --host: 0.0.0.0 is reachable")
     assert len(err.splitlines()) == 1
+
+
+def test_token_files_reach_the_service_settings_and_the_app(tmp_path: Path) -> None:
+    (tmp_path / "api").write_text("w\n")
+    (tmp_path / "vehicles").write_text("agv-1 a1\nagv-2 b2\n")
+    args = _parser().parse_args(
+        ["serve", "--api-token-file", str(tmp_path / "api"), "--read-token", "r"]
+        + ["--vehicle-token-file", str(tmp_path / "vehicles")]
+    )
+    credentials = credentials_from(args)
+    assert credentials.read_token == "r"
+    settings = settings_from(args, credentials)
+    assert settings.api_token == "w"
+    assert settings.vehicle_token == {"agv-1": "a1", "agv-2": "b2"}
