@@ -31,8 +31,8 @@ from protocol.messages import (
     Stop,
     VehicleMessage,
 )
+from warehouse.agv import VehicleTiming
 from warehouse.floorplan import StationMark
-from warehousim.vehicle import SimTiming
 
 POSE_PERIOD_S = 0.1  # simulated seconds between POSEs while moving (the protocol's 10 Hz)
 REACHED_M = 0.01  # a GOTO's last waypoint counts as passed this close along the path
@@ -56,11 +56,11 @@ class VehicleDriver:
         self,
         vehicle: SimulatedVehicle,
         stations: tuple[StationMark, ...] = (),
-        timing: SimTiming | None = None,
+        timing: VehicleTiming | None = None,
     ) -> None:
         self._vehicle = vehicle
         self._stations = stations
-        self._timing = timing or SimTiming()
+        self._timing = timing or VehicleTiming()
         self._waiting: deque[GoTo | Lift | Drop] = deque()
         self._released: list[_Released] = []
         self._path_end: tuple[float, float] | None = None

@@ -18,7 +18,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from server.demo import PAPER_RATIO, follow, live_stack, post_orders
+from loadmaster.demo import PAPER_RATIO, follow, live_stack, post_orders
 from warehousim.runner import SCENARIOS, run_scenario
 
 _KEYS = ("makespan_s", "distance_m", "idle_pct", "waiting_pct", "pallets_delivered")

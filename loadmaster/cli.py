@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from loadmaster.assets import REFERENCE_MAP, SCENARIOS
+from warehouse.assets import REFERENCE_MAP, SCENARIOS
 from warehouse.errors import InputError
 
 # subcommand -> module whose run(args) implements it
@@ -23,7 +23,7 @@ _COMMANDS = {
     "sim": "warehousim.command",
     "serve": "server.command",
     "agent": "agents.command",
-    "demo": "server.demo",
+    "demo": "loadmaster.demo",
     "replay": "server.replay",
     "report": "warehousim.report",
 }

@@ -2,7 +2,7 @@
 
 `mount_web(app)` adds `GET /` (index.html) and the static files under `/web/`. It adds no
 catch-all route, so it may be called before or after the API routes are declared. The files
-are package data of `loadmaster` (see `loadmaster.assets`), found wherever it is installed.
+are package data of `loadmaster` (see `warehouse.assets`), found wherever it is installed.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from fastapi import FastAPI
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
-from loadmaster.assets import PACKAGE, web_dir
+from warehouse.assets import PACKAGE, web_dir
 
 
 def mount_web(app: FastAPI) -> None:

@@ -49,3 +49,13 @@ class AgvSpec:
 
 
 AGV = AgvSpec()
+
+
+@dataclass(frozen=True)
+class VehicleTiming:
+    """How long a vehicle takes for what it does besides driving (assumptions where the paper
+    gives none), shared by WAREHOUSim's virtual vehicles and the pymunk agents."""
+
+    turn_rate_rad_s: float = 1.5  # spot turns; the wheels could do 8 rad/s, a controller less
+    lift_s: float = 10.0
+    drop_s: float = 10.0

@@ -13,9 +13,9 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
-from loadmaster.assets import REFERENCE_MAP, SCENARIOS, scenario_orders
 from server.core.planning import PLANNER_NAMES
 from server.core.scheduling.policies import POLICY_NAMES
+from warehouse.assets import REFERENCE_MAP, SCENARIOS, scenario_orders
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
@@ -27,7 +27,7 @@ from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
 def scenario_files(name: str) -> tuple[Path, list[Path]]:
     """The reference warehouse and the order files of paper scenario `name` (s1, s2, s3).
 
-    Both ship as package data (`loadmaster.assets`), so an installed copy finds them too.
+    Both ship as package data (`warehouse.assets`), so an installed copy finds them too.
     """
     try:
         orders = scenario_orders(name)

@@ -11,18 +11,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from warehouse.agv import AgvSpec
+from warehouse.agv import AgvSpec, VehicleTiming
 from warehousim.kinematics import Profile
 from warehousim.track import Track, turn_between
 
-
-@dataclass(frozen=True)
-class SimTiming:
-    """Vehicle-side durations and limits (assumptions where the paper gives none)."""
-
-    turn_rate_rad_s: float = 1.5  # spot turns; the wheels could do 8 rad/s, a controller less
-    lift_s: float = 10.0
-    drop_s: float = 10.0
+SimTiming = VehicleTiming
+"""WAREHOUSim's name for the vehicles' timing (defined with the AGV, which agents share)."""
 
 
 @dataclass

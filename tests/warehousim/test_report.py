@@ -15,6 +15,7 @@ import shapely
 from shapely.geometry import box
 
 from server.core.config import SupervisorConfig
+from warehouse.assets import REFERENCE_MAP
 from warehouse.errors import InputError
 from warehouse.floorplan import Floorplan
 from warehouse.model import Warehouse
@@ -294,4 +295,4 @@ def test_report_of_scenario_s1_has_every_plot_and_its_metrics(tmp_path: Path) ->
     figures = figures_in(html)
     for key in ("distance_m", "makespan_s", "idle_pct", "waiting_pct", "pallets_delivered"):
         assert figures[f"run0-{key}"] == result[key]
-    assert str(REPO / "maps" / "vmac2011.mif") in html
+    assert str(REFERENCE_MAP) in html

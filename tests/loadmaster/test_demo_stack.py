@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from server.demo import as_result, follow, live_stack, post_orders
+from loadmaster.demo import as_result, follow, live_stack, post_orders
 from warehousim import table
 
 REPO = Path(__file__).resolve().parents[2]

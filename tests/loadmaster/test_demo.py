@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from server import demo
+from loadmaster import demo
 from warehousim import table
 
 REPO = Path(__file__).resolve().parents[2]
@@ -145,7 +145,7 @@ def test_children_die_with_the_demo_even_when_it_is_killed(tmp_path: Path) -> No
     script = (
         "import sys, time\n"
         "from pathlib import Path\n"
-        "from server import demo\n"
+        "from loadmaster import demo\n"
         f"with demo._children(Path({str(tmp_path)!r})) as children:\n"
         f"    children.start('sleeper', {SLEEPER!r})\n"
         "    print(children._processes['sleeper'].pid, flush=True)\n"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from loadmaster import assets
+from warehouse import assets
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED_FOLDERS = ("maps", "orders", "web")
