@@ -21,7 +21,7 @@ only costs time; a grant made against a fleet state nobody has confirmed could c
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -116,10 +116,18 @@ class Supervisor:
 
     # --- public ------------------------------------------------------------------------
     def handle(self, event: ev.Event) -> list[cmd.Output]:
-        if event.time < self.now:
-            raise ValueError(f"event at {event.time} is older than the supervisor clock {self.now}")
-        self._advance_clock(event.time)
-        self._apply(event)
+        return self.handle_all((event,))
+
+    def handle_all(self, events: Sequence[ev.Event]) -> list[cmd.Output]:
+        """Events that happen together (orders posted at once, a fleet starting up), applied in
+        turn and then decided on once, so the plan sees all of them."""
+        for event in events:
+            if event.time < self.now:
+                raise ValueError(
+                    f"event at {event.time} is older than the supervisor clock {self.now}"
+                )
+            self._advance_clock(event.time)
+            self._apply(event)
         self._fire_timers()
         if not self.recovering:
             self._assign_missions()

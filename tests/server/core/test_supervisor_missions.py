@@ -12,7 +12,7 @@ from server.core import events as ev
 from server.core.config import SupervisorConfig
 from server.core.supervisor import Phase, Supervisor, TimerKind
 from warehouse.model import Lane, Node, NodeKind, Warehouse
-from warehouse.orders.missions import plan_missions
+from warehouse.orders.missions import Mission, plan_missions
 from warehouse.orders.model import Stop, TruckOrder
 
 
@@ -122,3 +122,19 @@ def test_a_waiting_vehicle_lifts_when_the_next_pallet_appears(star: Warehouse) -
     assert record.phase == Phase.LOADING
     out = supervisor.handle(ev.Tick(7.0))
     assert cmd.Lift(record.id, "Loading-A") in out
+
+
+def test_orders_handled_together_are_planned_together(star: Warehouse) -> None:
+    one_by_one = fleet(star)
+    first = one_by_one.handle(order_added(star, [{"A": 1}]))
+    assert len(assigned(first)) == 1
+    together = fleet(star)
+    out = together.handle_all(
+        [order_added(star, [{"A": 1}]), ev.OrderAdded(0.0, "T2", _second_order(star))]
+    )
+    assert len(assigned(out)) == 2, "both vehicles get work in the first plan"
+
+
+def _second_order(warehouse: Warehouse) -> tuple[tuple[Mission, ...], ...]:
+    order = TruckOrder(id="T2", truck="Truck-1", stops=[Stop(pallets={"B": 1})])
+    return tuple(tuple(g) for g in plan_missions(order, "T2", warehouse))
