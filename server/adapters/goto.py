@@ -37,6 +37,21 @@ class Link(Protocol):
     def close(self, reason: str) -> None: ...
 
 
+class MemoryLink:
+    """A link in memory that keeps what it was sent (seqs from 1): the supervisor driven
+    without sockets, by tests or by a simulator playing the vehicle."""
+
+    def __init__(self) -> None:
+        self.commands: list[Command] = []
+
+    def send(self, command: Command) -> int:
+        self.commands.append(command)
+        return len(self.commands)
+
+    def close(self, reason: str) -> None:
+        self.commands.clear()
+
+
 class Action(StrEnum):
     LIFT = "lift"
     DROP = "drop"

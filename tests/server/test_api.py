@@ -12,7 +12,7 @@ from asgi_lifespan import LifespanManager
 from fastapi import FastAPI
 
 from protocol import GoTo, Hello, Pose
-from protocol.messages import Command
+from server.adapters.goto import MemoryLink
 from server.api import create_app
 from server.runtime import Service
 
@@ -32,20 +32,6 @@ async def client(app: FastAPI) -> AsyncIterator[httpx.AsyncClient]:
     headers = {"authorization": "Bearer s3cret"}
     async with httpx.AsyncClient(transport=transport, base_url="http://t", headers=headers) as c:
         yield c
-
-
-class MemoryLink:
-    """A vehicle's command channel that keeps what it was sent (sequence numbers from 1)."""
-
-    def __init__(self) -> None:
-        self.commands: list[Command] = []
-
-    def send(self, command: Command) -> int:
-        self.commands.append(command)
-        return len(self.commands)
-
-    def close(self, reason: str) -> None:
-        self.commands.clear()
 
 
 def docked_vehicle(service: Service, vehicle: str) -> MemoryLink:

@@ -11,6 +11,7 @@ from asgi_lifespan import LifespanManager
 from fastapi import FastAPI
 
 from protocol import Hello
+from server.adapters.goto import MemoryLink
 from server.api import create_app
 from server.api.auth import COOKIE
 from server.api.problems import PROBLEM
@@ -88,14 +89,6 @@ async def test_the_cookie_writes_only_with_this_servers_origin(
     assert (await client.post("/orders", content=order_xml, headers=evil)).status_code == 401
     page = {**XML, "origin": "http://t"}
     assert (await client.post("/orders", content=order_xml, headers=page)).status_code == 201
-
-
-class MemoryLink:
-    def send(self, command: object) -> int:
-        return 1
-
-    def close(self, reason: str) -> None:
-        pass
 
 
 async def test_releasing_a_claimed_dock_frees_it(client: httpx.AsyncClient, app: FastAPI) -> None:

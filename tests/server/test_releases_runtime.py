@@ -8,22 +8,10 @@ from pathlib import Path
 import pytest
 
 from protocol import GoTo, Hello, Pose
-from protocol.messages import Command
+from server.adapters.goto import MemoryLink
 from server.core.commands import Proceed
 from server.grants import LaneGeometry
 from server.runtime import Service
-
-
-class MemoryLink:
-    def __init__(self) -> None:
-        self.commands: list[Command] = []
-
-    def send(self, command: Command) -> int:
-        self.commands.append(command)
-        return len(self.commands)
-
-    def close(self, reason: str) -> None:
-        self.commands.clear()
 
 
 async def test_leader_pose_sends_its_follower_a_goto_to_a_slot_behind_it(

@@ -7,20 +7,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from protocol import GoTo, Hello, Pose
-from protocol.messages import Command
+from server.adapters.goto import MemoryLink
 from server.runtime import Service
-
-
-class MemoryLink:
-    def __init__(self) -> None:
-        self.commands: list[Command] = []
-
-    def send(self, command: Command) -> int:
-        self.commands.append(command)
-        return len(self.commands)
-
-    def close(self, reason: str) -> None:
-        self.commands.clear()
 
 
 async def test_silent_vehicle_is_lost_and_comes_back_when_heard_again(

@@ -6,7 +6,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from protocol import Hello, Pose, Stop
-from protocol.messages import Command
+from server.adapters.goto import MemoryLink
 from server.runtime import Service
 from server.safety_monitor import SafetyMonitor, Severity
 from warehouse.agv import AGV
@@ -47,18 +47,6 @@ def test_a_stale_pose_is_not_compared() -> None:
     assert monitor.observe("b", (0.1, 0.0, 0.0), 5.0) == []
 
 
-class _Link:
-    def __init__(self) -> None:
-        self.commands: list[Command] = []
-
-    def send(self, command: Command) -> int:
-        self.commands.append(command)
-        return len(self.commands)
-
-    def close(self, reason: str) -> None:
-        pass
-
-
 async def test_an_overlap_reported_live_halts_the_fleet_and_counts_in_status(
     db_path: Path, make_service: Callable[..., Service]
 ) -> None:
@@ -68,7 +56,7 @@ async def test_an_overlap_reported_live_halts_the_fleet_and_counts_in_status(
     links = {}
     for vehicle in ("agv-1", "agv-2"):
         dock = service.goto.admit(Hello(vehicle))
-        links[vehicle] = _Link()
+        links[vehicle] = MemoryLink()
         service.goto.connected(vehicle, links[vehicle])
         assert dock.pose is not None
         service.goto.pose(vehicle, Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
