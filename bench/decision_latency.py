@@ -1,10 +1,12 @@
-"""Decision latency of the modified Banker's test on real fleet states, 4, 16 and 64 vehicles.
+"""Decision latency of the modified Banker's test on real fleet states, 4 to 100 vehicles.
 
 Run `python -m bench.decision_latency`; prints JSON. For each fleet size a WAREHOUSim run on a
 large map records the first `SAMPLES` `admits_move(state, vehicle)` questions the supervisor asks
 (the real states of a fleet at work, with routes, queues and stations taken) and then stops: a
 whole run with 64 vehicles takes too long. Afterwards each recorded question is timed alone,
-best of a few repeats, with `time.perf_counter_ns`; the JSON gives the
+best of a few repeats of a fresh policy (cold: the whole waits-for relation computed, as for
+the first question about a state; the supervisor's later questions about it, and about a state
+one move on, derive the relation and cost less), with `time.perf_counter_ns`. The JSON gives the
 median and the 99th percentile in microseconds, and which map was used: `maps/large.mif` when it
 has a dock for every vehicle, otherwise a large synthetic grid (`warehouse.synthetic`).
 """
@@ -19,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bench.supervisor_load import docked_grid
 from server.core.config import SupervisorConfig
 from server.core.scheduling.fleet_state import FleetState
 from server.core.scheduling.policies import ModifiedBankers, Verdict
@@ -31,7 +34,7 @@ from warehouse.synthetic import GridSpec, grid_warehouse
 from warehousim.engine import Engine, SimConfig
 from warehousim.engine import TruckOrder as SimOrder
 
-FLEETS = (4, 16, 64)
+FLEETS = (4, 16, 64, 100)
 LARGE_MAP = Path(__file__).resolve().parent.parent / "maps" / "large.mif"
 SYNTHETIC = GridSpec(
     columns=20, rows=17, spacing_m=8.0, docks=64, loading=3, trucks=2, capacity=2, seed=1
@@ -68,10 +71,12 @@ def pick_map(vehicles: int) -> tuple[Warehouse, str]:
         warehouse = build_warehouse(read_floorplan(LARGE_MAP))
         if len(warehouse.docks) >= vehicles:
             return warehouse, "maps/large.mif"
-    spec = SYNTHETIC
-    return grid_warehouse(
-        spec
-    ), f"synthetic {spec.columns}x{spec.rows} grid, capacity {spec.capacity}"
+    if vehicles <= SYNTHETIC.docks:
+        spec = SYNTHETIC
+        return grid_warehouse(
+            spec
+        ), f"synthetic {spec.columns}x{spec.rows} grid, capacity {spec.capacity}"
+    return docked_grid(vehicles), "bench.supervisor_load.docked_grid (two docks per junction)"
 
 
 def orders_for(warehouse: Warehouse, pallets: int, rng: random.Random) -> list[SimOrder]:
@@ -91,7 +96,7 @@ def orders_for(warehouse: Warehouse, pallets: int, rng: random.Random) -> list[S
     return orders
 
 
-def record(vehicles: int) -> tuple[list[tuple[FleetState, str]], str, dict[str, Any]]:
+def record(vehicles: int) -> tuple[Recorder, str, dict[str, Any]]:
     warehouse, source = pick_map(vehicles)
     orders = orders_for(warehouse, PALLETS_PER_VEHICLE * vehicles, random.Random(vehicles))
     config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers"))
@@ -107,16 +112,17 @@ def record(vehicles: int) -> tuple[list[tuple[FleetState, str]], str, dict[str, 
             "stopped_at_s": round(engine.now, 1),
             "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
         }
-    return recorder.asked, source, run
+    return recorder, source, run
 
 
 def time_decisions(samples: list[tuple[FleetState, str]]) -> list[float]:
-    """Best-of-REPEATS time of each decision, microseconds."""
-    policy = ModifiedBankers()
+    """Best-of-REPEATS time of each decision, microseconds, each asked of a fresh policy (the
+    policy keeps the last state's waits-for relation, which would flatter the repeats)."""
     times: list[float] = []
     for state, vehicle in samples:
         best = None
         for _ in range(REPEATS):
+            policy = ModifiedBankers()
             started = time.perf_counter_ns()
             policy.admits_move(state, vehicle)
             took = time.perf_counter_ns() - started
@@ -127,7 +133,8 @@ def time_decisions(samples: list[tuple[FleetState, str]]) -> list[float]:
 
 
 def case(vehicles: int) -> dict[str, Any]:
-    samples, source, run = record(vehicles)
+    recorder, source, run = record(vehicles)
+    samples = recorder.asked
     times = time_decisions(samples)
     on_the_floor = [len(state.vehicles) for state, _ in samples]
     return {

@@ -37,6 +37,36 @@ def waits_for(state: FleetState) -> dict[str, set[str]]:
     return {v: in_the_way(state, v) for v in state.vehicles}
 
 
+def waits_for_after_move(
+    before: FleetState, relation: Mapping[str, set[str]], after: FleetState, mover: str
+) -> dict[str, set[str]]:
+    """The relation of `after`, where only `mover` has moved from `before`, from `before`'s.
+
+    Who blocks a vehicle depends on the queues of the lanes and the occupants of the stations
+    on its route and on its own lane. A move changes only the lanes and stations the mover left
+    and entered, so only vehicles whose route or lane touches those are computed again (and
+    the mover, whose route got shorter). The result equals `waits_for(after)`.
+    """
+    touched_lanes: set[str] = set()
+    touched_stations: set[str] = set()
+    for position in (before.positions.get(mover), after.positions.get(mover)):
+        if isinstance(position, OnLane):
+            touched_lanes.add(position.lane)
+        elif position is not None:
+            touched_stations.add(position.node)
+    result: dict[str, set[str]] = {}
+    for vehicle in after.vehicles:
+        if vehicle != mover and vehicle in relation:
+            lanes, stations = after.warehouse.path_resources(after.paths[vehicle])
+            position = after.positions[vehicle]
+            own = {position.lane} if isinstance(position, OnLane) else set()
+            if not (touched_lanes & (lanes | own) or touched_stations & stations):
+                result[vehicle] = relation[vehicle]
+                continue
+        result[vehicle] = in_the_way(after, vehicle)
+    return result
+
+
 def stands_in_way(state: FleetState, mover: str, other: str) -> bool:
     """Does `mover`, where it stands now, block `other`'s remaining route?
 
@@ -65,6 +95,68 @@ def reachability(relation: Mapping[str, set[str]]) -> dict[str, set[str]]:
                     stack.append(nxt)
         result[start] = seen
     return result
+
+
+def cycles(relation: Mapping[str, set[str]]) -> list[set[str]]:
+    """The strongly connected groups of more than one vehicle (every cycle lies in one):
+    Tarjan's algorithm, iterative, O(vehicles + edges)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    on_stack: set[str] = set()
+    stack: list[str] = []
+    found: list[set[str]] = []
+    for root in sorted(relation):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(relation[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, successors = work[-1]
+            advanced = False
+            for nxt in successors:
+                if nxt not in index:
+                    index[nxt] = low[nxt] = len(index)
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(sorted(relation[nxt]))))
+                    advanced = True
+                    break
+                if nxt in on_stack:
+                    low[node] = min(low[node], index[nxt])
+            if advanced:
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[node])
+            if low[node] == index[node]:
+                group = set()
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    group.add(member)
+                    if member == node:
+                        break
+                if len(group) > 1:
+                    found.append(group)
+    return found
+
+
+def reach_bits(relation: Mapping[str, set[str]], bit: Mapping[str, int]) -> dict[str, int]:
+    """For an acyclic relation: each vehicle's bit set of itself and everybody it waits for,
+    directly or through others (one pass in finishing order, integers as bit sets)."""
+    order, stuck = order_of(relation)
+    if stuck:
+        raise ValueError(f"the relation has a cycle through {', '.join(stuck)}")
+    reach: dict[str, int] = {}
+    for vehicle in order:  # everybody a vehicle waits for finishes before it
+        bits = bit[vehicle]
+        for blocker in relation[vehicle]:
+            bits |= reach[blocker]
+        reach[vehicle] = bits
+    return reach
 
 
 def order_of(relation: Mapping[str, set[str]]) -> tuple[list[str], list[str]]:

@@ -14,8 +14,9 @@ was, so policies can look ahead freely.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 from warehouse.model import Warehouse
@@ -52,6 +53,27 @@ class FleetState:
     positions: Mapping[str, Position]
     paths: Mapping[str, tuple[str, ...]]
     queues: Mapping[str, tuple[str, ...]]
+    # the state this one was made from by changing one vehicle, so a policy can update what it
+    # derived instead of computing it anew; weak, so a history of states is never kept alive
+    _origin: tuple[weakref.ref[FleetState], str] | None = field(
+        default=None, compare=False, repr=False
+    )
+
+    def origin(self) -> tuple[FleetState, str] | None:
+        """(the state this one was made from, the vehicle that changed), if still around."""
+        if self._origin is None:
+            return None
+        parent = self._origin[0]()
+        return None if parent is None else (parent, self._origin[1])
+
+    def _changed(
+        self,
+        vehicle: str,
+        positions: Mapping[str, Position],
+        paths: Mapping[str, tuple[str, ...]],
+        queues: Mapping[str, tuple[str, ...]],
+    ) -> FleetState:
+        return FleetState(self.warehouse, positions, paths, queues, (weakref.ref(self), vehicle))
 
     @classmethod
     def build(
@@ -139,7 +161,7 @@ class FleetState:
             path = path[1:]
         positions = {**self.positions, vehicle: target}
         paths = {**self.paths, vehicle: path}
-        return FleetState(self.warehouse, positions, paths, queues)
+        return self._changed(vehicle, positions, paths, queues)
 
     def with_path(self, vehicle: str, path: tuple[str, ...], position: Position) -> FleetState:
         """The state with `vehicle` placed at `position` and claiming `path` (a new route)."""
@@ -151,7 +173,7 @@ class FleetState:
             _join(queues, position.lane, vehicle)
         positions = {**self.positions, vehicle: position}
         paths = {**self.paths, vehicle: path}
-        return FleetState(self.warehouse, positions, paths, queues)
+        return self._changed(vehicle, positions, paths, queues)
 
     def without(self, vehicle: str) -> FleetState:
         """The state once `vehicle` is parked in its dock and out of everybody's way."""
@@ -161,7 +183,7 @@ class FleetState:
             _leave(queues, position.lane, vehicle)
         positions = {v: p for v, p in self.positions.items() if v != vehicle}
         paths = {v: p for v, p in self.paths.items() if v != vehicle}
-        return FleetState(self.warehouse, positions, paths, queues)
+        return self._changed(vehicle, positions, paths, queues)
 
     # --- integrity -----------------------------------------------------------------------
     def check(self) -> None:

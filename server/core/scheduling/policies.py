@@ -76,23 +76,53 @@ class Mutex:
 
 
 class _AvoidsDeadlock:
-    """A move is admitted when it is physically possible and leads to an admitted state."""
+    """A move is admitted when it is physically possible and leads to an admitted state.
+
+    The supervisor asks about several vehicles' moves from one state in a row, and each new
+    state it keeps is the last one with one vehicle moved or rerouted. So the waits-for relation
+    of the last state asked about is kept, and that of a state one change away is derived from
+    it (`bankers.waits_for_after_move`): the same relation, computed only where the change
+    touched it.
+    """
+
+    def __init__(self) -> None:
+        self._known: tuple[FleetState, dict[str, set[str]]] | None = None
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
         verdict = physical_verdict(state, vehicle)
         if not verdict.allowed:
             return verdict
-        return self.admits_state(state.advanced(vehicle), vehicle)
+        after = state.advanced(vehicle)
+        relation = bankers.waits_for_after_move(state, self._relation(state), after, vehicle)
+        return self._admits(after, vehicle, relation)
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
+        return self._admits(state, vehicle, self._relation(state, keep=False))
+
+    def _relation(self, state: FleetState, keep: bool = True) -> dict[str, set[str]]:
+        """The waits-for relation of `state`; `keep` it as the one to derive the next from (a
+        route candidate that may be dropped is not kept)."""
+        known = self._known
+        if known is not None and known[0] is state:
+            return known[1]
+        origin = state.origin()
+        if known is not None and origin is not None and origin[0] is known[0]:
+            relation = bankers.waits_for_after_move(known[0], known[1], state, origin[1])
+        else:
+            relation = bankers.waits_for(state)
+        if keep:
+            self._known = (state, relation)
+        return relation
+
+    def _admits(self, state: FleetState, vehicle: str, relation: dict[str, set[str]]) -> Verdict:
         raise NotImplementedError
 
 
 class Bankers(_AvoidsDeadlock):
     name = "bankers"
 
-    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        stuck = bankers.blocked_vehicles(state)
+    def _admits(self, state: FleetState, vehicle: str, relation: dict[str, set[str]]) -> Verdict:
+        stuck = bankers.order_of(relation)[1]
         return _unsafe(stuck) if stuck else GRANTED
 
 
@@ -105,16 +135,20 @@ def reaches_safe_state_alone(
     moves, the edges among the others stay as they are, so: if they already form a cycle,
     moving cannot help; otherwise a cycle must run through `vehicle`, i.e. from someone it
     waits for, along the others' fixed edges, to someone waiting for it. The others'
-    reachability is computed once; each step then costs a few set operations.
+    reachability is computed once, as bit sets; each step then costs a few integer operations.
     """
     others = {w: b - {vehicle} for w, b in relation.items() if w != vehicle}
     if bankers.order_of(others)[1]:
         return False
-    downstream = bankers.reachability(others)
+    bit = {w: 1 << i for i, w in enumerate(sorted(others))}
+    downstream = bankers.reach_bits(others, bit)
     while state.step_is_possible(vehicle):
         state = state.advanced(vehicle)
-        waiting_for_it = {w for w in others if bankers.stands_in_way(state, vehicle, w)}
-        reached: set[str] = set()
+        waiting_for_it = 0
+        for w in others:
+            if bankers.stands_in_way(state, vehicle, w):
+                waiting_for_it |= bit[w]
+        reached = 0
         for blocker in bankers.in_the_way(state, vehicle):
             reached |= downstream[blocker]
         if not reached & waiting_for_it:
@@ -125,19 +159,20 @@ def reaches_safe_state_alone(
 class ModifiedBankers(_AvoidsDeadlock):
     name = "modified_bankers"
 
-    def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        relation = bankers.waits_for(state)
-        blocked = bankers.order_of(relation)[1]
-        if not blocked:
+    def _admits(self, state: FleetState, vehicle: str, relation: dict[str, set[str]]) -> Verdict:
+        groups = bankers.cycles(relation)
+        if not groups:
             return GRANTED
-        # Only a vehicle on a cycle of the waits-for relation can break it by moving, and every
-        # such vehicle is blocked: advancing any other changes no edge between blocked ones.
-        candidates = [vehicle] if vehicle in blocked else []
-        candidates += [v for v in blocked if v != vehicle]
-        for mover in candidates:
-            if reaches_safe_state_alone(state, mover, relation):
-                return Verdict(True, f"granted: safe once {mover} advances")
-        return _unsafe(blocked)
+        # Only a vehicle on every cycle can break them all by moving (the others' edges stay),
+        # so with two separate groups of cycles nobody can, and otherwise only their members.
+        if len(groups) == 1:
+            (group,) = groups
+            candidates = [vehicle] if vehicle in group else []
+            candidates += sorted(v for v in group if v != vehicle)
+            for mover in candidates:
+                if reaches_safe_state_alone(state, mover, relation):
+                    return Verdict(True, f"granted: safe once {mover} advances")
+        return _unsafe(bankers.order_of(relation)[1])
 
 
 POLICIES: dict[str, type[Mutex] | type[Bankers] | type[ModifiedBankers]] = {

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from server.core.routing import Router
+from server.core.scheduling import bankers
 from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane
 from server.core.scheduling.oracle import Oracle, state_key
 from server.core.scheduling.policies import Bankers, ModifiedBankers, Mutex, physical_verdict
@@ -133,3 +134,19 @@ def test_every_move_or_route_a_bankers_policy_admits_is_truly_safe(
             for policy in SOUND:
                 if policy.admits_state(rerouted, vehicle).allowed:
                     assert oracle.is_truly_safe(rerouted), (policy.name, vehicle, rerouted)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(spec=small_maps, seed=st.integers(0, 10_000))
+def test_the_relation_after_a_move_derived_from_the_one_before_equals_it_computed_anew(
+    make_walk: Callable[..., Any], spec: GridSpec, seed: int
+) -> None:
+    walk = make_walk(grid_warehouse(spec), seed, spec.docks, 30, Mutex())
+    for state in walk.states:
+        relation = bankers.waits_for(state)
+        assert bool(bankers.cycles(relation)) == bool(bankers.order_of(relation)[1])
+        for vehicle in state.vehicles:
+            if state.step_is_possible(vehicle):
+                after = state.advanced(vehicle)
+                derived = bankers.waits_for_after_move(state, relation, after, vehicle)
+                assert derived == bankers.waits_for(after)
