@@ -15,6 +15,11 @@ from pathlib import Path
 
 from warehouse.assets import REFERENCE_MAP, SCENARIOS
 from warehouse.errors import InputError
+from warehouse.oneway import LaneLayout
+
+LANES_HELP = (
+    "one-way: contested lanes one-way where the detour is small (default); two-way: as built"
+)
 
 # subcommand -> module whose run(args) implements it
 _COMMANDS = {
@@ -38,6 +43,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--png", type=Path, help="write a picture of floorplan and lane graph")
     p.add_argument("--geojson", type=Path, help="write the lane graph as GeoJSON")
     p.add_argument("--json", action="store_true", help="print the quality figures as JSON")
+    _lanes(p)
 
     p = sub.add_parser("orders", help="validate truck order files against a map, list missions")
     p.add_argument("files", type=Path, nargs="+")
@@ -54,6 +60,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
+    _lanes(p)
 
     p = sub.add_parser("serve", help="run the supervisor service (REST + TCP)")
     p.add_argument("--map", type=Path, default=REFERENCE_MAP)
@@ -87,6 +94,7 @@ def _parser() -> argparse.ArgumentParser:
         help="serve a non-loopback --host without an api token (anyone may post and delete)",
     )
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
+    _lanes(p)
 
     p = sub.add_parser("agent", help="run one vehicle agent driving a pymunk AGV")
     p.add_argument("--id", required=True)
@@ -112,6 +120,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("logs", type=Path, nargs="+")
     p.add_argument("--out", type=Path, required=True)
     return parser
+
+
+def _lanes(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--lanes",
+        type=LaneLayout,
+        choices=list(LaneLayout),
+        default=LaneLayout.ONE_WAY,
+        help=LANES_HELP,
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -50,13 +50,14 @@ def settings_from(args: argparse.Namespace, credentials: Credentials) -> Service
 def run(args: argparse.Namespace) -> int:
     credentials = credentials_from(args)
     check_exposure(args.host, credentials, args.insecure_no_auth)
-    bundle = load_map(args.map)
+    bundle = load_map(args.map, args.lanes)
     settings = settings_from(args, credentials)
     log = open_log(
         args.log,
         {
             "source": "live",
             "map": str(args.map),
+            "lanes": str(args.lanes),
             "orders": [],
             "config": {
                 "planner": args.planner,

@@ -16,7 +16,7 @@ from warehouse.quality import quality_report
 
 
 def run(args: argparse.Namespace) -> int:
-    bundle = load_map(args.map)
+    bundle = load_map(args.map, args.lanes)
     report = quality_report(bundle)
     if args.png is not None:
         from warehouse.render import render_png

@@ -15,6 +15,7 @@ from warehouse.floorplan import Floorplan
 from warehouse.lanegraph import build_warehouse
 from warehouse.mif import read_floorplan
 from warehouse.model import Warehouse
+from warehouse.oneway import LaneLayout, lay_out
 
 
 @dataclass(frozen=True)
@@ -25,20 +26,21 @@ class MapBundle:
     build_s: float = 0.0  # seconds spent reading the files and building the lane graph
 
 
-def load_map(path: Path) -> MapBundle:
-    """The map at `path`; raises `MapError` (naming the file) if it cannot be used."""
+def load_map(path: Path, lanes: LaneLayout = LaneLayout.ONE_WAY) -> MapBundle:
+    """The map at `path`, its lanes laid out as `lanes` says (`warehouse.oneway`); raises
+    `MapError` (naming the file) if it cannot be used."""
     resolved = Path(path).resolve()
     try:
         mtime = resolved.stat().st_mtime_ns
     except OSError:
         mtime = -1
-    return _load(resolved, mtime, str(path))
+    return _load(resolved, mtime, str(path), LaneLayout(lanes))
 
 
 @functools.lru_cache(maxsize=16)
-def _load(resolved: Path, mtime_ns: int, shown: str) -> MapBundle:
+def _load(resolved: Path, mtime_ns: int, shown: str, lanes: LaneLayout) -> MapBundle:
     del mtime_ns  # part of the cache key only
     started = time.perf_counter()
     floorplan = read_floorplan(Path(shown))
-    warehouse = build_warehouse(floorplan)
+    warehouse = lay_out(build_warehouse(floorplan), lanes)
     return MapBundle(floorplan, warehouse, resolved, time.perf_counter() - started)

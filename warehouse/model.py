@@ -59,13 +59,18 @@ class Node:
 
 @dataclass(frozen=True)
 class Lane:
-    """An undirected lane; a vehicle drives it a->b or b->a. `capacity` AGVs fit in a row."""
+    """A lane a vehicle drives a->b or b->a, or only a->b when it is `oneway`. `capacity` AGVs
+    fit in a row."""
 
     id: str
     a: str
     b: str
     geometry: tuple[Point, ...]
     capacity: int = 1
+    oneway: bool = False
+
+    def drivable_from(self, node_id: str) -> bool:
+        return node_id == self.a or (node_id == self.b and not self.oneway)
 
     @property
     def length_m(self) -> float:
@@ -127,6 +132,8 @@ class Warehouse:
     lanes: Mapping[str, Lane]
     name: str = "warehouse"
     graph: nx.Graph = field(init=False, repr=False, compare=False)
+    drive_graph: nx.DiGraph = field(init=False, repr=False, compare=False)
+    """The directions vehicles may drive: both ways along a two-way lane, one along a one-way."""
     _lane_by_ends: dict[frozenset[str], str] = field(init=False, repr=False, compare=False)
     _path_cache: dict[tuple[str, ...], tuple[frozenset[str], frozenset[str]]] = field(
         init=False, repr=False, compare=False
@@ -150,7 +157,14 @@ class Warehouse:
                     f"station {node.id} must have exactly one access lane, "
                     f"has {graph.degree(node.id)}"
                 )
+        drive = nx.DiGraph()
+        drive.add_nodes_from(graph.nodes)
+        for lane in self.lanes.values():
+            drive.add_edge(lane.a, lane.b, lane=lane.id, weight=lane.length_m)
+            if not lane.oneway:
+                drive.add_edge(lane.b, lane.a, lane=lane.id, weight=lane.length_m)
         object.__setattr__(self, "graph", graph)
+        object.__setattr__(self, "drive_graph", drive)
         object.__setattr__(self, "_lane_by_ends", by_ends)
         object.__setattr__(self, "_path_cache", {})
 
@@ -267,6 +281,7 @@ class Warehouse:
                         "to": lane.b,
                         "length_m": round(lane.length_m, 3),
                         "capacity": lane.capacity,
+                        "oneway": lane.oneway,
                     },
                 }
             )
@@ -297,6 +312,7 @@ class Warehouse:
                     b=props["to"],
                     geometry=tuple((float(x), float(y)) for x, y in coords),
                     capacity=int(props["capacity"]),
+                    oneway=bool(props.get("oneway", False)),
                 )
         return cls(nodes=nodes, lanes=lanes, name=str(data.get("name", "warehouse")))
 

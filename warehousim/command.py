@@ -35,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
             policy=args.policy,
             seed=args.seed,
             log=log,
+            lanes=args.lanes,
         )
     if args.scenario:
         result["scenario"] = args.scenario

@@ -19,6 +19,7 @@ from warehouse.assets import REFERENCE_MAP, SCENARIOS, scenario_orders
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
+from warehouse.oneway import LaneLayout
 from warehouse.orders import plan_missions, read_order_file
 from warehousim.bounds import makespan_lower_bound
 from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
@@ -62,6 +63,7 @@ def run_simulation(
     seed: int = 0,
     log: IO[str] | None = None,
     config: SimConfig | None = None,
+    lanes: LaneLayout = LaneLayout.ONE_WAY,
 ) -> dict[str, Any]:
     if planner not in PLANNER_NAMES:
         raise InputError(
@@ -71,7 +73,7 @@ def run_simulation(
         raise InputError(
             "--policy", f"unknown policy {policy!r}; choose one of {', '.join(POLICY_NAMES)}"
         )
-    bundle = load_map(map_path)
+    bundle = load_map(map_path, lanes)
     warehouse = bundle.warehouse
     orders = load_truck_orders(order_paths, warehouse)
     docks = [d.id for d in warehouse.docks]
@@ -92,6 +94,7 @@ def run_simulation(
         "map": str(map_path),
         "orders": [str(p) for p in order_paths],
         "vehicles": count,
+        "lanes": str(lanes),
         "config": _jsonable(asdict(config)),
     }
     if writer:
@@ -114,6 +117,7 @@ def run_simulation(
         "map": str(map_path),
         "orders": [str(p) for p in order_paths],
         "vehicles": count,
+        "lanes": str(lanes),
         "planner": planner,
         "policy": policy,
         "seed": seed,

@@ -1,5 +1,8 @@
 """Routes over the lane graph (paper section VI): current position -> next station -> own dock.
 
+Routes follow the directions lanes may be driven (`Warehouse.drive_graph`): a one-way lane is
+only ever driven from its first end.
+
 The scheduler decides which candidate is safe; this module only proposes them, shortest first
 (Yen's k shortest simple paths via networkx). Results are cached: the graph never changes.
 """
@@ -24,7 +27,7 @@ class Router:
         self._k_shortest = lru_cache(maxsize=4096)(self._k_shortest_uncached)
 
     def _lengths_from(self, source: str) -> dict[str, float]:
-        return dict(nx.single_source_dijkstra_path_length(self.warehouse.graph, source))
+        return dict(nx.single_source_dijkstra_path_length(self.warehouse.drive_graph, source))
 
     def distance(self, source: str, target: str) -> float:
         """Shortest lane-graph distance in metres (inf if unreachable)."""
@@ -36,7 +39,9 @@ class Router:
     def _k_shortest_uncached(self, source: str, target: str) -> tuple[Route, ...]:
         if source == target:
             return ((source,),)
-        paths = nx.shortest_simple_paths(self.warehouse.graph, source, target, weight="weight")
+        paths = nx.shortest_simple_paths(
+            self.warehouse.drive_graph, source, target, weight="weight"
+        )
         return tuple(tuple(p) for p in islice(paths, self.k))
 
     def candidates(self, head: str, goal: str, dock: str) -> list[Route]:

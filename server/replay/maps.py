@@ -14,6 +14,7 @@ from server.replay.log import RunLog
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
+from warehouse.oneway import LaneLayout
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -37,7 +38,7 @@ def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
             return Warehouse.from_geojson(data), {"type": "FeatureCollection", "features": []}
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise InputError(str(path), f"not a lane graph GeoJSON ({error})") from None
-    bundle = load_map(path)
+    bundle = load_map(path, LaneLayout(log.header.get("lanes", LaneLayout.TWO_WAY)))
     return bundle.warehouse, bundle.floorplan.to_geojson()
 
 
