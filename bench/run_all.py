@@ -10,7 +10,15 @@ import subprocess
 import sys
 from pathlib import Path
 
-QUICK = ("map_build", "planning", "physics", "table3", "permissiveness", "decision_latency", "lanes")
+QUICK = (
+    "map_build",
+    "planning",
+    "physics",
+    "table3",
+    "permissiveness",
+    "decision_latency",
+    "lanes",
+)
 SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood")
 
 
