@@ -1,0 +1,78 @@
+"""Bytes <-> VDA 5050 messages: `encode` and a strict `decode` that never raises anything but
+DecodeError, whose reason names the subtopic, the field and what is wrong with it."""
+
+from __future__ import annotations
+
+import json
+from datetime import UTC, datetime
+
+from pydantic import BaseModel, ValidationError
+
+from protocol.vda5050.errors import DecodeError
+from protocol.vda5050.messages import (
+    Connection,
+    Factsheet,
+    InstantActions,
+    Message,
+    Order,
+    Outgoing,
+    State,
+    Visualization,
+)
+
+MAX_PAYLOAD = 1 << 20
+"""Bytes; a larger payload is refused before parsing (a state of a long order is ~100 kB)."""
+
+MODELS: dict[str, type[BaseModel]] = {
+    "order": Order,
+    "instantActions": InstantActions,
+    "state": State,
+    "connection": Connection,
+    "visualization": Visualization,
+    "factsheet": Factsheet,
+}
+
+_SHOWN_ERRORS = 3
+
+
+def decode(subtopic: str, payload: bytes) -> Message:
+    """The message a payload on `subtopic` holds."""
+    model = MODELS.get(subtopic)
+    if model is None:
+        raise DecodeError(subtopic, "unknown subtopic")
+    if len(payload) > MAX_PAYLOAD:
+        raise DecodeError(subtopic, f"payload of {len(payload)} bytes exceeds {MAX_PAYLOAD}")
+    try:
+        message: Message = model.model_validate_json(payload)  # type: ignore[assignment]
+    except ValidationError as error:
+        raise DecodeError(subtopic, _reason(error)) from None
+    if not message.version.startswith("2."):
+        raise DecodeError(subtopic, f"version {message.version!r} is not 2.x")
+    return message
+
+
+def encode(message: Message) -> bytes:
+    """Compact JSON with the specification's field names; unset optional fields left out."""
+    data = message.model_dump(mode="json", by_alias=True, exclude_none=True)
+    return json.dumps(data, separators=(",", ":"), ensure_ascii=False).encode()
+
+
+def stamped(message: Outgoing, header_id: int, when: datetime) -> Outgoing:
+    """The message with its header filled in, as it goes out."""
+    timestamp = when.astimezone(UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z")
+    return message.model_copy(update={"header_id": header_id, "timestamp": timestamp})
+
+
+def _reason(error: ValidationError) -> str:
+    problems = error.errors(include_url=False)
+    parts = []
+    for problem in problems[:_SHOWN_ERRORS]:
+        if problem["type"].startswith("json_"):
+            parts.append(f"not JSON: {problem['msg']}")
+            continue
+        where = ".".join(str(p) for p in problem["loc"]) or "message"
+        parts.append(f"{where}: {problem['msg']}")
+    more = len(problems) - _SHOWN_ERRORS
+    if more > 0:
+        parts.append(f"and {more} more")
+    return "; ".join(parts)
