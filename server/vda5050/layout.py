@@ -1,0 +1,124 @@
+"""The lane graph as VDA 5050 nodes: where a vehicle may be told to stop, and what reaching
+each place means to the core.
+
+VDA 5050 releases a vehicle node by node and it stops only at nodes, while our core grants a
+lane and expects the vehicle to stop in front of the node at its end. So besides the graph's
+own nodes (intersections and stations, crossed at their centre) each lane driven from `via`
+to `to` gets waypoints at the distances `server.grants.LaneGeometry` computes, as the GoTo
+legs do:
+- `<lane>><to>:clear` where the vehicle's body has left `via`: reaching it is `Cleared(via)`;
+- `<lane>><to>:approach` where the front vehicle asks to go on: `InFront(to)`;
+- `<lane>><to>:stop` in front of `to`, where it stops unless released further;
+- `<lane>><to>:slot<k>` where a follower with k vehicles ahead of it stops.
+Waypoints at the same distance merge into the first one (its marks joined). Reaching a
+station node at the end of an "enter" grant is `Arrived(station)`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from server.grants import EPS, LaneGeometry, Mark
+from warehouse.agv import AGV, AgvSpec
+from warehouse.model import Warehouse
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A VDA node on the way: position, the lane of the edge that leads to it and its length,
+    and the core events reaching it stands for (empty for nodes merely driven through)."""
+
+    node_id: str
+    x: float
+    y: float
+    theta: float | None  # travel heading on a lane; None at graph nodes (any heading)
+    lane: str | None
+    edge_length: float
+    s: float = 0.0  # distance along `lane` from its start in the direction of travel
+    marks: tuple[Mark, ...] = ()
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Waypoints of one warehouse for one kind of AGV (read-only, like the map)."""
+
+    warehouse: Warehouse
+    agv: AgvSpec = AGV
+
+    def geometry(self, lane: str, via: str) -> LaneGeometry:
+        return LaneGeometry.of(self.warehouse, self.agv, lane, via)
+
+    def node(self, node_id: str, marks: tuple[Mark, ...] = ()) -> Waypoint:
+        """A graph node as a waypoint, with no incoming edge (a route's first node)."""
+        node = self.warehouse.nodes[node_id]
+        return Waypoint(node_id, node.x, node.y, None, None, 0.0, 0.0, marks)
+
+    def lane_points(
+        self, geometry: LaneGeometry, start: float, ahead: int, in_front: bool
+    ) -> list[Waypoint]:
+        """Waypoints after distance `start` along the lane up to where a vehicle with `ahead`
+        vehicles in front of it stops. `in_front` places the InFront mark (the vehicle is or
+        becomes the front one and has not been given the mark yet); a mark at or behind
+        `start` goes to the first waypoint released."""
+        end = geometry.slot_s(ahead, self.agv.slot_m)
+        to = geometry.to
+        candidates: list[tuple[float, str, tuple[Mark, ...]]] = [
+            (geometry.clear_s, "clear", (("cleared", geometry.via),))
+        ]
+        if in_front and ahead == 0:
+            candidates.append((geometry.approach_s, "approach", (("in_front", to),)))
+        candidates.append((end, "stop" if ahead == 0 else f"slot{ahead}", ()))
+        late = tuple(m for s, _, marks in candidates if s <= start + EPS for m in marks)
+        points: list[Waypoint] = []
+        previous = start
+        for s, name, marks in sorted(candidates, key=lambda c: c[0]):
+            if s <= start + EPS or s > end + EPS:
+                continue
+            if points and s - points[-1].s <= EPS:
+                last = points[-1]
+                points[-1] = _with_marks(last, last.marks + marks)
+                continue
+            x, y = geometry.point_at(s)
+            node_id = f"{geometry.lane}>{to}:{name}"
+            point = Waypoint(
+                node_id, x, y, _heading(geometry, s), geometry.lane, s - previous, s, marks
+            )
+            points.append(point)
+            previous = s
+        if late and points:
+            points[0] = _with_marks(points[0], late + points[0].marks)
+        return points
+
+    def lane_end(self, geometry: LaneGeometry, start: float, marks: tuple[Mark, ...]) -> Waypoint:
+        """The node at the lane's end, reached from distance `start` along it."""
+        node = self.warehouse.nodes[geometry.to]
+        length = max(0.0, geometry.path.length - start)
+        end = geometry.path.length
+        return Waypoint(node.id, node.x, node.y, None, geometry.lane, length, end, marks)
+
+    def route(self, path: tuple[str, ...]) -> list[Waypoint]:
+        """Every waypoint after `path[0]` along a node path, as the front vehicle drives it
+        (what a horizon shows; marks are only given to what is released)."""
+        points: list[Waypoint] = []
+        for u, w in zip(path, path[1:], strict=False):
+            geometry = self.geometry(self.warehouse.lane_between(u, w).id, u)
+            lane = self.lane_points(geometry, 0.0, 0, in_front=True)
+            start = lane[-1].s if lane else 0.0
+            points += [_with_marks(p, ()) for p in lane]
+            points.append(self.lane_end(geometry, start, ()))
+        return points
+
+
+def _with_marks(point: Waypoint, marks: tuple[Mark, ...]) -> Waypoint:
+    return Waypoint(
+        point.node_id, point.x, point.y, point.theta, point.lane, point.edge_length, point.s, marks
+    )
+
+
+def _heading(geometry: LaneGeometry, s: float) -> float:
+    """Direction of travel at distance `s` along the lane, in (-pi, pi]."""
+    step = min(0.05, geometry.path.length / 2)
+    a = geometry.point_at(max(0.0, s - step))
+    b = geometry.point_at(min(geometry.path.length, s + step))
+    return math.atan2(b[1] - a[1], b[0] - a[0])

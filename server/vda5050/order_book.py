@@ -1,0 +1,270 @@
+"""One vehicle's VDA 5050 order, kept in step with what the core grants it (sans-I/O).
+
+The core releases a vehicle one lane at a time (`Proceed`) and knows the rest of its route.
+The book mirrors that as one order per route: every grant is an order update (same orderId,
+orderUpdateId + 1) that extends the base, the released nodes and edges, up to where the grant
+lets the vehicle go; the rest of the route follows as the horizon (released = false). A new
+route (`MissionAssigned`, `Rerouted`) starts a new orderId at the next grant. Every order and
+update starts with the current end of the base, the stitching node, with the sequenceId it
+had: sequenceIds run on over the vehicle's whole life (even for nodes, odd for edges), which
+is what lets the tracker compare progress across orders. `Lift` and `Drop` become an update
+whose stitching node, the station the vehicle stands at, carries a `pick` or `drop` action
+(blockingType HARD).
+
+The book remembers what reaching each released node means to the core (`milestones`) and
+which core event each action stands for (`actions`): `StateTracker` reads both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from protocol.vda5050 import (
+    Action,
+    ActionParameter,
+    AgvId,
+    Edge,
+    InstantActions,
+    Node,
+    NodePosition,
+    Order,
+    Outgoing,
+)
+from server.core import commands as cmd
+from server.grants import LaneGeometry, Mark
+from server.vda5050.layout import Layout, Waypoint
+
+Route = tuple[str, ...]
+"""The vehicle's remaining route as the core holds it (`Supervisor.route_of`)."""
+
+LOAD_PARAMETERS = (
+    ActionParameter(key="stationType", value="floor"),
+    ActionParameter(key="loadType", value="EPAL"),
+)
+"""Parameters of our pick and drop actions: pallets stand on the floor, and they are EUR
+pallets. VDA 5050 names both parameters for pick/drop; vehicles may require them."""
+
+
+@dataclass(frozen=True)
+class Milestone:
+    """A released node and the core events reaching it stands for."""
+
+    sequence_id: int
+    node_id: str
+    marks: tuple[Mark, ...]
+
+
+@dataclass(frozen=True)
+class LoadAction:
+    """A pick or drop action we sent: FINISHED is `Lifted` or `Dropped`."""
+
+    kind: Literal["lift", "drop"]
+    station: str
+
+
+class OrderBook:
+    """Feed it this vehicle's core outputs (`command`); send what it returns."""
+
+    def __init__(
+        self,
+        vehicle: str,
+        agv: AgvId,
+        layout: Layout,
+        start: str,
+        *,
+        map_id: str,
+        order_prefix: str | None = None,
+        deviation_xy_m: float = 0.25,
+        load_parameters: tuple[ActionParameter, ...] = LOAD_PARAMETERS,
+    ) -> None:
+        """`start` is the graph node the vehicle stands at (its dock, usually). Order ids are
+        `<order_prefix>-<n>`: give each supervisor run its own prefix, since a vehicle rejects
+        an order whose id it knows with an update id lower than the last it saw."""
+        self.vehicle = vehicle
+        self.agv = agv
+        self.layout = layout
+        self.map_id = map_id
+        self.deviation_xy_m = deviation_xy_m
+        self.load_parameters = load_parameters
+        self._prefix = order_prefix or vehicle
+        self._end = layout.node(start)
+        self._end_seq = 0
+        self._lane: LaneGeometry | None = None  # the lane the base ends on (None: at a node)
+        self._in_front_placed = False  # the InFront mark of that lane has been released
+        self._order_id = ""
+        self._update_id = 0
+        self._orders = 0
+        self._actions = 0
+        self._new_order = True
+        self._cancelled = False
+        self._issued: dict[int, tuple[Waypoint, LaneGeometry | None]] = {}
+        self.milestones: dict[int, Milestone] = {}
+        self.actions: dict[str, LoadAction] = {}
+        self.order_ids: set[str] = set()
+
+    # --- what the core says ------------------------------------------------------------
+    def command(self, output: cmd.Output, route: Route, ahead: int = 0) -> list[Outgoing]:
+        """The messages one core output for this vehicle needs (most need none). `route` is
+        `Supervisor.route_of(vehicle)` after the output; `ahead` is how many vehicles are on
+        a granted lane in front of this one (the live service's lane bookkeeping knows)."""
+        if getattr(output, "vehicle", None) != self.vehicle:
+            return []
+        match output:
+            case cmd.Proceed():
+                return [self.grant(output, route, ahead)]
+            case cmd.Lift():
+                return [self.load(LoadAction("lift", output.station), route)]
+            case cmd.Drop():
+                return [self.load(LoadAction("drop", output.station), route)]
+            case cmd.MissionAssigned() | cmd.Rerouted():
+                self._new_order = True
+        return []
+
+    def grant(self, proceed: cmd.Proceed, route: Route, ahead: int = 0) -> Order:
+        """Extend the base by one grant."""
+        if route[:1] != (proceed.to,):
+            raise ValueError(f"route {route} of {self.vehicle} does not start at {proceed.to}")
+        if proceed.kind == "enter":
+            lane = self._lane_to(proceed.to)
+            released = [self.layout.lane_end(lane, self._end.s, (("arrived", proceed.to),))]
+            self._lane = None
+            return self._order(released, route)
+        assert proceed.lane is not None
+        released = []
+        if proceed.kind == "cross":
+            released.append(self.layout.lane_end(self._lane_to(proceed.via), self._end.s, ()))
+        elif self._lane is not None or self._end.node_id != proceed.via:
+            raise ValueError(f"{self.vehicle} is not standing at {proceed.via}")
+        self._lane = self.layout.geometry(proceed.lane, proceed.via)
+        self._in_front_placed = ahead == 0
+        released += self.layout.lane_points(self._lane, 0.0, ahead, in_front=True)
+        return self._order(released, route)
+
+    def move_up(self, ahead: int, route: Route) -> Order:
+        """A follower may close up: now `ahead` vehicles are in front of it on its lane (0:
+        it is the front one and gets its InFront mark)."""
+        lane = self._lane_to(route[0])
+        released = self.layout.lane_points(lane, self._end.s, ahead, not self._in_front_placed)
+        self._in_front_placed = self._in_front_placed or ahead == 0
+        return self._order(released, route)
+
+    def load(self, action: LoadAction, route: Route) -> Order:
+        """Pick or drop at the station the vehicle stands at."""
+        if self._lane is not None or self._end.node_id != action.station:
+            raise ValueError(f"{self.vehicle} is not standing at {action.station}")
+        self._actions += 1
+        action_id = f"{self._prefix}-{'pick' if action.kind == 'lift' else 'drop'}-{self._actions}"
+        vda = Action(
+            action_type="pick" if action.kind == "lift" else "drop",
+            action_id=action_id,
+            blocking_type="HARD",
+            action_parameters=self.load_parameters,
+        )
+        self.actions[action_id] = action
+        return self._order([], route, (vda,))
+
+    def cancel(self) -> InstantActions:
+        """Withdraw the order: the vehicle stops at its next node. The next grant starts a new
+        order where the vehicle then reports it stands."""
+        self._actions += 1
+        self._new_order, self._cancelled = True, True
+        action = Action(
+            action_type="cancelOrder",
+            action_id=f"{self._prefix}-cancel-{self._actions}",
+            blocking_type="HARD",
+        )
+        return InstantActions(
+            manufacturer=self.agv.manufacturer,
+            serial_number=self.agv.serial_number,
+            actions=(action,),
+        )
+
+    # --- what the vehicle says (from StateTracker) -------------------------------------
+    def vehicle_at(self, node_id: str, sequence_id: int, standing: bool) -> None:
+        """The vehicle's last node; after a cancel, where the next order starts."""
+        issued = self._issued.get(sequence_id)
+        if not (self._cancelled and standing and issued and issued[0].node_id == node_id):
+            return
+        self._end, self._lane = issued
+        self._end_seq, self._cancelled = sequence_id, False
+
+    # --- building orders ---------------------------------------------------------------
+    def _lane_to(self, node: str) -> LaneGeometry:
+        if self._lane is None or self._lane.to != node:
+            raise ValueError(f"{self.vehicle} is not on a lane to {node}")
+        return self._lane
+
+    def _order(
+        self, released: list[Waypoint], route: Route, actions: tuple[Action, ...] = ()
+    ) -> Order:
+        if self._new_order:
+            self._orders += 1
+            self._order_id, self._update_id = f"{self._prefix}-{self._orders}", 0
+            self._new_order = False
+            self.order_ids.add(self._order_id)
+        else:
+            self._update_id += 1
+        seq = self._end_seq
+        nodes = [self._node(self._end, seq, True, actions)]
+        edges: list[Edge] = []
+        previous = self._end
+        for point in released:
+            edges.append(self._edge(previous, point, seq + 1, True))
+            seq += 2
+            nodes.append(self._node(point, seq, True))
+            self._issued[seq] = (point, self._lane)
+            if point.marks:
+                self.milestones[seq] = Milestone(seq, point.node_id, point.marks)
+            previous = point
+        self._end, self._end_seq = previous, seq
+        for point in self._horizon(route):
+            edges.append(self._edge(previous, point, seq + 1, False))
+            seq += 2
+            nodes.append(self._node(point, seq, False))
+            previous = point
+        return Order(
+            manufacturer=self.agv.manufacturer,
+            serial_number=self.agv.serial_number,
+            order_id=self._order_id,
+            order_update_id=self._update_id,
+            nodes=tuple(nodes),
+            edges=tuple(edges),
+        )
+
+    def _horizon(self, route: Route) -> list[Waypoint]:
+        """The route beyond the base end, as far as the route goes."""
+        if self._lane is None:
+            return self.layout.route(route)
+        rest = self.layout.lane_points(self._lane, self._end.s, 0, in_front=True)
+        start = rest[-1].s if rest else self._end.s
+        plain = [Waypoint(p.node_id, p.x, p.y, p.theta, p.lane, p.edge_length, p.s) for p in rest]
+        return [*plain, self.layout.lane_end(self._lane, start, ()), *self.layout.route(route)]
+
+    def _node(
+        self, point: Waypoint, seq: int, released: bool, actions: tuple[Action, ...] = ()
+    ) -> Node:
+        position = NodePosition(
+            x=round(point.x, 4),
+            y=round(point.y, 4),
+            theta=point.theta,
+            allowed_deviation_xy=self.deviation_xy_m,
+            map_id=self.map_id,
+        )
+        return Node(
+            node_id=point.node_id,
+            sequence_id=seq,
+            released=released,
+            node_position=position,
+            actions=actions,
+        )
+
+    def _edge(self, start: Waypoint, end: Waypoint, seq: int, released: bool) -> Edge:
+        return Edge(
+            edge_id=end.lane or f"{start.node_id}-{end.node_id}",
+            sequence_id=seq,
+            released=released,
+            start_node_id=start.node_id,
+            end_node_id=end.node_id,
+            length=round(end.edge_length, 4),
+        )
