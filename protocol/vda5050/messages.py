@@ -34,11 +34,19 @@ class _Model(BaseModel):
 
 
 class _Header(_Model):
+    header_id: int = Field(ge=0)
+    timestamp: str
+    version: str
+    manufacturer: str
+    serial_number: str
+
+
+class _OutgoingHeader(_Header):
+    """Header of what we send: stamped on the way out, so it starts blank."""
+
     header_id: int = Field(default=0, ge=0)
     timestamp: str = ""
     version: str = VERSION
-    manufacturer: str
-    serial_number: str
 
 
 # --- shared parts ------------------------------------------------------------------------
@@ -87,7 +95,7 @@ class Edge(_Model):
     actions: tuple[Action, ...] = ()
 
 
-class Order(_Header):
+class Order(_OutgoingHeader):
     order_id: str
     order_update_id: int = Field(ge=0)
     zone_set_id: str | None = None
@@ -95,7 +103,7 @@ class Order(_Header):
     edges: tuple[Edge, ...]
 
 
-class InstantActions(_Header):
+class InstantActions(_OutgoingHeader):
     actions: tuple[Action, ...]
 
 
