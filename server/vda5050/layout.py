@@ -59,8 +59,8 @@ class Layout:
     ) -> list[Waypoint]:
         """Waypoints after distance `start` along the lane up to where a vehicle with `ahead`
         vehicles in front of it stops. `in_front` places the InFront mark (the vehicle is or
-        becomes the front one and has not been given the mark yet); a mark at or behind
-        `start` goes to the first waypoint released."""
+        becomes the front one and has not been given the mark yet); if the approach point is
+        at or behind `start`, the mark goes to the first waypoint released."""
         end = geometry.slot_s(ahead, self.agv.slot_m)
         to = geometry.to
         candidates: list[tuple[float, str, tuple[Mark, ...]]] = [
@@ -69,7 +69,10 @@ class Layout:
         if in_front and ahead == 0:
             candidates.append((geometry.approach_s, "approach", (("in_front", to),)))
         candidates.append((end, "stop" if ahead == 0 else f"slot{ahead}", ()))
-        late = tuple(m for s, _, marks in candidates if s <= start + EPS for m in marks)
+        # the clear point is always in a lane's first release, so only InFront can be late
+        late = tuple(
+            m for s, n, marks in candidates if n == "approach" and s <= start + EPS for m in marks
+        )
         points: list[Waypoint] = []
         previous = start
         for s, name, marks in sorted(candidates, key=lambda c: c[0]):

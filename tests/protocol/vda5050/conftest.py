@@ -160,9 +160,7 @@ def start_agv(broker: Broker) -> Iterator[StartAgv]:
     started: list[VirtualAgv] = []
     warehouse = load_lanes()
 
-    def start(
-        agv: AgvId, at: str, *, map_id: str = "hall", time_lapse: float = 10.0
-    ) -> VirtualAgv:
+    def start(agv: AgvId, at: str, *, map_id: str = "hall", time_lapse: float = 10.0) -> VirtualAgv:
         position = warehouse.nodes[at]
         options = {
             "brokerUrl": broker.url,
