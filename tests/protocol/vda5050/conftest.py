@@ -92,12 +92,30 @@ def _wait_for_port(port: int, process: subprocess.Popen[bytes], timeout_s: float
 
 @dataclass
 class Broker:
+    """A mosquitto process on 127.0.0.1:`port` that a test may stop and start again."""
+
+    program: str
+    config: Path
     port: int
-    process: subprocess.Popen[bytes]
+    process: subprocess.Popen[bytes] | None = None
 
     @property
     def url(self) -> str:
         return f"mqtt://127.0.0.1:{self.port}"
+
+    def start(self) -> None:
+        log = (self.config.parent / "mosquitto.log").open("ab")
+        self.process = subprocess.Popen(
+            [self.program, "-c", str(self.config)], stdout=log, stderr=log
+        )
+        log.close()
+        _wait_for_port(self.port, self.process, 10.0)
+
+    def stop(self) -> None:
+        if self.process is not None:
+            self.process.terminate()
+            self.process.wait(10)
+            self.process = None
 
 
 @pytest.fixture
@@ -111,15 +129,12 @@ def broker(tmp_path: Path) -> Iterator[Broker]:
     port = _free_port()
     config = tmp_path / "mosquitto.conf"
     config.write_text(f"listener {port} 127.0.0.1\nallow_anonymous true\npersistence false\n")
-    log = (tmp_path / "mosquitto.log").open("wb")
-    process = subprocess.Popen([program, "-c", str(config)], stdout=log, stderr=log)
+    broker = Broker(program, config, port)
     try:
-        _wait_for_port(port, process, 10.0)
-        yield Broker(port, process)
+        broker.start()
+        yield broker
     finally:
-        process.terminate()
-        process.wait(10)
-        log.close()
+        broker.stop()
 
 
 def _node_modules() -> None:
