@@ -32,7 +32,7 @@ class Waypoint:
     node_id: str
     x: float
     y: float
-    theta: float | None  # travel heading on a lane; None at graph nodes (any heading)
+    theta: float  # heading of travel there (a station: as the vehicle stands in it)
     lane: str | None
     edge_length: float
     s: float = 0.0  # distance along `lane` from its start in the direction of travel
@@ -49,10 +49,12 @@ class Layout:
     def geometry(self, lane: str, via: str) -> LaneGeometry:
         return LaneGeometry.of(self.warehouse, self.agv, lane, via)
 
-    def node(self, node_id: str, marks: tuple[Mark, ...] = ()) -> Waypoint:
-        """A graph node as a waypoint, with no incoming edge (a route's first node)."""
+    def node(self, node_id: str) -> Waypoint:
+        """A graph node as a route's first waypoint, with no incoming edge: at a station the
+        vehicle faces out along its access lane (as it starts in its dock), elsewhere east."""
         node = self.warehouse.nodes[node_id]
-        return Waypoint(node_id, node.x, node.y, None, None, 0.0, 0.0, marks)
+        theta = self.warehouse.station_pose(node_id)[2] if node.is_station else 0.0
+        return Waypoint(node_id, node.x, node.y, theta, None, 0.0, 0.0)
 
     def lane_points(
         self, geometry: LaneGeometry, start: float, ahead: int, in_front: bool
@@ -98,7 +100,8 @@ class Layout:
         node = self.warehouse.nodes[geometry.to]
         length = max(0.0, geometry.path.length - start)
         end = geometry.path.length
-        return Waypoint(node.id, node.x, node.y, None, geometry.lane, length, end, marks)
+        theta = _heading(geometry, end)
+        return Waypoint(node.id, node.x, node.y, theta, geometry.lane, length, end, marks)
 
     def route(self, path: tuple[str, ...]) -> list[Waypoint]:
         """Every waypoint after `path[0]` along a node path, as the front vehicle drives it

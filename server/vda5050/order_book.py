@@ -11,6 +11,13 @@ is what lets the tracker compare progress across orders. `Lift` and `Drop` becom
 whose stitching node, the station the vehicle stands at, carries a `pick` or `drop` action
 (blockingType HARD).
 
+An order that takes the vehicle into a station ends there, without a horizon, and so does
+the update that carries the pick or drop: the vehicle works at the station, and the route on
+from it may change with what happens there. That is also what lets the vehicle run the
+action: while a horizon is open the order is still active, and an update's actions for a
+stitching node the vehicle has already reached are appended to it but never run
+(vda-5050-lib does exactly that).
+
 The book remembers what reaching each released node means to the core (`milestones`) and
 which core event each action stands for (`actions`): `StateTracker` reads both.
 """
@@ -129,7 +136,7 @@ class OrderBook:
             lane = self._lane_to(proceed.to)
             released = [self.layout.lane_end(lane, self._end.s, (("arrived", proceed.to),))]
             self._lane = None
-            return self._order(released, route)
+            return self._order(released, ())
         assert proceed.lane is not None
         released = []
         if proceed.kind == "cross":
@@ -150,7 +157,8 @@ class OrderBook:
         return self._order(released, route)
 
     def load(self, action: LoadAction, route: Route) -> Order:
-        """Pick or drop at the station the vehicle stands at."""
+        """Pick or drop at the station the vehicle stands at (`route` is not shown: the
+        order ends at the station)."""
         if self._lane is not None or self._end.node_id != action.station:
             raise ValueError(f"{self.vehicle} is not standing at {action.station}")
         self._actions += 1
@@ -162,7 +170,7 @@ class OrderBook:
             action_parameters=self.load_parameters,
         )
         self.actions[action_id] = action
-        return self._order([], route, (vda,))
+        return self._order([], (), (vda,))
 
     def cancel(self) -> InstantActions:
         """Withdraw the order: the vehicle stops at its next node. The next grant starts a new
@@ -233,7 +241,9 @@ class OrderBook:
         )
 
     def _horizon(self, route: Route) -> list[Waypoint]:
-        """The route beyond the base end, as far as the route goes."""
+        """The route beyond the base end, as far as the route goes (nothing for `()`)."""
+        if not route:
+            return []
         if self._lane is None:
             return self.layout.route(route)
         rest = self.layout.lane_points(self._lane, self._end.s, 0, in_front=True)

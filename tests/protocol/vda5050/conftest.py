@@ -185,7 +185,7 @@ def start_agv(broker: Broker) -> Iterator[StartAgv]:
             "mapId": map_id,
             "x": position.x,
             "y": position.y,
-            "theta": 0.0,
+            "theta": warehouse.station_pose(at)[2],
             "lastNodeId": at,
             "timeLapse": time_lapse,
         }

@@ -92,16 +92,23 @@ def test_reaching_released_nodes_stands_for_the_core_events(book):
 
 def test_node_positions_come_from_the_lane_graph(book, warehouse):
     order = book.grant(DEPART, ROUTE)
-    by_id = {n.node_id: n for n in order.nodes}
+    by_id = {n.node_id: n for n in reversed(order.nodes)}  # the first visit of each node
     clear = by_id["L0>n1:clear"].node_position
     assert clear is not None
     radius, half = warehouse.nodes["Dock-1"].radius_m, 0.762 / 2
     assert (clear.x, clear.y, clear.theta) == (pytest.approx(radius + half), 0.0, 0.0)
     assert (clear.map_id, clear.allowed_deviation_xy) == ("hall", 0.25)
     n1 = by_id["n1"].node_position
-    assert n1 is not None and (n1.x, n1.y, n1.theta) == (8.0, 0.0, None)
+    assert n1 is not None and (n1.x, n1.y, n1.theta) == (8.0, 0.0, 0.0)
     up = by_id["L2>Loading-A:clear"].node_position
     assert up is not None and up.theta == pytest.approx(math.pi / 2)
+    down = by_id["L2>n2:clear"].node_position
+    assert down is not None and down.theta == pytest.approx(-math.pi / 2)
+    back = order.nodes[-9].node_position  # n1 again, on the way home
+    assert order.nodes[-9].node_id == "n1" and back is not None
+    assert back.theta == pytest.approx(math.pi)
+    station = by_id["Loading-A"].node_position
+    assert station is not None and station.theta == pytest.approx(math.pi / 2)
 
 
 def test_edges_are_the_lanes_and_their_lengths_add_up(book):
