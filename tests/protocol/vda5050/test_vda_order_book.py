@@ -104,8 +104,8 @@ def test_node_positions_come_from_the_lane_graph(book, warehouse):
     assert up is not None and up.theta == pytest.approx(math.pi / 2)
     down = by_id["L2>n2:clear"].node_position
     assert down is not None and down.theta == pytest.approx(-math.pi / 2)
-    back = order.nodes[-9].node_position  # n1 again, on the way home
-    assert order.nodes[-9].node_id == "n1" and back is not None
+    back = order.nodes[-5].node_position  # n1 again, on the way home
+    assert order.nodes[-5].node_id == "n1" and back is not None
     assert back.theta == pytest.approx(math.pi)
     station = by_id["Loading-A"].node_position
     assert station is not None and station.theta == pytest.approx(math.pi / 2)
