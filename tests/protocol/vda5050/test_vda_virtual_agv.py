@@ -9,9 +9,13 @@ from pathlib import Path
 
 from protocol.vda5050 import Outgoing, Topic, encode
 from server.core import commands as cmd
+from server.core import events as ev
 from server.core.events import Arrived, Cleared, InFront, Lifted
+from server.core.supervisor import Supervisor
 from server.vda5050 import Fault, StateTracker, Unreadable
 from server.vda5050.mqtt import MqttLink
+from warehouse.orders.missions import plan_missions
+from warehouse.orders.model import Stop, TruckOrder
 
 from .conftest import AGV  # noqa: TID252
 
@@ -78,3 +82,48 @@ async def test_virtual_agv_drives_our_orders_and_its_states_become_core_events(
     assert (final["lastNodeId"], final["lastNodeSequenceId"]) == ("Loading-A", 24)
     assert final["loads"], "the virtual AGV reports the pallet it picked"
     assert tracker.skipped == 0
+
+
+async def test_the_supervisor_core_runs_a_whole_mission_with_the_virtual_agv(
+    broker, start_agv, book, warehouse
+):
+    """The wiring the live service needs, in a loop: core outputs into the order book, the
+    vehicle's messages through the tracker into the core, until the pallet is delivered and
+    the vehicle parked in its dock."""
+    start_agv(AGV, "Dock-1", time_lapse=10.0)
+    supervisor = Supervisor(warehouse)
+    tracker = StateTracker(book)
+    inbox: asyncio.Queue[tuple[Topic, bytes]] = asyncio.Queue()
+    loop = asyncio.get_running_loop()
+    start = loop.time()
+    notices: list[object] = []
+    events: list[object] = []
+
+    async def run(outputs: list[cmd.Output]) -> None:
+        route = supervisor.route_of("agv1")
+        for output in outputs:
+            notices.append(output)
+            for message in book.command(output, route):
+                await link.publish(message)
+
+    order = TruckOrder(id="T1", truck="Truck-1", stops=[Stop(pallets={"P": 1})])
+    groups = tuple(tuple(g) for g in plan_missions(order, "T1", warehouse))
+    async with MqttLink("127.0.0.1", broker.port, lambda t, p: inbox.put_nowait((t, p))) as link:
+        await run(supervisor.handle(ev.VehicleRegistered(0.0, "agv1", "Dock-1")))
+        await run(supervisor.handle(ev.OrderAdded(0.0, "T1", groups)))
+        async with asyncio.timeout(90):
+            while not any(isinstance(n, cmd.Parked) for n in notices):
+                topic, payload = await inbox.get()
+                for event in tracker.receive(topic.subtopic, payload, loop.time() - start):
+                    assert not isinstance(event, Fault | Unreadable), event
+                    events.append(event)
+                    await run(supervisor.handle(event))  # type: ignore[arg-type]
+
+    delivered = [n for n in notices if isinstance(n, cmd.Delivered)]
+    assert [(d.mission, d.in_order) for d in delivered] == [("T1/s1/P/1", True)]
+    assert any(isinstance(n, cmd.OrderCompleted) for n in notices)
+    kinds = [type(e).__name__ for e in events]
+    assert kinds.count("Lifted") == kinds.count("Dropped") == 1
+    arrivals = [e.station for e in events if isinstance(e, Arrived)]
+    assert arrivals == ["Loading-A", "Truck-1", "Dock-1"]
+    assert book.order_ids == {"run1-1", "run1-2"}
