@@ -188,6 +188,7 @@ def start_agv(broker: Broker) -> Iterator[StartAgv]:
             "theta": warehouse.station_pose(at)[2],
             "lastNodeId": at,
             "timeLapse": time_lapse,
+            "tickRate": 20,  # steps per second of wall-clock time
         }
         assert node is not None
         process = subprocess.Popen(

@@ -44,12 +44,12 @@ async def test_virtual_agv_drives_our_orders_and_its_states_become_core_events(
     start_agv(AGV, "Dock-1", time_lapse=10.0)
     tracker = StateTracker(book)
     inbox: asyncio.Queue[tuple[Topic, bytes]] = asyncio.Queue()
-    exchange = (tmp_path / "exchange.jsonl").open("w")
+    exchange: list[str] = []  # the messages both ways, for protocol/VDA5050.md
     states: list[dict[str, object]] = []
     events: list[object] = []
 
     def note(direction: str, subtopic: str, payload: bytes) -> None:
-        exchange.write(json.dumps({direction: subtopic, "message": json.loads(payload)}) + "\n")
+        exchange.append(json.dumps({direction: subtopic, "message": json.loads(payload)}))
 
     async def send(message: Outgoing) -> None:
         await link.publish(message)
@@ -72,7 +72,7 @@ async def test_virtual_agv_drives_our_orders_and_its_states_become_core_events(
                     elif isinstance(event, Arrived):
                         (lift,) = book.command(cmd.Lift("agv1", "Loading-A"), ROUTE[2:])
                         await send(lift)
-    exchange.close()
+    (tmp_path / "exchange.jsonl").write_text("\n".join(exchange) + "\n")
 
     assert events == EXPECTED
     validator = schema("2.0.0", "state")

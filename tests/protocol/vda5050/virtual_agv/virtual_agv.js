@@ -1,7 +1,7 @@
 // One independent VDA 5050 2.0.0 vehicle for Loadmaster's tests: vda-5050-lib's AgvController
 // driving its VirtualAgvAdapter. Usage: node virtual_agv.js '<options as JSON>' with
 // {brokerUrl, interfaceName, manufacturer, serialNumber, mapId, x, y, theta, lastNodeId,
-//  timeLapse, vehicleSpeed}. Prints "READY" once connected; SIGTERM stops it cleanly, so its
+//  timeLapse, tickRate, vehicleSpeed}. Prints "READY" once connected; SIGTERM stops it cleanly, so its
 // connection goes OFFLINE (SIGKILL leaves the broker to publish its last will instead).
 "use strict";
 
@@ -28,6 +28,7 @@ async function main() {
             lastNodeId: options.lastNodeId,
         },
         timeLapse: options.timeLapse || 1,
+        tickRate: options.tickRate || 5,
         vehicleSpeed: options.vehicleSpeed || 2,
     };
     const controller = new AgvController(agvId, clientOptions, controllerOptions, adapterOptions);
