@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from datetime import UTC, datetime
+from typing import cast
 
 from pydantic import BaseModel, ValidationError
 
@@ -43,7 +44,7 @@ def decode(subtopic: str, payload: bytes) -> Message:
     if len(payload) > MAX_PAYLOAD:
         raise DecodeError(subtopic, f"payload of {len(payload)} bytes exceeds {MAX_PAYLOAD}")
     try:
-        message: Message = model.model_validate_json(payload)  # type: ignore[assignment]
+        message = cast(Message, model.model_validate_json(payload))
     except ValidationError as error:
         raise DecodeError(subtopic, _reason(error)) from None
     if not message.version.startswith("2."):

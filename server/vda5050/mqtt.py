@@ -9,7 +9,8 @@ time, and sends it to `<interface>/v2/<manufacturer>/<serial>/order|instantActio
 QoS follows the specification's recommendation: 0 for orders and instant actions (a lost one
 is covered by the next state, which shows what the vehicle has), 1 on the subscriptions so the
 vehicles' retained `connection` messages arrive. When the broker goes away the link connects
-again every `retry_s` seconds; `publish` raises `aiomqtt.MqttError` meanwhile.
+again every `retry_s` seconds; `publish` raises `aiomqtt.MqttError` meanwhile. The callbacks
+run on the link's task: an exception in one ends the link and is raised when it is closed.
 """
 
 from __future__ import annotations

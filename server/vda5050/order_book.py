@@ -121,9 +121,9 @@ class OrderBook:
             case cmd.Proceed():
                 return [self.grant(output, route, ahead)]
             case cmd.Lift():
-                return [self.load(LoadAction("lift", output.station), route)]
+                return [self.load(LoadAction("lift", output.station))]
             case cmd.Drop():
-                return [self.load(LoadAction("drop", output.station), route)]
+                return [self.load(LoadAction("drop", output.station))]
             case cmd.MissionAssigned() | cmd.Rerouted():
                 self._new_order = True
         return []
@@ -156,9 +156,8 @@ class OrderBook:
         self._in_front_placed = self._in_front_placed or ahead == 0
         return self._order(released, route)
 
-    def load(self, action: LoadAction, route: Route) -> Order:
-        """Pick or drop at the station the vehicle stands at (`route` is not shown: the
-        order ends at the station)."""
+    def load(self, action: LoadAction) -> Order:
+        """Pick or drop at the station the vehicle stands at (the order ends there)."""
         if self._lane is not None or self._end.node_id != action.station:
             raise ValueError(f"{self.vehicle} is not standing at {action.station}")
         self._actions += 1

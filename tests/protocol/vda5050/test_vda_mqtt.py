@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+from typing import TypeVar
 
 import aiomqtt
 import pytest
@@ -12,9 +13,10 @@ from protocol.vda5050 import AgvId, InstantActions, Topic
 from server.vda5050.mqtt import MqttLink
 
 AGV = AgvId("acme", "001")
+T = TypeVar("T")
 
 
-async def _next(queue: asyncio.Queue, timeout_s: float = 5.0):  # type: ignore[type-arg]
+async def _next(queue: asyncio.Queue[T], timeout_s: float = 5.0) -> T:
     return await asyncio.wait_for(queue.get(), timeout_s)
 
 
@@ -35,7 +37,7 @@ async def test_link_hears_every_vehicle_topic_and_sends_stamped_instant_actions(
         received = []
         async with asyncio.timeout(5):
             async for m in vehicle.messages:
-                received.append(json.loads(m.payload))  # type: ignore[arg-type]
+                received.append(json.loads(m.payload))
                 if len(received) == 2:
                     break
         assert [r["headerId"] for r in received] == [0, 1]

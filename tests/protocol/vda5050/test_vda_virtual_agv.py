@@ -117,7 +117,7 @@ async def test_the_supervisor_core_runs_a_whole_mission_with_the_virtual_agv(
                 for event in tracker.receive(topic.subtopic, payload, loop.time() - start):
                     assert not isinstance(event, Fault | Unreadable), event
                     events.append(event)
-                    await run(supervisor.handle(event))  # type: ignore[arg-type]
+                    await run(supervisor.handle(event))
 
     delivered = [n for n in notices if isinstance(n, cmd.Delivered)]
     assert [(d.mission, d.in_order) for d in delivered] == [("T1/s1/P/1", True)]
