@@ -52,9 +52,15 @@ def decode(subtopic: str, payload: bytes) -> Message:
     return message
 
 
-def encode(message: Message) -> bytes:
-    """Compact JSON with the specification's field names; unset optional fields left out."""
+def encode(message: Message, *, instant_actions_alias: bool = False) -> bytes:
+    """Compact JSON with the specification's field names; unset optional fields left out.
+
+    `instant_actions_alias` also writes an instantActions message's `actions` as
+    `instantActions`, the 1.1 name that vda-5050-lib 1.4 still requires in 2.0 (the schemas
+    allow extra fields, so vehicles that follow 2.0 read the same message)."""
     data = message.model_dump(mode="json", by_alias=True, exclude_none=True)
+    if instant_actions_alias and isinstance(message, InstantActions):
+        data["instantActions"] = data["actions"]
     return json.dumps(data, separators=(",", ":"), ensure_ascii=False).encode()
 
 

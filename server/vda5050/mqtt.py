@@ -56,13 +56,17 @@ class MqttLink:
         identifier: str | None = None,
         retry_s: float = 1.0,
         clock: Callable[[], datetime] = _utc_now,
+        instant_actions_alias: bool = False,
     ) -> None:
+        """`instant_actions_alias`: write instant actions under both `actions` and
+        `instantActions` (see `protocol.vda5050.encode`), for vda-5050-lib vehicles."""
         self.host, self.port, self.interface = host, port, interface
         self._on_message = on_message
         self._on_unreadable = on_unreadable or (lambda _topic, _reason: None)
         self._identifier = identifier
         self._retry_s = retry_s
         self._clock = clock
+        self._alias = instant_actions_alias
         self._headers: dict[tuple[AgvId, str], int] = {}
         self._client: aiomqtt.Client | None = None
         self._connected = asyncio.Event()
@@ -101,7 +105,9 @@ class MqttLink:
         subtopic = "order" if isinstance(message, Order) else "instantActions"
         header_id = self._headers.get((agv, subtopic), -1) + 1
         self._headers[(agv, subtopic)] = header_id
-        payload = encode(stamped(message, header_id, self._clock()))
+        payload = encode(
+            stamped(message, header_id, self._clock()), instant_actions_alias=self._alias
+        )
         await client.publish(str(Topic(self.interface, agv, subtopic)), payload, qos=0)
 
     async def _run(self) -> None:

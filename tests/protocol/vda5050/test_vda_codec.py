@@ -165,3 +165,10 @@ def test_foreign_topics_are_refused(name, reason):
 def test_vehicle_names_that_cannot_be_topic_levels_are_refused(part):
     with pytest.raises(ValueError, match="cannot be an MQTT topic level"):
         AgvId(part, "001")
+
+
+def test_instant_actions_can_also_carry_the_name_vda_5050_lib_reads():
+    message = InstantActions(manufacturer="acme", serial_number="001", actions=())
+    assert "instantActions" not in json.loads(encode(message))
+    data = json.loads(encode(message, instant_actions_alias=True))
+    assert data["instantActions"] == data["actions"] == []

@@ -90,3 +90,8 @@ def test_the_2_0_0_instant_actions_schema_has_the_action_name_erratum(book, sche
 def test_the_test_states_are_valid_too(make_state, schema, version):
     state = json.loads(make_state(1, "o", ("n1", 2), [("n2", 4)], [("a", "pick", "RUNNING")]))
     assert [e.message for e in schema(version, "state").iter_errors(state)] == []
+
+
+def test_cancel_order_with_the_vda_5050_lib_alias_is_still_valid_against_2_1_0(book, schema):
+    message = json.loads(encode(stamped(book.cancel(), 1, WHEN), instant_actions_alias=True))
+    assert [e.message for e in schema("2.1.0", "instantActions").iter_errors(message)] == []

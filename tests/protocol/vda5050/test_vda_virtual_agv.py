@@ -55,24 +55,28 @@ async def test_virtual_agv_drives_our_orders_and_its_states_become_core_events(
         await link.publish(message)
         note("sent", "order", encode(message))
 
-    async with MqttLink("127.0.0.1", broker.port, lambda t, p: inbox.put_nowait((t, p))) as link:
-        await send(book.grant(cmd.Proceed("agv1", "depart", "Dock-1", "L0", "n1"), ROUTE))
-        async with asyncio.timeout(60):
-            while not events or not isinstance(events[-1], Lifted):
-                topic, payload = await inbox.get()
-                assert topic.agv == AGV
-                note("received", topic.subtopic, payload)
-                if topic.subtopic == "state":
-                    states.append(json.loads(payload))
-                for event in tracker.receive(topic.subtopic, payload, 0):
-                    assert not isinstance(event, Fault | Unreadable), event
-                    events.append(event)
-                    if isinstance(event, InFront):
-                        await send(book.grant(*NEXT[event.node]))
-                    elif isinstance(event, Arrived):
-                        (lift,) = book.command(cmd.Lift("agv1", "Loading-A"), ROUTE[2:])
-                        await send(lift)
-    (tmp_path / "exchange.jsonl").write_text("\n".join(exchange) + "\n")
+    try:
+        async with MqttLink(
+            "127.0.0.1", broker.port, lambda t, p: inbox.put_nowait((t, p))
+        ) as link:
+            await send(book.grant(cmd.Proceed("agv1", "depart", "Dock-1", "L0", "n1"), ROUTE))
+            async with asyncio.timeout(60):
+                while not events or not isinstance(events[-1], Lifted):
+                    topic, payload = await inbox.get()
+                    assert topic.agv == AGV
+                    note("received", topic.subtopic, payload)
+                    if topic.subtopic == "state":
+                        states.append(json.loads(payload))
+                    for event in tracker.receive(topic.subtopic, payload, 0):
+                        assert not isinstance(event, Fault | Unreadable), event
+                        events.append(event)
+                        if isinstance(event, InFront):
+                            await send(book.grant(*NEXT[event.node]))
+                        elif isinstance(event, Arrived):
+                            (lift,) = book.command(cmd.Lift("agv1", "Loading-A"), ROUTE[2:])
+                            await send(lift)
+    finally:
+        (tmp_path / "exchange.jsonl").write_text("\n".join(exchange) + "\n")
 
     assert events == EXPECTED
     validator = schema("2.0.0", "state")
