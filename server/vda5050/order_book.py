@@ -172,8 +172,8 @@ class OrderBook:
         return self._order([], (), (vda,))
 
     def cancel(self) -> InstantActions:
-        """Withdraw the order: the vehicle stops at its next node. The next grant starts a new
-        order where the vehicle then reports it stands."""
+        """Withdraw the order: the vehicle stops as soon as it can. The next grant starts a
+        new order at the last node the vehicle then reports standing at (see VDA5050.md)."""
         self._actions += 1
         self._new_order, self._cancelled = True, True
         action = Action(
@@ -195,6 +195,15 @@ class OrderBook:
             return
         self._end, self._lane = issued
         self._end_seq, self._cancelled = sequence_id, False
+
+    def passed(self, sequence_id: int) -> None:
+        """The vehicle has reported everything up to this node of our orders: forget it."""
+        self.milestones = {s: m for s, m in self.milestones.items() if s > sequence_id}
+        self._issued = {s: i for s, i in self._issued.items() if s >= sequence_id}
+
+    def settled(self, action_id: str) -> LoadAction | None:
+        """The vehicle finished or failed this action of ours: forget it."""
+        return self.actions.pop(action_id, None)
 
     # --- building orders ---------------------------------------------------------------
     def _lane_to(self, node: str) -> LaneGeometry:

@@ -61,8 +61,6 @@ class StateTracker:
         self.skipped = 0
         """Messages skipped as duplicates or out of order."""
         self._last_header: dict[str, int] = {}
-        self._reported = -1  # milestones up to this sequenceId have been reported
-        self._actions_done: set[str] = set()
         self._errors: set[Error] = set()
 
     def receive(self, subtopic: str, payload: bytes, now: float) -> list[Output]:
@@ -107,10 +105,11 @@ class StateTracker:
     def _milestones(self, state: State, now: float) -> list[Output]:
         waiting = {n.sequence_id for n in state.node_states}
         out: list[Output] = []
-        for seq in sorted(s for s in self.book.milestones if s > self._reported):
+        reached = -1
+        for seq in sorted(self.book.milestones):
             if seq > state.last_node_sequence_id or seq in waiting:
                 break
-            self._reported = seq
+            reached = seq
             for kind, node in self.book.milestones[seq].marks:
                 if kind == "cleared":
                     out.append(ev.Cleared(now, self.vehicle, node))
@@ -118,20 +117,22 @@ class StateTracker:
                     out.append(ev.InFront(now, self.vehicle, node))
                 else:
                     out.append(ev.Arrived(now, self.vehicle, node))
+        if reached >= 0:
+            self.book.passed(reached)
         return out
 
     def _actions(self, state: State, now: float) -> list[Output]:
         out: list[Output] = []
         for action in state.action_states:
-            ours = self.book.actions.get(action.action_id)
-            if ours is None or action.action_id in self._actions_done:
+            if action.action_status not in ("FINISHED", "FAILED"):
+                continue
+            ours = self.book.settled(action.action_id)
+            if ours is None:
                 continue
             if action.action_status == "FINISHED":
-                self._actions_done.add(action.action_id)
                 done = ev.Lifted if ours.kind == "lift" else ev.Dropped
                 out.append(done(now, self.vehicle))
-            elif action.action_status == "FAILED":
-                self._actions_done.add(action.action_id)
+            else:
                 why = action.result_description or "no reason given"
                 verb = "pick" if ours.kind == "lift" else "drop"
                 out.append(Fault(now, self.vehicle, f"{verb} at {ours.station} failed: {why}"))

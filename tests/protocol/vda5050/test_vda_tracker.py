@@ -221,3 +221,14 @@ def test_unknown_subtopics_are_unreadable(tracker):
     )
     (out,) = tracker.receive("telemetry", b"{}", 1.0)
     assert isinstance(out, Unreadable) and out.reason == "unknown subtopic"
+
+
+def test_what_has_been_reported_is_forgotten(tracker, book, make_state):
+    """A vehicle that runs for weeks must not make each state cost more than the last."""
+    _at_loading(book, tracker, make_state)
+    assert book.milestones == {}
+    (order,) = book.command(cmd.Lift("agv1", "Loading-A"), ROUTE[2:])
+    pick = order.nodes[0].actions[0].action_id
+    finished = make_state(2, ORDER, ("Loading-A", 24), actions=[(pick, "pick", "FINISHED")])
+    assert tracker.receive("state", finished, 2.0) == [Lifted(2.0, "agv1")]
+    assert book.actions == {}
