@@ -7,6 +7,8 @@ import asyncio
 import json
 from pathlib import Path
 
+import pytest
+
 from protocol.vda5050 import Outgoing, Topic, encode
 from server.core import commands as cmd
 from server.core import events as ev
@@ -115,13 +117,16 @@ async def test_the_supervisor_core_runs_a_whole_mission_with_the_virtual_agv(
     async with MqttLink("127.0.0.1", broker.port, lambda t, p: inbox.put_nowait((t, p))) as link:
         await run(supervisor.handle(ev.VehicleRegistered(0.0, "agv1", "Dock-1")))
         await run(supervisor.handle(ev.OrderAdded(0.0, "T1", groups)))
-        async with asyncio.timeout(90):
-            while not any(isinstance(n, cmd.Parked) for n in notices):
-                topic, payload = await inbox.get()
-                for event in tracker.receive(topic.subtopic, payload, loop.time() - start):
-                    assert not isinstance(event, Fault | Unreadable), event
-                    events.append(event)
-                    await run(supervisor.handle(event))
+        try:
+            async with asyncio.timeout(90):
+                while not any(isinstance(n, cmd.Parked) for n in notices):
+                    topic, payload = await inbox.get()
+                    for event in tracker.receive(topic.subtopic, payload, loop.time() - start):
+                        assert not isinstance(event, Fault | Unreadable), event
+                        events.append(event)
+                        await run(supervisor.handle(event))
+        except TimeoutError:
+            pytest.fail(f"stalled: {_stall(events, notices, tracker)}")
 
     delivered = [n for n in notices if isinstance(n, cmd.Delivered)]
     assert [(d.mission, d.in_order) for d in delivered] == [("T1/s1/P/1", True)]
@@ -131,3 +136,19 @@ async def test_the_supervisor_core_runs_a_whole_mission_with_the_virtual_agv(
     arrivals = [e.station for e in events if isinstance(e, Arrived)]
     assert arrivals == ["Loading-A", "Truck-1", "Dock-1"]
     assert book.order_ids == {"run1-1", "run1-2"}
+
+
+def _stall(events: list[object], notices: list[object], tracker: StateTracker) -> str:
+    state = tracker.state
+    last = (
+        "no state"
+        if state is None
+        else (
+            f"{state.order_id}/{state.order_update_id} at {state.last_node_id}"
+            f"/{state.last_node_sequence_id} driving={state.driving} "
+            f"waiting={[(n.node_id, n.sequence_id) for n in state.node_states][:4]} "
+            f"actions={[(a.action_type, a.action_status) for a in state.action_states]} "
+            f"errors={[e.error_description for e in state.errors]}"
+        )
+    )
+    return f"events={events[-6:]} notices={notices[-6:]} last state: {last}"

@@ -1,8 +1,9 @@
 // One independent VDA 5050 2.0.0 vehicle for Loadmaster's tests: vda-5050-lib's AgvController
 // driving its VirtualAgvAdapter. Usage: node virtual_agv.js '<options as JSON>' with
 // {brokerUrl, interfaceName, manufacturer, serialNumber, mapId, x, y, theta, lastNodeId,
-//  timeLapse, tickRate, vehicleSpeed}. Prints "READY" once connected; SIGTERM stops it cleanly, so its
-// connection goes OFFLINE (SIGKILL leaves the broker to publish its last will instead).
+//  timeLapse, tickRate, vehicleSpeed}. Prints "READY" once it listens for orders; SIGTERM
+// stops it cleanly, so its connection goes OFFLINE (SIGKILL leaves the broker to publish its
+// last will instead).
 "use strict";
 
 const { AgvController, VirtualAgvAdapter } = require("vda-5050-lib");
@@ -32,7 +33,19 @@ async function main() {
         vehicleSpeed: options.vehicleSpeed || 2,
     };
     const controller = new AgvController(agvId, clientOptions, controllerOptions, adapterOptions);
+    // start() resolves before the controller subscribes to its order and instantActions
+    // topics (that happens once the adapter is attached), and an order published in between
+    // is lost: say READY only once it listens. _subscribeOnStarted is internal to 1.4.0,
+    // the version package-lock.json keeps.
+    const listening = new Promise(resolve => {
+        const subscribe = controller._subscribeOnStarted.bind(controller);
+        controller._subscribeOnStarted = async () => {
+            await subscribe();
+            resolve();
+        };
+    });
     await controller.start();
+    await listening;
     process.stdout.write("READY\n");
     const stop = async () => {
         await controller.stop();
