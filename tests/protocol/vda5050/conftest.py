@@ -28,19 +28,22 @@ AGV = AgvId("acme", "001")
 
 
 def load_lanes() -> Warehouse:
-    """Dock-1 (0,0) -L0- n1 (8,0) -L1- n2 (16,0) -L2- Loading-A (16,8); n1 -L3- Truck-1 (8,8)."""
+    """Dock-1 (0,0) -L0- n1 (8,0) -L1- n2 (16,0) -L2- Loading-A (16,8); n1 -L3- Truck-1 (8,8);
+    n2 -L4- Dock-2 (16,-8). Lanes of 8 m, capacity 1."""
     nodes = {
         "Dock-1": Node("Dock-1", NodeKind.DOCK, 0.0, 0.0),
         "n1": Node("n1", NodeKind.INTERSECTION, 8.0, 0.0),
         "n2": Node("n2", NodeKind.INTERSECTION, 16.0, 0.0),
         "Loading-A": Node("Loading-A", NodeKind.LOADING, 16.0, 8.0, pallet="P"),
         "Truck-1": Node("Truck-1", NodeKind.UNLOADING, 8.0, 8.0),
+        "Dock-2": Node("Dock-2", NodeKind.DOCK, 16.0, -8.0),
     }
     lanes = {
         "L0": Lane("L0", "Dock-1", "n1", ((0.0, 0.0), (8.0, 0.0))),
         "L1": Lane("L1", "n1", "n2", ((8.0, 0.0), (16.0, 0.0))),
         "L2": Lane("L2", "n2", "Loading-A", ((16.0, 0.0), (16.0, 8.0))),
         "L3": Lane("L3", "n1", "Truck-1", ((8.0, 0.0), (8.0, 8.0))),
+        "L4": Lane("L4", "n2", "Dock-2", ((16.0, 0.0), (16.0, -8.0))),
     }
     return Warehouse(nodes=nodes, lanes=lanes, name="vda-small")
 
