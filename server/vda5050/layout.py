@@ -17,7 +17,7 @@ station node at the end of an "enter" grant is `Arrived(station)`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from server.grants import EPS, LaneGeometry, Mark
 from warehouse.agv import AGV, AgvSpec
@@ -41,13 +41,23 @@ class Waypoint:
 
 @dataclass(frozen=True)
 class Layout:
-    """Waypoints of one warehouse for one kind of AGV (read-only, like the map)."""
+    """Waypoints of one warehouse for one kind of AGV (read-only, like the map; what it
+    computes for a lane is kept, since every grant shows the rest of the route again)."""
 
     warehouse: Warehouse
     agv: AgvSpec = AGV
+    _geometries: dict[tuple[str, str], LaneGeometry] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    _legs: dict[tuple[str, str], tuple[Waypoint, ...]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def geometry(self, lane: str, via: str) -> LaneGeometry:
-        return LaneGeometry.of(self.warehouse, self.agv, lane, via)
+        key = (lane, via)
+        if key not in self._geometries:
+            self._geometries[key] = LaneGeometry.of(self.warehouse, self.agv, lane, via)
+        return self._geometries[key]
 
     def node(self, node_id: str) -> Waypoint:
         """A graph node as a route's first waypoint, with no incoming edge: at a station the
@@ -108,12 +118,19 @@ class Layout:
         (what a horizon shows; marks are only given to what is released)."""
         points: list[Waypoint] = []
         for u, w in zip(path, path[1:], strict=False):
-            geometry = self.geometry(self.warehouse.lane_between(u, w).id, u)
-            lane = self.lane_points(geometry, 0.0, 0, in_front=True)
-            start = lane[-1].s if lane else 0.0
-            points += [_with_marks(p, ()) for p in lane]
-            points.append(self.lane_end(geometry, start, ()))
+            points += self._leg(self.warehouse.lane_between(u, w).id, u)
         return points
+
+    def _leg(self, lane: str, via: str) -> tuple[Waypoint, ...]:
+        """A whole lane as the front vehicle drives it, up to and including its end node."""
+        key = (lane, via)
+        if key not in self._legs:
+            geometry = self.geometry(lane, via)
+            points = self.lane_points(geometry, 0.0, 0, in_front=True)
+            start = points[-1].s if points else 0.0
+            end = self.lane_end(geometry, start, ())
+            self._legs[key] = (*(_with_marks(p, ()) for p in points), end)
+        return self._legs[key]
 
 
 def _with_marks(point: Waypoint, marks: tuple[Mark, ...]) -> Waypoint:
