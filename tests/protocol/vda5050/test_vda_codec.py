@@ -172,3 +172,10 @@ def test_instant_actions_can_also_carry_the_name_vda_5050_lib_reads():
     assert "instantActions" not in json.loads(encode(message))
     data = json.loads(encode(message, instant_actions_alias=True))
     assert data["instantActions"] == data["actions"] == []
+
+
+def test_a_boolean_is_not_a_number():
+    position = {"x": True, "y": 0, "theta": 0, "mapId": "hall", "positionInitialized": True}
+    payload = json.dumps({**HEADER, "agvPosition": position}).encode()
+    with pytest.raises(DecodeError, match="agvPosition.x: Input should be a valid number"):
+        decode("visualization", payload)
