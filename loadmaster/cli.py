@@ -94,6 +94,11 @@ def _parser() -> argparse.ArgumentParser:
         help="serve a non-loopback --host without an api token (anyone may post and delete)",
     )
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
+    p.add_argument(
+        "--mqtt", metavar="HOST:PORT", help="an MQTT broker where VDA 5050 vehicles join too"
+    )
+    p.add_argument("--vda-interface", default="uagv", help="VDA 5050 topic prefix")
+    p.add_argument("--map-id", help="the mapId in VDA 5050 messages (default: the map's stem)")
     _lanes(p)
 
     p = sub.add_parser("agent", help="run one vehicle agent driving a pymunk AGV")

@@ -25,6 +25,7 @@ from server.credentials import (
 )
 from server.runtime import Service, ServiceSettings, open_log
 from server.store import Store
+from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 
 
@@ -37,6 +38,7 @@ def credentials_from(args: argparse.Namespace) -> Credentials:
 
 
 def settings_from(args: argparse.Namespace, credentials: Credentials) -> ServiceSettings:
+    mqtt = broker_address(args.mqtt) if args.mqtt else None
     return ServiceSettings(
         speed=args.speed,
         planner=args.planner,
@@ -44,7 +46,18 @@ def settings_from(args: argparse.Namespace, credentials: Credentials) -> Service
         seed=args.seed,
         vehicle_token=credentials.vehicle_token,
         api_token=credentials.api_token,
+        adapters=("goto", "vda5050") if mqtt else ("goto",),
+        mqtt=mqtt,
+        vda_interface=args.vda_interface,
+        map_id=args.map_id,
     )
+
+
+def broker_address(text: str) -> tuple[str, int]:
+    host, sep, port = text.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError("--mqtt", f"broker address {text!r} is not HOST:PORT")
+    return host.strip("[]"), int(port)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -59,6 +59,9 @@ class ServiceSettings:
     recovery_grace_s: float = 15.0
     stop_on_overlap: bool = True  # halt the whole fleet when two reported footprints overlap
     adapters: tuple[str, ...] = ("goto",)
+    mqtt: tuple[str, int] | None = None  # the broker VDA 5050 vehicles use (adapter vda5050)
+    vda_interface: str = "uagv"
+    map_id: str | None = None  # the mapId in VDA 5050 messages (default: the map's name)
 
 
 @dataclass
@@ -125,6 +128,8 @@ class Service:
 
     # --- lifecycle -------------------------------------------------------------------------
     async def start(self) -> None:
+        for adapter in self.adapters:
+            await adapter.start()
         self._tasks = [
             asyncio.create_task(self._timer_loop(), name="supervisor-timers"),
             asyncio.create_task(self._housekeeping_loop(), name="supervisor-housekeeping"),
@@ -137,6 +142,8 @@ class Service:
             task.cancel()
         await asyncio.gather(*self._tasks, return_exceptions=True)
         self._tasks = []
+        for adapter in self.adapters:
+            await adapter.stop()
         self.store.save_clock(self.now())
         self.store.close()
 
@@ -349,7 +356,18 @@ class Service:
     @property
     def collisions(self) -> int:
         """Wall contacts the vehicles report (their physics sees only walls)."""
-        return self.goto.wall_contacts
+        return sum(adapter.wall_contacts for adapter in self.adapters)
+
+    def linked(self, vehicle: str) -> bool:
+        return any(adapter.is_linked(vehicle) for adapter in self.adapters)
+
+    @property
+    def known_vehicles(self) -> set[str]:
+        """Vehicles in the core and those connected but not registered yet."""
+        known = set(self.core.vehicles)
+        for adapter in self.adapters:
+            known |= adapter.known
+        return known
 
     @property
     def wall_s(self) -> float:

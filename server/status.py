@@ -54,12 +54,12 @@ def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:
     held = service.lanes_of(vehicle)
     record = core.vehicles.get(vehicle)
     pose = service.poses.get(vehicle)
-    link = service.goto.states.get(vehicle)
+
     return {
         "id": vehicle,
         "dock": service.docks.owners.get(vehicle),
         "registered": record is not None,
-        "connected": link is not None and link.link is not None,
+        "connected": service.linked(vehicle),
         "lost": vehicle in service.lost,
         "pose": None
         if pose is None
@@ -87,7 +87,7 @@ def _position(position: Position) -> dict[str, Any]:
 
 
 def vehicle_ids(service: Service) -> list[str]:
-    return sorted(set(service.core.vehicles) | set(service.goto.states))
+    return sorted(service.known_vehicles)
 
 
 def order_view(service: Service, order_id: str) -> dict[str, Any]:

@@ -2,7 +2,8 @@
 
 An adapter turns the core's outputs for its vehicles into that kind's messages, and the
 messages into core events (through the service's `feed`). The GoTo line protocol over TCP is
-`goto`; each adapter owns the vehicles that connected through it. Everything shared by all
+`goto`, VDA 5050 over MQTT is `vda5050`; each adapter owns the vehicles that connected
+through it. Everything shared by all
 kinds (the core, docks, poses, the safety monitor, lost vehicles, halts) stays in the service.
 """
 
@@ -12,6 +13,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Protocol
 
 from server.adapters.goto import GoToLinks
+from server.adapters.vda5050 import VdaVehicles
 from server.core import commands as cmd
 from server.releases import HeldLane
 
@@ -21,6 +23,12 @@ if TYPE_CHECKING:
 
 class VehicleAdapter(Protocol):
     name: str
+
+    async def start(self) -> None:
+        """Open what the adapter talks through (a broker connection); the service's start."""
+        ...
+
+    async def stop(self) -> None: ...
 
     def owns(self, vehicle: str) -> bool:
         """The vehicle connected through this adapter (now or last time)."""
@@ -33,6 +41,16 @@ class VehicleAdapter(Protocol):
     @property
     def linked_count(self) -> int:
         """How many of its vehicles are connected."""
+        ...
+
+    @property
+    def known(self) -> set[str]:
+        """Every vehicle it has heard of, registered with the core or not."""
+        ...
+
+    @property
+    def wall_contacts(self) -> int:
+        """Wall contacts its vehicles report."""
         ...
 
     def execute(self, output: cmd.Output) -> None:
@@ -64,7 +82,10 @@ class VehicleAdapter(Protocol):
         ...
 
 
-ADAPTERS: dict[str, Callable[[Service], VehicleAdapter]] = {"goto": GoToLinks}
+ADAPTERS: dict[str, Callable[[Service], VehicleAdapter]] = {
+    "goto": GoToLinks,
+    "vda5050": VdaVehicles,
+}
 """Adapter name -> factory; `ServiceSettings.adapters` names the ones a service runs."""
 
 

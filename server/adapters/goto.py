@@ -83,6 +83,12 @@ class GoToLinks:
         self.states: dict[str, LinkState] = {}
 
     # --- the adapter interface -------------------------------------------------------------
+    async def start(self) -> None:
+        pass  # the TCP server (server.fleet) is started beside the service
+
+    async def stop(self) -> None:
+        pass
+
     def owns(self, vehicle: str) -> bool:
         return vehicle in self.states
 
@@ -93,6 +99,10 @@ class GoToLinks:
     @property
     def linked_count(self) -> int:
         return sum(1 for s in self.states.values() if s.link is not None)
+
+    @property
+    def known(self) -> set[str]:
+        return set(self.states)
 
     def execute(self, output: cmd.Output) -> None:
         match output:
