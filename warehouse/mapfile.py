@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from warehouse.floorplan import Floorplan
+from warehouse.geometry_errors import geometry_errors
 from warehouse.lanegraph import build_warehouse
 from warehouse.mif import read_floorplan
 from warehouse.model import Warehouse
@@ -26,7 +27,8 @@ class MapBundle:
 
 
 def load_map(path: Path) -> MapBundle:
-    """The map at `path`; raises `MapError` (naming the file) if it cannot be used."""
+    """The map at `path`; raises `MapError` (naming the file) if it cannot be used, also when
+    GEOS fails on its geometry while the lane graph is built."""
     resolved = Path(path).resolve()
     try:
         mtime = resolved.stat().st_mtime_ns
@@ -40,5 +42,6 @@ def _load(resolved: Path, mtime_ns: int, shown: str) -> MapBundle:
     del mtime_ns  # part of the cache key only
     started = time.perf_counter()
     floorplan = read_floorplan(Path(shown))
-    warehouse = build_warehouse(floorplan)
+    with geometry_errors(shown):
+        warehouse = build_warehouse(floorplan)
     return MapBundle(floorplan, warehouse, resolved, time.perf_counter() - started)

@@ -10,7 +10,10 @@ the objects. Two conventions are recognised by their columns (see maps/README.md
   a column `name` and an optional column `pallet`.
 
 Every problem becomes a `MapError` naming the file and, where known, the object number
-(1-based, equal to the MID row). GDAL messages and warnings never reach stderr.
+(1-based, equal to the MID row). GDAL messages and warnings never reach stderr. Coordinates
+must be finite and within MAX_COORDINATE_M of the origin, and the drawing may span at most
+MAX_EXTENT_M, before any geometry operation runs (GEOS fails on infinities, and a huge plan
+would make the lane-graph builder run out of memory).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
+import numpy as np
 import pyogrio.raw
 import shapely
 from shapely import affinity
@@ -31,10 +35,19 @@ from shapely.geometry.base import BaseGeometry
 
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
+from warehouse.geometry_errors import geometry_errors
 from warehouse.model import NodeKind
 
 WALL_LINE_HALF_THICKNESS_M = 0.05
 """A wall drawn as a Line/Pline has no thickness; we give it 10 cm."""
+
+MAX_COORDINATE_M = 1e6
+"""Largest |x| or |y| in metres. Doubles at 1e6 resolve 1.2e-10 m, finer than the 1e-9 m
+tolerances of the lane-graph builder; at 1e7 (a UTM northing) they resolve only 1.9e-9 m."""
+
+MAX_EXTENT_M = 2000.0
+"""Largest width or height of the drawing in metres. The biggest warehouse buildings are about
+1 km long; building the lane graph of an empty 1 km hall takes about 8 s, of a 3 km one 32 s."""
 
 _NIST_STATION = re.compile(r"^(loading|truck|dock)-(.+)$", re.IGNORECASE)
 _NIST_KIND = {"loading": NodeKind.LOADING, "truck": NodeKind.UNLOADING, "dock": NodeKind.DOCK}
@@ -56,18 +69,19 @@ def read_floorplan(path: Path) -> Floorplan:
     meta, geometries, rows = _read_raw(path)
     scale = _unit_scale(meta.get("crs"), where)
     columns = [normalise(c).casefold() for c in meta["fields"]]
-    geoms = [_scaled(shapely.from_wkb(g) if g is not None else None, scale) for g in geometries]
-    if "kind" in columns:
-        objects = _our_objects(columns, rows, geoms, where)
-    elif "description" in columns and "name" in columns:
-        objects = _nist_objects(columns, rows, geoms, where)
-    else:
-        raise MapError(
-            where,
-            "not a floorplan: needs a column 'kind' (our convention) or columns "
-            "'Description' and 'Name' (NIST World Generator), see maps/README.md",
-        )
-    return _assemble(where, *objects)
+    geoms = _geometries(geometries, scale, where)
+    with geometry_errors(where):
+        if "kind" in columns:
+            objects = _our_objects(columns, rows, geoms, where)
+        elif "description" in columns and "name" in columns:
+            objects = _nist_objects(columns, rows, geoms, where)
+        else:
+            raise MapError(
+                where,
+                "not a floorplan: needs a column 'kind' (our convention) or columns "
+                "'Description' and 'Name' (NIST World Generator), see maps/README.md",
+            )
+        return _assemble(where, *objects)
 
 
 # --- GDAL --------------------------------------------------------------------------------
@@ -183,14 +197,76 @@ def _unit_scale(crs: str | None, where: str) -> float:
         elif depth == 1 and crs.startswith("UNIT[", i):
             found = _TOP_UNIT.match(crs, i)
             if found:
-                return float(found.group(2))
+                return _positive_scale(found.group(1), found.group(2), where)
     return 1.0
 
 
-def _scaled(geom: BaseGeometry | None, scale: float) -> BaseGeometry | None:
-    if geom is None or scale == 1.0:
-        return geom
-    return affinity.scale(geom, scale, scale, origin=(0, 0))
+def _positive_scale(unit: str, text: str, where: str) -> float:
+    try:
+        scale = float(text)
+    except ValueError:
+        scale = float("nan")
+    if not (np.isfinite(scale) and scale > 0):
+        raise MapError(where, f"unit {unit!r} has no usable size in metres ({text})")
+    return scale
+
+
+# --- coordinates -------------------------------------------------------------------------
+def _geometries(
+    wkbs: Sequence[bytes | None], scale: float, where: str
+) -> list[BaseGeometry | None]:
+    """Each object's geometry in metres, its coordinates checked before any GEOS operation."""
+    geoms: list[BaseGeometry | None] = []
+    for number, wkb in enumerate(wkbs, start=1):
+        if wkb is None:
+            geoms.append(None)
+            continue
+        # NaN coordinates make GEOS's decoder warn; they are refused just below.
+        with geometry_errors(f"{where}, object {number}"), np.errstate(invalid="ignore"):
+            geom = shapely.from_wkb(wkb)
+        _check_coordinates(shapely.get_coordinates(geom), scale, f"{where}, object {number}")
+        geoms.append(geom if scale == 1.0 else affinity.scale(geom, scale, scale, origin=(0, 0)))
+    _check_extent(geoms, where)
+    return geoms
+
+
+def _check_coordinates(coords: np.ndarray, scale: float, where: str) -> None:
+    """Refuse infinities, NaN (GDAL reads `inf`, `nan` and 400-digit numbers as such) and
+    coordinates beyond MAX_COORDINATE_M, in file units before scaling so nothing overflows."""
+    finite = np.isfinite(coords).all(axis=1)
+    if not finite.all():
+        x, y = coords[int(np.argmin(finite))]
+        raise MapError(where, f"vertex ({x:g}, {y:g}) is not a finite number")
+    largest = np.abs(coords).max(axis=1, initial=0.0)
+    beyond = largest > MAX_COORDINATE_M / scale
+    if beyond.any():
+        index = int(np.argmax(beyond))
+        x, y = coords[index]
+        raise MapError(
+            where,
+            f"vertex ({x:g}, {y:g}) reaches {largest[index] * scale:.3g} m, beyond the "
+            f"{MAX_COORDINATE_M:g} m allowed from the origin (see maps/README.md)",
+        )
+
+
+def _check_extent(geoms: list[BaseGeometry | None], where: str) -> None:
+    """The whole drawing fits MAX_EXTENT_M in x and in y; the error names the two objects
+    farthest apart."""
+    drawn = [(n, g) for n, g in enumerate(geoms, start=1) if g is not None and not g.is_empty]
+    if not drawn:
+        return
+    bounds = np.array([g.bounds for _, g in drawn])
+    for axis in (0, 1):
+        low, high = int(np.argmin(bounds[:, axis])), int(np.argmax(bounds[:, axis + 2]))
+        span = bounds[high, axis + 2] - bounds[low, axis]
+        if span > MAX_EXTENT_M:
+            first, last = sorted((drawn[low][0], drawn[high][0]))
+            which = f"object {first} spans" if first == last else f"objects {first} and {last} span"
+            raise MapError(
+                where,
+                f"{which} {span:.6g} m in {'xy'[axis]}; a floorplan may span at most "
+                f"{MAX_EXTENT_M:g} m (see maps/README.md)",
+            )
 
 
 # --- the two conventions -----------------------------------------------------------------
