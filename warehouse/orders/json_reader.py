@@ -1,7 +1,9 @@
 """Read a truck order from JSON text (file or REST body) with the same checks as the XML reader.
 
-Standard `json` with two guards: a duplicate key in one object is an error (not "last one
-wins", which would silently drop pallets), and nesting too deep to decode is reported as such.
+Standard `json` with three guards: a duplicate key in one object is an error (not "last one
+wins", which would silently drop pallets), nesting too deep to decode is reported as such, and
+an integer too long to be any count is bounded before Python converts it (int() refuses more
+than 4300 digits with a bare ValueError), so validation reports it at its JSON path.
 """
 
 from __future__ import annotations
@@ -13,6 +15,16 @@ from warehouse.errors import OrderError
 from warehouse.orders.model import MAX_BYTES, TruckOrder
 from warehouse.orders.source import SourcedOrder, json_source
 from warehouse.orders.validation import order_from_data
+
+MAX_INTEGER_DIGITS = 20
+"""An integer literal with more digits is read as +-10**20: beyond every bound the order model
+checks (a count is at most MAX_PALLETS), so it is refused with the path and the model's words."""
+
+
+def _integer(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INTEGER_DIGITS:
+        return -(10**MAX_INTEGER_DIGITS) if text.startswith("-") else 10**MAX_INTEGER_DIGITS
+    return int(text)
 
 
 class _DuplicateKey(ValueError):
@@ -32,12 +44,14 @@ def _decode(data: bytes | str, source: str) -> object:
     if len(data) > MAX_BYTES:
         raise OrderError(source, f"the document has {len(data)} bytes, at most {MAX_BYTES}")
     try:
-        return json.loads(data, object_pairs_hook=_no_duplicates)
+        return json.loads(data, object_pairs_hook=_no_duplicates, parse_int=_integer)
     except json.JSONDecodeError as error:
         where = f"{source}:{error.lineno}"
         raise OrderError(where, f"not valid JSON (column {error.colno}): {error.msg}") from None
     except _DuplicateKey as error:
-        raise OrderError(source, f"duplicate key {error.args[0]!r} in one JSON object") from None
+        key = error.args[0]
+        shown = repr(key[:40]) + ("..." if len(key) > 40 else "")
+        raise OrderError(source, f"duplicate key {shown} in one JSON object") from None
     except UnicodeDecodeError as error:
         raise OrderError(source, f"not valid JSON text: {error.reason}") from None
     except RecursionError:

@@ -3,6 +3,7 @@ point at the file and line, or the JSON path, the user has to fix."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -42,16 +43,28 @@ class SourcedOrder:
     source: OrderSource
 
 
+_KEY_SHOWN = 40
+"""Longest key shown in a path; a longer one is cut, so an error stays one short line."""
+
+
 def json_path(loc: tuple[int | str, ...]) -> str:
     """A pydantic error location as a JSON path: ("stops", 1, "pallets", "A") -> stops[1].pallets.A
-    (indices are 0-based, as in JSON)."""
+    (indices are 0-based, as in JSON). A key that is long or holds spaces, dots, brackets,
+    quotes or unprintable characters is shown quoted and escaped: stops[0].pallets["A\\n"]."""
     path = ""
     for part in loc:
         if isinstance(part, int):
             path += f"[{part}]"
+        elif _plain(part):
+            path += f".{part}" if path else part
         else:
-            path += f".{part}" if path else str(part)
+            cut = "..." if len(part) > _KEY_SHOWN else ""
+            path += f"[{json.dumps(part[:_KEY_SHOWN])}{cut}]"
     return path or "(top level)"
+
+
+def _plain(key: str) -> bool:
+    return 0 < len(key) <= _KEY_SHOWN and key.isprintable() and not any(c in key for c in ' .[]"')
 
 
 def json_source(order: TruckOrder, source: str) -> OrderSource:

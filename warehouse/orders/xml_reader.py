@@ -140,16 +140,19 @@ class _OrderHandler(ContentHandler):
         stop.lines[pallet] = self.line
 
     def _count(self, value: str) -> int:
+        """The count attribute; its digits are bounded before int(), which refuses more than
+        4300 of them (leading zeros included) with a bare ValueError."""
         text = value.strip()
+        shown = repr(text[:20]) + ("..." if len(text) > 20 else "")
         if not _DIGITS.fullmatch(text):
-            raise self.error(f"count {text!r}: count must be a positive integer")
+            raise self.error(f"count {shown}: count must be a positive integer")
         digits = text.lstrip("0")
         if len(digits) > len(str(MAX_PALLETS)):
-            raise self.error(f"count {text!r}: count must be at most {MAX_PALLETS}")
-        count = int(text)
+            raise self.error(f"count {shown}: count must be at most {MAX_PALLETS}")
+        count = int(digits or "0")
         problem = count_problem(count)
         if problem is not None:
-            raise self.error(f"count {text!r}: {problem}")
+            raise self.error(f"count {shown}: {problem}")
         return count
 
     # --- result ----------------------------------------------------------------------------
