@@ -359,14 +359,29 @@ def _area(geom: BaseGeometry, number: int, where: str) -> BaseGeometry:
         raise MapError(
             f"{where}, object {number}", f"the floor must be a Region, not {geom.geom_type}"
         )
-    return shapely.make_valid(geom)
+    areas, _collapsed = _valid_parts(geom)
+    if not areas:
+        raise MapError(f"{where}, object {number}", "the floor Region has no area")
+    return shapely.union_all(areas)
 
 
 def _solid(geom: BaseGeometry) -> BaseGeometry:
-    """Areas as they are, lines and points as thin walls."""
-    if geom.geom_type in ("Polygon", "MultiPolygon"):
-        return shapely.make_valid(geom)
-    return geom.buffer(WALL_LINE_HALF_THICKNESS_M, cap_style="square", join_style="mitre")
+    """Areas as they are, lines and points (also what is left of a collapsed ring) as thin
+    walls, so a wall drawn as a flat Region still blocks."""
+    areas, rest = _valid_parts(geom)
+    walls = [
+        part.buffer(WALL_LINE_HALF_THICKNESS_M, cap_style="square", join_style="mitre")
+        for part in rest
+    ]
+    return shapely.union_all(areas + walls)
+
+
+def _valid_parts(geom: BaseGeometry) -> tuple[list[BaseGeometry], list[BaseGeometry]]:
+    """`make_valid` split into areas and the rest: it keeps the parts of a self-touching or
+    collapsed ring as lines and points, and the builder needs a floor of polygons only."""
+    parts = list(shapely.get_parts(shapely.make_valid(geom)))
+    areas = [part for part in parts if part.geom_type in ("Polygon", "MultiPolygon")]
+    return areas, [part for part in parts if part.geom_type not in ("Polygon", "MultiPolygon")]
 
 
 def _assemble(
