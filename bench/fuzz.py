@@ -50,12 +50,16 @@ SESSION_LINES = 20
 
 @dataclass
 class Tally:
-    """Outcomes of one kind of input; `examples` keeps the first few tracebacks."""
+    """Outcomes of one kind of input; `examples` keeps the first few tracebacks. A refusal
+    whose message holds a line break or another unprintable character is counted apart too:
+    the CLI promises one readable line."""
 
     accepted: int = 0
     refused: int = 0
     tracebacks: int = 0
+    unprintable: int = 0
     examples: list[dict[str, object]] = field(default_factory=list)
+    unprintable_examples: list[dict[str, object]] = field(default_factory=list)
     slowest: tuple[float, str] = (0.0, "")
 
     def run(
@@ -67,25 +71,32 @@ class Tally:
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
                 action(*args)
-        except documented:
+        except documented as error:
             self.refused += 1
+            if not str(error).isprintable():
+                self.unprintable += 1
+                self._keep(self.unprintable_examples, case, how, error)
         except Exception as error:  # what this benchmark counts
             self.tracebacks += 1
-            if len(self.examples) < EXAMPLES_KEPT:
-                where = traceback.extract_tb(error.__traceback__)[-1]
-                self.examples.append(
-                    {
-                        "case": case,
-                        "input": how,
-                        "error": f"{type(error).__name__}: {str(error)[:300]}",
-                        "at": f"{where.filename}:{where.lineno}",
-                    }
-                )
+            self._keep(self.examples, case, how, error)
         else:
             self.accepted += 1
         elapsed = time.perf_counter() - started
         if elapsed > self.slowest[0]:
             self.slowest = (elapsed, f"{case}: {how}"[:300])
+
+    @staticmethod
+    def _keep(examples: list[dict[str, object]], case: str, how: str, error: Exception) -> None:
+        if len(examples) < EXAMPLES_KEPT:
+            where = traceback.extract_tb(error.__traceback__)[-1]
+            examples.append(
+                {
+                    "case": case,
+                    "input": how,
+                    "error": f"{type(error).__name__}: {str(error)[:300]!r}",
+                    "at": f"{where.filename}:{where.lineno}",
+                }
+            )
 
     def report(self) -> dict[str, object]:
         return {
@@ -94,6 +105,8 @@ class Tally:
             "refused": self.refused,
             "tracebacks": self.tracebacks,
             "examples": self.examples,
+            "unprintable_refusals": self.unprintable,
+            "unprintable_examples": self.unprintable_examples,
             "slowest_s": round(self.slowest[0], 3),
             "slowest_case": self.slowest[1],
         }

@@ -22,4 +22,4 @@ def geometry_errors(where: str) -> Iterator[None]:
     try:
         yield
     except GEOSException as error:
-        raise MapError(where, f"geometry GEOS cannot process ({error})") from None
+        raise MapError(where, f"geometry GEOS cannot process ({str(error).strip()})") from None

@@ -120,7 +120,7 @@ def _read_raw(path: Path) -> tuple[dict, Sequence[bytes | None], list[list[objec
         except Exception as error:  # GDAL reports through many exception types
             raise MapError(where, _gdal_reason(error, path)) from None
     if messages:
-        raise MapError(where, f"GDAL: {messages[0]}")
+        raise MapError(where, f"GDAL: {messages[0].strip()}")
     if geometries is None:
         raise MapError(where, "has no geometry")
     count = len(geometries)

@@ -57,7 +57,7 @@ def test_damaged_file_reads_or_gives_a_map_error(
         try:
             read_floorplan(path)
         except MapError as error:
-            assert str(path) in str(error)
+            assert str(path) in str(error) and str(error).isprintable()
 
 
 @settings(max_examples=12, deadline=None)
@@ -72,4 +72,4 @@ def test_damaged_map_builds_and_reports_or_gives_a_map_error(
         try:
             quality_report(load_map(path))
         except MapError as error:
-            assert str(path) in str(error)
+            assert str(path) in str(error) and str(error).isprintable()

@@ -32,7 +32,7 @@ def test_damaged_xml_order_reads_and_plans_or_gives_an_order_error(
         plan_missions(sourced.order, "o", WAREHOUSE, sourced.source)
     except OrderError as error:
         assert error.where.startswith("o.xml")
-        assert "\n" not in str(error)
+        assert str(error).isprintable()
 
 
 @FEW
@@ -46,4 +46,4 @@ def test_damaged_json_order_reads_and_plans_or_gives_an_order_error(
         plan_missions(sourced.order, "o", WAREHOUSE, sourced.source)
     except OrderError as error:
         assert error.where.startswith("o.json")
-        assert "\n" not in str(error)
+        assert str(error).isprintable()
