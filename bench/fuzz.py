@@ -2,8 +2,9 @@
 
 Run `python -m bench.fuzz [--lines 100000] [--files 10000] [--seed 0]`; prints one JSON object
 with, per kind of input, how many were accepted, refused with the documented error, and gave
-anything else (a traceback, counted also for a warning), a few failing inputs, the slowest case
-and the wall time. Target: 0 tracebacks. The documented errors:
+anything else (a traceback, counted also for a warning), a few failing inputs, refusals whose
+message is not one printable line, the slowest case and the wall time. Target: 0 tracebacks.
+The documented errors:
 
 - protocol lines: `ProtocolError` from `protocol.decode`, and from `encode` of what it decoded;
 - protocol sessions (the lines in groups of 20, cut into random chunks, into a SupervisorSide or
