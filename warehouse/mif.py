@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 import pyogrio.raw
 import shapely
-from shapely import affinity
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.errors import MapError
@@ -44,6 +43,11 @@ WALL_LINE_HALF_THICKNESS_M = 0.05
 MAX_COORDINATE_M = 1e6
 """Largest |x| or |y| in metres. Doubles at 1e6 resolve 1.2e-10 m, finer than the 1e-9 m
 tolerances of the lane-graph builder; at 1e7 (a UTM northing) they resolve only 1.9e-9 m."""
+
+GRID_PER_M = 1_000_000
+"""Coordinates are rounded to 1/GRID_PER_M m (a micrometre), far finer than any drawing:
+vertices closer than that coincide exactly, so no distance between two of them is a denormal
+such as 4.9e-324 (which made GEOS divide by zero). Decimals of up to 6 places stay as read."""
 
 MAX_EXTENT_M = 2000.0
 """Largest width or height of the drawing in metres. The biggest warehouse buildings are about
@@ -225,7 +229,9 @@ def _geometries(
         with geometry_errors(f"{where}, object {number}"), np.errstate(invalid="ignore"):
             geom = shapely.from_wkb(wkb)
         _check_coordinates(shapely.get_coordinates(geom), scale, f"{where}, object {number}")
-        geoms.append(geom if scale == 1.0 else affinity.scale(geom, scale, scale, origin=(0, 0)))
+        geoms.append(
+            shapely.transform(geom, lambda xy: np.round(xy * scale * GRID_PER_M) / GRID_PER_M)
+        )
     _check_extent(geoms, where)
     return geoms
 

@@ -97,3 +97,11 @@ def test_loadmaster_map_exits_2_with_one_line_for_an_infinite_vertex(
     assert main(["map", str(narrow_with(tmp_path, "inf 0"))]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "object 1: vertex (inf, 0) is not a finite number" in err
+
+
+def test_coordinates_are_rounded_to_micrometres(tmp_path: Path) -> None:
+    """A denormal offset such as 4.9e-324 made GEOS divide by zero; now it is 0."""
+    plan = read_floorplan(hall_in(tmp_path, "m", 4.9e-324, 20.0000004))
+    assert plan.floor.bounds == (0.0, 0.0, 20.0, 10.0)
+    plan = read_floorplan(hall_in(tmp_path, "ft", 0, 20 / 0.3048))
+    assert plan.floor.bounds == (0.0, 0.0, 20.0, 3.048)
