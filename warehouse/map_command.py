@@ -1,6 +1,7 @@
 """`loadmaster map`: build a floorplan's lane graph, print its quality figures, write pictures.
 
-Bad input raises `MapError`; `loadmaster.cli` turns it into exit status 2 and one line.
+Bad input raises `MapError`, also when GEOS fails on the map's geometry while the figures are
+measured; `loadmaster.cli` turns it into exit status 2 and one line.
 """
 
 from __future__ import annotations
@@ -11,13 +12,15 @@ from pathlib import Path
 from typing import Any
 
 from warehouse.errors import MapError
+from warehouse.geometry_errors import geometry_errors
 from warehouse.mapfile import load_map
 from warehouse.quality import quality_report
 
 
 def run(args: argparse.Namespace) -> int:
     bundle = load_map(args.map)
-    report = quality_report(bundle)
+    with geometry_errors(str(args.map)):
+        report = quality_report(bundle)
     if args.png is not None:
         from warehouse.render import render_png
 

@@ -1,5 +1,6 @@
-"""Coordinates a floorplan may use: finite, within 1e6 m of the origin, a drawing at most 2 km
-across; anything else is a MapError naming the file and the object, never a GEOS traceback."""
+"""Bad map input never gives a traceback. Coordinates must be finite, within 1e6 m of the
+origin, the drawing at most 2 km across (else a MapError naming the file and the object); a GEOS
+failure while a map is read, built or measured is a MapError naming the file."""
 
 from __future__ import annotations
 
@@ -105,3 +106,17 @@ def test_coordinates_are_rounded_to_micrometres(tmp_path: Path) -> None:
     assert plan.floor.bounds == (0.0, 0.0, 20.0, 10.0)
     plan = read_floorplan(hall_in(tmp_path, "ft", 0, 20 / 0.3048))
     assert plan.floor.bounds == (0.0, 0.0, 20.0, 3.048)
+
+
+def test_loadmaster_map_turns_a_geos_failure_in_the_figures_into_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def fails(bundle: object) -> None:
+        raise GEOSException("TopologyException: side location conflict\n")
+
+    monkeypatch.setattr("warehouse.map_command.quality_report", fails)
+    assert main(["map", str(MAPS / "vmac2011.mif")]) == 2
+    err = capsys.readouterr().err
+    assert err.endswith(
+        "vmac2011.mif: geometry GEOS cannot process (TopologyException: side location conflict)\n"
+    )
