@@ -46,7 +46,7 @@ def written(folder: Path, mutant: MapMutant) -> Path:
     return mif
 
 
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(st.randoms(use_true_random=False), st.sampled_from(SOURCES))
 def test_damaged_file_reads_or_gives_a_map_error(
     rng: random.Random, source: tuple[str, bytes, bytes | None]
@@ -60,7 +60,7 @@ def test_damaged_file_reads_or_gives_a_map_error(
             assert str(path) in str(error) and str(error).isprintable()
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(st.randoms(use_true_random=False), st.sampled_from(OURS))
 def test_damaged_map_builds_and_reports_or_gives_a_map_error(
     rng: random.Random, source: tuple[str, bytes, bytes | None]
