@@ -15,12 +15,15 @@ The documented errors:
   `loadmaster orders` does, `plan_file` against the vmac2011 map.
 
 Case i of a kind draws from `random.Random(f"{seed}:{kind}:{i}")`, so a failing case replays
-alone. Memory is capped (--memory-gb) so a runaway input fails as MemoryError, not the machine.
+alone: `python -m bench.fuzz --seed 0 --replay "map 2880"` runs it and shows any traceback in
+full (session n takes lines 20n to 20n + 19). Memory is capped (--memory-gb) so a runaway
+input fails as MemoryError, not the machine.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import random
 import resource
@@ -36,6 +39,7 @@ from typing import Any
 from bench import mutations
 from protocol import ProtocolError, SupervisorSide, VehicleSide, decode, encode
 from warehouse.errors import MapError, OrderError
+from warehouse.geometry_errors import geometry_errors
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.orders import parse_order_xml
@@ -64,7 +68,12 @@ class Tally:
     slowest: tuple[float, str] = (0.0, "")
 
     def run(
-        self, case: str, how: str, documented: type, action: Callable[..., object], *args: Any
+        self,
+        case: str,
+        how: str,
+        documented: type[Exception],
+        action: Callable[..., object],
+        *args: Any,
     ) -> None:
         """`action(*args)`, counted by outcome; a warning counts as a traceback, as in tests."""
         started = time.perf_counter()
@@ -145,20 +154,26 @@ def _session(rng: random.Random, lines: list[bytes]) -> None:
         decode(sent)
 
 
+def line_case(seed: int, index: int) -> bytes:
+    return mutations.protocol_line(random.Random(f"{seed}:line:{index}")).data
+
+
+def session_case(seed: int, index: int) -> tuple[random.Random, list[bytes]]:
+    """Session `index` gets lines SESSION_LINES * index onwards."""
+    first = SESSION_LINES * index
+    lines = [line_case(seed, i) for i in range(first, first + SESSION_LINES)]
+    return random.Random(f"{seed}:session:{index}"), lines
+
+
 def fuzz_protocol(count: int, seed: int) -> dict[str, Tally]:
     lines, sessions = Tally(), Tally()
-    batch: list[bytes] = []
     for i in range(count):
-        mutant = mutations.protocol_line(random.Random(f"{seed}:line:{i}"))
-        shown = repr(mutant.data[:200])
-        lines.run(f"line {i}", shown, ProtocolError, _decode_and_encode, mutant.data)
-        batch.append(mutant.data)
-        if len(batch) == SESSION_LINES:
-            number = i // SESSION_LINES
-            rng = random.Random(f"{seed}:session:{number}")
-            shown = f"lines {i + 1 - SESSION_LINES} to {i}"
-            sessions.run(f"session {number}", shown, _Never, _session, rng, batch)
-            batch = []
+        line = line_case(seed, i)
+        lines.run(f"line {i}", repr(line[:200]), ProtocolError, _decode_and_encode, line)
+    for number in range(count // SESSION_LINES):
+        rng, batch = session_case(seed, number)
+        shown = f"lines {SESSION_LINES * number} to {SESSION_LINES * (number + 1) - 1}"
+        sessions.run(f"session {number}", shown, _Never, _session, rng, batch)
     return {"protocol_lines": lines, "protocol_sessions": sessions}
 
 
@@ -171,42 +186,57 @@ def _shared_samples() -> Path | None:
     return None
 
 
-def map_sources() -> list[tuple[str, bytes, bytes | None]]:
-    """(name, MIF, MID or None) of every real map and GDAL sample MIF found."""
-    sources = []
-    folders = [MAPS] + ([samples] if (samples := _shared_samples()) else [])
-    for folder in folders:
-        for mif in sorted(folder.glob("*.mif")):
-            mid = mif.with_suffix(".mid")
-            sources.append(
-                (mif.name, mif.read_bytes(), mid.read_bytes() if mid.is_file() else None)
-            )
-    return sources
+MapSource = tuple[str, bytes, bytes | None]
 
 
-def _map_command(path: Path) -> None:
-    quality_report(load_map(path))
+@functools.cache
+def map_sources() -> tuple[list[MapSource], list[MapSource]]:
+    """(name, MIF, MID or None) of maps/*.mif, and of the GDAL samples if they are found."""
+
+    def read(folder: Path) -> list[MapSource]:
+        pairs = [(mif, mif.with_suffix(".mid")) for mif in sorted(folder.glob("*.mif"))]
+        return [
+            (mif.name, mif.read_bytes(), mid.read_bytes() if mid.is_file() else None)
+            for mif, mid in pairs
+        ]
+
+    samples = _shared_samples()
+    return read(MAPS), read(samples) if samples else []
+
+
+def map_case(seed: int, index: int, folder: Path) -> tuple[Path, str]:
+    """Case `index` written to `folder`: half from our maps, half from all sources."""
+    ours, samples = map_sources()
+    rng = random.Random(f"{seed}:map:{index}")
+    name, mif, mid = rng.choice(ours if rng.random() < 0.5 else ours + samples)
+    mutant = mutations.mutate_map(rng, mif, mid)
+    path = folder / f"map{index}.mif"
+    path.write_bytes(mutant.mif)
+    path.with_suffix(".mid").unlink(missing_ok=True)
+    if mutant.mid is not None:
+        path.with_suffix(".mid").write_bytes(mutant.mid)
+    return path, f"{name}: {mutant.how}"
+
+
+def map_command(path: Path) -> None:
+    """What `loadmaster map` does before it prints."""
+    bundle = load_map(path)
+    with geometry_errors(str(path)):
+        quality_report(bundle)
 
 
 def fuzz_maps(count: int, seed: int, folder: Path) -> Tally:
     tally = Tally()
-    sources = map_sources()
-    ours = [s for s in sources if (MAPS / s[0]).is_file()]
     for i in range(count):
-        rng = random.Random(f"{seed}:map:{i}")
-        name, mif, mid = rng.choice(ours if rng.random() < 0.5 else sources)
-        mutant = mutations.mutate_map(rng, mif, mid)
-        path = folder / f"map{i}.mif"
-        path.write_bytes(mutant.mif)
-        if mutant.mid is not None:
-            path.with_suffix(".mid").write_bytes(mutant.mid)
-        tally.run(f"map {i}", f"{name}: {mutant.how}", MapError, _map_command, path)
+        path, how = map_case(seed, i, folder)
+        tally.run(f"map {i}", how, MapError, map_command, path)
         path.unlink()
         path.with_suffix(".mid").unlink(missing_ok=True)
     return tally
 
 
 # --- order files -------------------------------------------------------------------------
+@functools.cache
 def order_sources() -> list[tuple[str, bytes]]:
     """(name, bytes) of orders/s1..s3/*.xml, the same orders as JSON, and orders/examples."""
     sources = []
@@ -231,18 +261,53 @@ def _mutated_order(rng: random.Random, name: str, data: bytes) -> mutations.Muta
     return mutations.mutate(rng, data)
 
 
+def order_case(seed: int, index: int, folder: Path) -> tuple[Path, str]:
+    rng = random.Random(f"{seed}:order:{index}")
+    name, data = rng.choice(order_sources())
+    mutant = _mutated_order(rng, name, data)
+    path = folder / f"order{index}{Path(name).suffix}"
+    path.write_bytes(mutant.data)
+    return path, f"{name}: {mutant.how}"
+
+
 def fuzz_orders(count: int, seed: int, folder: Path, warehouse: Warehouse) -> Tally:
     tally = Tally()
-    sources = order_sources()
     for i in range(count):
-        rng = random.Random(f"{seed}:order:{i}")
-        name, data = rng.choice(sources)
-        mutant = _mutated_order(rng, name, data)
-        path = folder / f"order{i}{Path(name).suffix}"
-        path.write_bytes(mutant.data)
-        tally.run(f"order {i}", f"{name}: {mutant.how}", OrderError, plan_file, path, warehouse)
+        path, how = order_case(seed, i, folder)
+        tally.run(f"order {i}", how, OrderError, plan_file, path, warehouse)
         path.unlink()
     return tally
+
+
+def replay(case: str, seed: int) -> None:
+    """Run one case ("map 2880", "line 17", "session 3", "order 5") without catching anything
+    but the documented error, so a traceback shows in full; its input is kept in a folder."""
+    kind, _, number = case.partition(" ")
+    index = int(number)
+    folder = Path(tempfile.mkdtemp(prefix="loadmaster-fuzz-replay-"))
+    try:
+        if kind == "line":
+            line = line_case(seed, index)
+            print(f"input: {line!r}")
+            _decode_and_encode(line)
+        elif kind == "session":
+            rng, lines = session_case(seed, index)
+            print("input:", *(repr(line) for line in lines), sep="\n  ")
+            _session(rng, lines)
+        elif kind == "map":
+            path, how = map_case(seed, index, folder)
+            print(f"input: {path} ({how})")
+            map_command(path)
+        elif kind == "order":
+            path, how = order_case(seed, index, folder)
+            print(f"input: {path} ({how})")
+            plan_file(path, load_map(MAPS / "vmac2011.mif").warehouse)
+        else:
+            raise SystemExit(f"unknown case {case!r}: line, session, map or order and a number")
+    except (ProtocolError, MapError, OrderError) as error:
+        print(f"refused as documented: {error}")
+    else:
+        print("accepted")
 
 
 def _cap_memory(gigabytes: float) -> None:
@@ -261,8 +326,12 @@ def main() -> None:
     parser.add_argument("--files", type=int, default=10_000, help="map and order files, half each")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--memory-gb", type=float, default=6.0, help="address-space cap")
+    parser.add_argument("--replay", metavar="CASE", help='run one case, e.g. "map 2880"')
     args = parser.parse_args()
     _cap_memory(args.memory_gb)
+    if args.replay:
+        replay(args.replay, args.seed)
+        return
     started = time.perf_counter()
     kinds = fuzz_protocol(args.lines, args.seed)
     warehouse = load_map(MAPS / "vmac2011.mif").warehouse
