@@ -120,3 +120,15 @@ def test_loadmaster_map_turns_a_geos_failure_in_the_figures_into_one_line(
     assert err.endswith(
         "vmac2011.mif: geometry GEOS cannot process (TopologyException: side location conflict)\n"
     )
+
+
+def test_load_map_turns_a_geos_failure_in_the_builder_into_a_map_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def fails(floorplan: object) -> None:
+        raise GEOSException("IllegalArgumentException: Invalid number of points")
+
+    monkeypatch.setattr("warehouse.mapfile.build_warehouse", fails)
+    path = narrow_with(tmp_path, "22.5 0")  # a copy: load_map caches by file
+    with pytest.raises(MapError, match=r"narrow\.mif: geometry GEOS cannot process \(Illegal"):
+        load_map(path)
