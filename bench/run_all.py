@@ -19,7 +19,7 @@ QUICK = (
     "decision_latency",
     "lanes",
 )
-SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood")
+SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood", "fuzz")
 
 
 def main() -> None:

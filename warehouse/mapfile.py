@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from warehouse.floorplan import Floorplan
+from warehouse.geometry_errors import geometry_errors
 from warehouse.lanegraph import build_warehouse
 from warehouse.mif import read_floorplan
 from warehouse.model import Warehouse
@@ -28,7 +29,8 @@ class MapBundle:
 
 def load_map(path: Path, lanes: LaneLayout = LaneLayout.ONE_WAY) -> MapBundle:
     """The map at `path`, its lanes laid out as `lanes` says (`warehouse.oneway`); raises
-    `MapError` (naming the file) if it cannot be used."""
+    `MapError` (naming the file) if it cannot be used, also when GEOS fails on its geometry
+    while the lane graph is built."""
     resolved = Path(path).resolve()
     try:
         mtime = resolved.stat().st_mtime_ns
@@ -42,5 +44,6 @@ def _load(resolved: Path, mtime_ns: int, shown: str, lanes: LaneLayout) -> MapBu
     del mtime_ns  # part of the cache key only
     started = time.perf_counter()
     floorplan = read_floorplan(Path(shown))
-    warehouse = lay_out(build_warehouse(floorplan), lanes)
+    with geometry_errors(shown):
+        warehouse = lay_out(build_warehouse(floorplan), lanes)
     return MapBundle(floorplan, warehouse, resolved, time.perf_counter() - started)
