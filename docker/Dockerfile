@@ -7,6 +7,11 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
 
+# mosquitto: the MQTT broker VDA 5050 vehicles talk through (the compose file's broker)
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends mosquitto \
+    && rm -rf /var/lib/apt/lists/*
+
 WORKDIR /app
 COPY . .
 # The same install as .ci/wheel_check (a non-editable wheel, pinned by constraints.txt); maps/
@@ -17,6 +22,6 @@ RUN pip install . --constraint constraints.txt \
     && chown loadmaster /data
 
 USER loadmaster
-EXPOSE 8000 7000
+EXPOSE 8000 7000 1883
 ENTRYPOINT ["loadmaster"]
 CMD ["--help"]

@@ -1,4 +1,5 @@
-# Loadmaster on one host: the supervisor, four vehicle agents and a one-shot order poster.
+# Loadmaster on one host: the supervisor, four vehicle agents, an MQTT broker for VDA 5050
+# vehicles and a one-shot order poster.
 # Run from the repository root: docker compose -f docker/compose.yaml up --build
 # Then open http://localhost:8000/ and watch the S1 orders being loaded.
 # The supervisor listens on all interfaces, so writes need the api token: set
@@ -30,7 +31,11 @@ services:
       - --tcp-port=7000
       - --db=/data/loadmaster.db
       - --speed=10
+      - --mqtt=broker:1883
     environment: *api-token
+    depends_on:
+      broker:
+        condition: service_started
     ports:
       - "8000:8000"
     volumes:
@@ -45,6 +50,15 @@ services:
       timeout: 3s
       retries: 30
       start_period: 5s
+    restart: unless-stopped
+
+  broker:
+    # VDA 5050 vehicles publish to uagv/v2/<manufacturer>/<serial>/... here (port 1883 is
+    # published for vehicles outside compose); mosquitto from Debian, in the same image
+    image: loadmaster:latest
+    entrypoint: [mosquitto, -c, /app/docker/mosquitto.conf]
+    ports:
+      - "1883:1883"
     restart: unless-stopped
 
   agv-1:

@@ -72,9 +72,9 @@ def test_compose_file_has_no_obsolete_version_key() -> None:
 
 
 @needs_compose
-def test_compose_runs_a_supervisor_four_agents_and_an_order_poster() -> None:
+def test_compose_runs_a_supervisor_four_agents_a_broker_and_an_order_poster() -> None:
     services = _resolved()["services"]
-    assert set(services) == {"supervisor", "agv-1", "agv-2", "agv-3", "agv-4", "orders"}
+    assert set(services) == {"supervisor", "agv-1", "agv-2", "agv-3", "agv-4", "broker", "orders"}
     for number in range(1, 5):
         command = services[f"agv-{number}"]["command"]
         assert command[0] == "agent"
@@ -85,6 +85,8 @@ def test_compose_runs_a_supervisor_four_agents_and_an_order_poster() -> None:
     assert "--tcp-port=7000" in services["supervisor"]["command"]
     assert services["orders"]["restart"] == "no"
     assert "/app/orders/s1" in " ".join(services["orders"]["entrypoint"])
+    assert "--mqtt=broker:1883" in services["supervisor"]["command"]
+    assert services["broker"]["entrypoint"][0] == "mosquitto"
 
 
 @needs_compose
