@@ -19,7 +19,7 @@ QUICK = (
     "decision_latency",
     "lanes",
 )
-SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood", "fuzz")
+SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood", "fuzz", "vda_load")
 
 
 def main() -> None:

@@ -42,6 +42,12 @@ class Telemetry:
             "loadmaster_order_requests", "POST /orders requests by outcome", ["status"], registry=r
         )
 
+        self.vda_message_seconds = Histogram(
+            "loadmaster_vda_message_seconds",
+            "Time the supervisor spends on one VDA 5050 message, core decisions included",
+            buckets=_DECISION_BUCKETS,
+            registry=r,
+        )
         self.event_seconds = Histogram(
             "loadmaster_event_seconds",
             "Time the supervisor spends on one event, core decision and replies included",

@@ -165,6 +165,10 @@ class VdaVehicles:
 
     # --- messages --------------------------------------------------------------------------
     def _received(self, topic: Topic, payload: bytes) -> None:
+        with self._service.telemetry.vda_message_seconds.time():
+            self._receive(topic, payload)
+
+    def _receive(self, topic: Topic, payload: bytes) -> None:
         service = self._service
         tracker = self.trackers.get(topic.agv)
         if tracker is None:
