@@ -28,8 +28,10 @@ from warehouse.roadmap import SNAP_M
 
 CANDIDATE_STEP_M = 0.25
 MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.8
-"""A new junction is put at least this far from an existing one (else the existing is used)."""
+JUNCTION_GAP_M = 2.35
+"""A new junction is put at least this far from an existing one (else the existing is used):
+two right-angle T junctions (zones of 0.77 m) with one AGV (0.76 m) between their zones, so
+docks side by side 2.35 m apart each get a junction of their own."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""
 
@@ -55,21 +57,28 @@ def attach_stations(
 def _take_over_dead_end(
     draft: Draft, mark: StationMark, clear: BaseGeometry, snap: float, reach: float
 ) -> bool:
-    """A lane that dead-ends at the station (within `snap`) becomes its access lane: all of it
-    if it leads on to other roadmap lanes, else (a lone corridor) its first `reach` metres."""
+    """A dead-end lane passing within `snap` of the station becomes its access lane from the
+    point nearest the station on (the stub beyond it, toward a room corner, is dropped): all
+    of the rest if it leads on to other roadmap lanes, else (a lone corridor) `reach` metres."""
     here = (mark.x, mark.y)
-    for key, pos in sorted(draft.pos.items(), key=lambda kv: math.dist(kv[1], here)):
-        if math.dist(pos, here) > snap:
-            return False
-        edges = draft.incident(key)
-        if key in draft.stations or len(edges) != 1:
-            continue
-        (edge,) = edges
+    station = Point(here)
+    ends = [
+        (key, draft.incident(key)[0])
+        for key in draft.pos
+        if key not in draft.stations and len(draft.incident(key)) == 1
+    ]
+    ends.sort(key=lambda ke: (draft.edges[ke[1]][2].distance(station), ke[0]))
+    for key, edge in ends:
         a, b, line = draft.edges[edge]
+        if line.distance(station) > snap:
+            return False
         far = b if a == key else a
-        link = LineString([here, pos]) if math.dist(pos, here) > 1e-9 else None
-        if a == b or far in draft.stations or line.length < reach:
+        path = LineString(draft.path_from(edge, key))
+        start = path.project(station)
+        foot = path.interpolate(start)
+        if a == b or far in draft.stations or path.length - start < reach:
             continue
+        link = LineString([here, (foot.x, foot.y)]) if foot.distance(station) > 1e-6 else None
         if link is not None and not _clear_link(draft, edge, link, clear):
             continue
         onward = [
@@ -77,17 +86,21 @@ def _take_over_dead_end(
             for e in draft.incident(far)
             if e != edge and not {draft.edges[e][0], draft.edges[e][1]} & draft.stations.keys()
         ]
+        stop = path.length
         if not onward:
-            if line.length < 2 * reach:
+            if path.length - start < 2 * reach:
                 continue
-            far = draft.split(edge, reach if a == key else line.length - reach)
-            (edge,) = draft.incident(key)
-        path = draft.path_from(edge, key)
-        if link is not None:
-            path = [here, *path]
+            stop = start + reach
+        rest = shapely.ops.substring(path, start, stop)
+        coords = [(float(x), float(y)) for x, y in rest.coords]
         del draft.edges[edge]
         del draft.pos[key]
-        draft.add_edge(draft.add_station(mark), far, LineString(path))
+        if stop < path.length:
+            far = draft.new_node(coords[-1])
+            draft.add_edge(
+                far, b if a == key else a, shapely.ops.substring(path, stop, path.length)
+            )
+        draft.add_edge(draft.add_station(mark), far, LineString([here, *coords]))
         return True
     return False
 

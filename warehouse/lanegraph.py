@@ -30,7 +30,15 @@ from warehouse.clearance import Conflict, LaneShape, conflicts, minimum_radius, 
 from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
-from warehouse.model import Lane, Node, NodeKind, Warehouse, lane_capacity
+from warehouse.model import (
+    ROOM_SLACK_M,
+    Lane,
+    Node,
+    NodeKind,
+    Warehouse,
+    lane_capacity,
+    lane_room_m,
+)
 from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
 
 MARGIN_M = 0.15
@@ -61,7 +69,7 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         chains = [c.simplify(SIMPLIFY_M) for c in skeleton_chains(eroded)]
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
-    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.slot_m + 0.02  # a right-angle T
+    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     reach = dict.fromkeys((mark.name for mark in floorplan.stations), first)
     radii = _Radii(agv)
     for _attempt in range(ATTEMPTS):
@@ -153,9 +161,17 @@ def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: _Radii, agv: Agv
         e
         for node in nodes
         for e in draft.incident(node)
-        if draft.edges[e][2].length
-        >= radii.at(draft, draft.edges[e][0]) + radii.at(draft, draft.edges[e][1]) + agv.slot_m
+        if _room(
+            draft, e, radii.at(draft, draft.edges[e][0]), radii.at(draft, draft.edges[e][1]), agv
+        )
+        >= 0
     }
+
+
+def _room(draft: Draft, edge: int, radius_a: float, radius_b: float, agv: AgvSpec) -> float:
+    """Spare length of `edge` beyond what one AGV needs between its end zones (< 0: short)."""
+    coords = tuple((float(x), float(y)) for x, y in draft.edges[edge][2].coords)
+    return lane_room_m(coords, radius_a, radius_b, agv.length_m) - ROOM_SLACK_M
 
 
 # --- making the graph simple, every lane long enough and every lane clear of the others ----
@@ -166,11 +182,10 @@ def _settle(draft: Draft, clear: BaseGeometry, radii: _Radii, where: str) -> dic
     for _ in range(4 * len(draft.edges) + 10):
         _make_simple(draft, agv, radii)
         radius = radii.of(draft)
-        short = sorted(
-            (line.length - (radius[a] + radius[b] + agv.slot_m), edge)
-            for edge, (a, b, line) in draft.edges.items()
-            if line.length < radius[a] + radius[b] + agv.slot_m
-        )
+        rooms = {
+            e: _room(draft, e, radius[a], radius[b], agv) for e, (a, b, _) in draft.edges.items()
+        }
+        short = sorted((room, edge) for edge, room in rooms.items() if room < 0)
         junction_lanes = [
             edge
             for _, edge in short
@@ -183,10 +198,10 @@ def _settle(draft: Draft, clear: BaseGeometry, radii: _Radii, where: str) -> dic
             draft.contract(edge, keep, clear)
             continue
         result: dict[str, _Move] = {}
-        for _, edge in short:
-            a, b, _ = draft.edges[edge]
+        for room, edge in short:
+            a, b, line = draft.edges[edge]
             station = a if a in draft.stations else b
-            needed = radius[a] + radius[b] + agv.slot_m
+            needed = line.length - room
             result[station] = _Move(
                 needed, f"is too close to the corridor: its access lane needs {needed:.2f} m"
             )

@@ -301,6 +301,26 @@ class Warehouse:
         return cls(nodes=nodes, lanes=lanes, name=str(data.get("name", "warehouse")))
 
 
+ROOM_SLACK_M = 0.02
+"""Spare length a lane keeps beyond one AGV between its clear point and its stop point."""
+
+
+def lane_room_m(
+    geometry: tuple[Point, ...], radius_a: float, radius_b: float, vehicle_length_m: float
+) -> float:
+    """Along-lane length left between the point where a vehicle has cleared one end's zone and
+    the point where it stops in front of the other end's zone (the same both ways). A lane
+    must leave `ROOM_SLACK_M` or more: the simulators report `Cleared(via)` before
+    `InFront(to)`, so a vehicle clears the node behind it before it stops for the next one.
+    One AGV length is enough; the follow gap is only needed between two vehicles on a lane."""
+    half = vehicle_length_m / 2
+    return (
+        polyline_length(geometry)
+        - _leave_distance(geometry, radius_a + half)
+        - _leave_distance(tuple(reversed(geometry)), radius_b + half)
+    )
+
+
 def lane_capacity(length_m: float, radius_a: float, radius_b: float, slot_m: float) -> int:
     """How many AGVs fit in a row between the clear zones at both ends.
 

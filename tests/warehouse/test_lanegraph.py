@@ -57,8 +57,10 @@ def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
         a, b = warehouse.nodes[lane.a], warehouse.nodes[lane.b]
         if lane.geometry[0] != a.position or lane.geometry[-1] != b.position:
             found.append(f"lane {lane.id}: geometry does not run from {a.id} to {b.id}")
-        if lane.length_m < a.radius_m + b.radius_m + AGV.slot_m - 1e-6:
-            found.append(f"lane {lane.id}: {lane.length_m:.2f} m is too short")
+        for via, to in ((a.id, b.id), (b.id, a.id)):
+            clear = warehouse.clear_m(lane.id, via, AGV.length_m)
+            if clear + warehouse.stop_back_m(lane.id, to, AGV.length_m) > lane.length_m - 1e-6:
+                found.append(f"lane {lane.id}: a vehicle from {via} stops before it clears it")
         if lane.capacity != lane_capacity(lane.length_m, a.radius_m, b.radius_m, AGV.slot_m):
             found.append(f"lane {lane.id}: wrong capacity")
         line = LineString(lane.geometry)
