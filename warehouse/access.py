@@ -20,10 +20,12 @@ from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.agv import AgvSpec
-from warehouse.clearance import lane_direction, minimum_radius, smallest_angle
+from warehouse.clearance import lane_direction, minimum_radius, smallest_angle, zone_radius
 from warehouse.draft import Draft, multi_lines
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
+from warehouse.model import ROOM_SLACK_M, lane_room_m
+from warehouse.onlane import drop_stubs, split_at_station
 from warehouse.roadmap import SNAP_M
 
 CANDIDATE_STEP_M = 0.25
@@ -47,11 +49,23 @@ def attach_stations(
     access-lane length the builder asks for, raised when a junction's zone turns out large."""
     marks = sorted(floorplan.stations, key=lambda m: (str(m.kind), m.name))
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
+    stubs: set[str] = set()
+    on_lane = 2 * minimum_radius(agv)
     for mark in marks:
-        if _take_over_dead_end(draft, mark, clear, snap, reach[mark.name]):
+        here = reach[mark.name]
+        if _take_over_dead_end(draft, mark, clear, snap, here):
             continue
         others = [Point(m.x, m.y) for m in marks if m is not mark]
-        _attach(draft, mark, clear, others, reach[mark.name], agv, floorplan.source)
+        if floorplan.lanes and split_at_station(
+            draft, mark, clear, (here, on_lane), agv, stubs, others, True
+        ):
+            continue
+        try:
+            _attach(draft, mark, clear, others, here, agv, floorplan.source)
+        except MapError:
+            if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
+                raise
+    drop_stubs(draft, stubs)
 
 
 def _take_over_dead_end(
@@ -120,7 +134,7 @@ def _attach(
     where: str,
 ) -> None:
     origin = np.array([mark.x, mark.y])
-    points, targets = _candidates(draft)
+    points, targets = _candidates(draft, Point(mark.x, mark.y))
     if len(points):
         distance = np.linalg.norm(points - origin, axis=1)
         order = [i for i in np.argsort(distance, kind="stable") if distance[i] >= reach]
@@ -223,7 +237,7 @@ def _best_leg_pair(
     if shapely.distance(others, link) < 2 * minimum_radius(agv):
         return None
     best = None
-    for half in (0.6, 0.9, 1.2, 1.8, 2.5):
+    for half in (0.6, 0.9, 1.2, 1.8, 2.5, 3.2, 4.0):
         start, end = centre - half, centre + half
         if start < JUNCTION_GAP_M / 2 or end > line.length - JUNCTION_GAP_M / 2:
             continue
@@ -249,13 +263,29 @@ def _best_leg_pair(
         if any(z.intersects(leg) for z in zones for leg in legs):
             continue
         cost = access + legs[0].length + legs[1].length - 2 * half
-        if best is None or cost < best[0]:
+        if (best is None or cost < best[0]) and _bay_fits(tuple(here), via, bent, agv):
             best = (cost, edge, start, end, via)
     return best
 
 
-def _candidates(draft: Draft) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
-    """Junctions and points along roadmap lanes where an access lane may join."""
+def _bay_fits(
+    station: tuple[float, float], via: tuple[float, float], bent: list[LineString], agv: AgvSpec
+) -> bool:
+    """The access lane leaves one AGV room between the zones of the new junction (sized from
+    the lanes leaving it) and of the station."""
+    paths = [
+        [via, station],
+        [(float(x), float(y)) for x, y in bent[0].coords][::-1],
+        [(float(x), float(y)) for x, y in bent[1].coords],
+    ]
+    radius = zone_radius(via, paths, agv)
+    room = lane_room_m((via, station), radius, minimum_radius(agv), agv.length_m)
+    return bool(room >= ROOM_SLACK_M)
+
+
+def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
+    """Junctions and points along roadmap lanes where an access lane may join: every
+    `CANDIDATE_STEP_M` and the foot of the perpendicular from `station` (a square bay)."""
     coords: list[Any] = []
     targets: list[tuple[str, object, float]] = []
     for key, pos in draft.pos.items():
@@ -266,6 +296,9 @@ def _candidates(draft: Draft) -> tuple[np.ndarray, list[tuple[str, object, float
         if a in draft.stations or b in draft.stations:
             continue
         along = np.arange(JUNCTION_GAP_M, line.length - JUNCTION_GAP_M, CANDIDATE_STEP_M)
+        foot = line.project(station)
+        if JUNCTION_GAP_M <= foot <= line.length - JUNCTION_GAP_M:
+            along = np.append(along, foot)
         coords.extend(shapely.get_coordinates(shapely.line_interpolate_point(line, along)))
         targets.extend(("edge", edge, float(t)) for t in along)
     return np.array(coords).reshape(-1, 2), targets

@@ -40,6 +40,7 @@ from warehouse.model import (
     lane_room_m,
 )
 from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
+from warehouse.setback import set_back
 
 MARGIN_M = 0.15
 """Extra clearance between a roadmap lane and any wall, beyond half the AGV's width."""
@@ -51,6 +52,8 @@ against them keep this much more from walls, so still `MARGIN_M`."""
 ATTEMPTS = 6
 REACH_STEP_M = 0.5
 """How much longer a station's access lane is asked to be after an attempt failed."""
+SET_BACK_SLACK_M = 0.1
+"""Corridor lanes are set back this much beyond the shortest access lane from stations."""
 MERGE_LIMIT_M = 4.0
 """Two junctions whose lanes crowd each other are merged if at most this far apart."""
 
@@ -62,14 +65,16 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
     free = floorplan.free_space
     for mark in floorplan.stations:
         _check_station_place(mark, floorplan, free, agv)
+    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     if floorplan.lanes:
         chains = explicit_chains(floorplan.lanes)
     else:
         eroded = free.buffer(-(agv.width_m / 2 + MARGIN_M))
+        chains = skeleton_chains(eroded)
+        eroded = set_back(eroded, chains, floorplan.stations, first + SET_BACK_SLACK_M)
         chains = [c.simplify(SIMPLIFY_M) for c in skeleton_chains(eroded)]
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
-    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     reach = dict.fromkeys((mark.name for mark in floorplan.stations), first)
     radii = _Radii(agv)
     for _attempt in range(ATTEMPTS):
