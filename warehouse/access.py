@@ -168,10 +168,37 @@ def _attach(
     nearest = lines.distance(Point(mark.x, mark.y)) if draft.edges else math.inf
     raise MapError(
         f"{where}, object {mark.object_no}",
-        f"station {mark.name} cannot be joined to the lanes: no clear straight access lane of "
-        f"at least {reach:.2f} m that keeps {2 * minimum_radius(agv):.2f} m from other lanes "
-        f"and stations (the nearest lane is {nearest:.2f} m away)",
+        f"station {mark.name} at ({mark.x:g}, {mark.y:g}) cannot be joined to the lanes: no "
+        f"clear straight access lane of at least {reach:.2f} m that keeps "
+        f"{2 * minimum_radius(agv):.2f} m from other lanes and stations (the nearest lane is "
+        f"{nearest:.2f} m away); {_remedy(mark, clear, others, nearest, reach)}",
     )
+
+
+def _remedy(
+    mark: StationMark, clear: BaseGeometry, others: list[Point], nearest: float, reach: float
+) -> str:
+    """What change to the drawing would let the station have a bay."""
+    here = Point(mark.x, mark.y)
+    crowding = sorted(
+        (here.distance(p), p.x, p.y)
+        for p in others
+        if here.distance(p) < JUNCTION_GAP_M and clear.covers(LineString([here, p]))
+    )
+    if crowding:
+        gap, x, y = crowding[0]
+        return (
+            f"it is {gap:.2f} m from the station at ({x:g}, {y:g}); stations side "
+            f"by side need {JUNCTION_GAP_M:.2f} m each so that every one has a bay of its own: "
+            "move them apart or put every other one elsewhere"
+        )
+    if nearest < reach:
+        return (
+            f"the floor beside it is too narrow to keep the lane {reach:.2f} m away: set the "
+            f"station {reach - nearest:.2f} m further back from the corridor (into a bay of "
+            "its own) or widen the corridor"
+        )
+    return "move it into open floor or give it a bay of its own off the corridor"
 
 
 def _attach_by_detour(
