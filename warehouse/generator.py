@@ -178,11 +178,12 @@ class _Layout:
         ]
 
     def _along_wall(self, count: int) -> list[float]:
-        """Heights for `count` stations on a side wall, at least 3 m apart, above the dock
-        row (the staging band's corner belongs to the docks)."""
+        """Heights for up to `count` stations on a side wall, at least 2.8 m apart, above the
+        dock row (the staging band's corner belongs to the docks)."""
         low, high = self.staging + 1.5, self.width - 1.5
+        count = max(1, min(count, int((high - low) // 3.5)))
         step = (high - low) / count
-        return [low + step * (i + 0.5) + self.rng.uniform(-0.2, 0.2) * step for i in range(count)]
+        return [low + step * (i + 0.5) + self.rng.uniform(-0.1, 0.1) * step for i in range(count)]
 
     def pillars(self, stations: list[Shape]) -> list[Shape]:
         """Columns on a grid (never in a cross aisle): inside rack rows, and in the perimeter
