@@ -25,7 +25,9 @@ from warehouse.draft import Draft, multi_lines
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import ROOM_SLACK_M, lane_room_m
+from warehouse.model import Point as XY
 from warehouse.onlane import drop_stubs, split_at_station
+from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M
 
 CANDIDATE_STEP_M = 0.25
@@ -43,10 +45,11 @@ def attach_stations(
     floorplan: Floorplan,
     clear: BaseGeometry,
     reach: dict[str, float],
-    agv: AgvSpec,
+    radii: Radii,
 ) -> None:
     """Join every station (in kind, name order, for determinism); `reach[name]` is the least
     access-lane length the builder asks for, raised when a junction's zone turns out large."""
+    agv = radii.agv
     marks = sorted(floorplan.stations, key=lambda m: (str(m.kind), m.name))
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
     stubs: set[str] = set()
@@ -61,7 +64,7 @@ def attach_stations(
         ):
             continue
         try:
-            _attach(draft, mark, clear, others, here, agv, floorplan.source)
+            _attach(draft, mark, clear, others, here, radii, floorplan.source)
         except MapError:
             if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
                 raise
@@ -130,9 +133,10 @@ def _attach(
     clear: BaseGeometry,
     others: list[Point],
     reach: float,
-    agv: AgvSpec,
+    radii: Radii,
     where: str,
 ) -> None:
+    agv = radii.agv
     origin = np.array([mark.x, mark.y])
     points, targets = _candidates(draft, Point(mark.x, mark.y))
     if len(points):
@@ -160,6 +164,7 @@ def _attach(
                 good
                 and _angle_ok(draft, targets[i], origin, points[i])
                 and _apart(draft, targets[i], segment, agv)
+                and _room_ok(draft, targets[i], (mark.x, mark.y), radii)
             ):
                 _connect(draft, mark, targets[i])
                 return
@@ -355,6 +360,44 @@ def _apart(
     joined = set(draft.incident(key)) if target[0] == "node" else {int(key)}
     others = [line for e, (_, _, line) in draft.edges.items() if e not in joined]
     return not others or shapely.distance(multi_lines(others), segment) >= 2 * minimum_radius(agv)
+
+
+def _room_ok(draft: Draft, target: tuple[str, object, float], station: XY, radii: Radii) -> bool:
+    """Every lane at the junction the access lane would meet, and the access lane, still hold
+    one AGV between their end zones once the junction's zone has grown for the new lane."""
+    agv = radii.agv
+    if target[0] == "node":
+        key = str(target[1])
+        at = draft.pos[key]
+        lanes = [
+            (draft.path_from(e, key), radii.at(draft, _far_end(draft, e, key)))
+            for e in draft.incident(key)
+        ]
+    else:
+        edge = int(str(target[1]))
+        a, b, line = draft.edges[edge]
+        point = line.interpolate(target[2])
+        at = (point.x, point.y)
+        before = shapely.ops.substring(line, target[2], 0.0)
+        after = shapely.ops.substring(line, target[2], line.length)
+        lanes = [
+            (_coords(before), radii.at(draft, a)),
+            (_coords(after), radii.at(draft, b)),
+        ]
+    lanes.append(([at, station], minimum_radius(agv)))
+    radius = radii.of_paths(at, [path for path, _ in lanes])
+    return all(
+        lane_room_m(tuple(path), radius, far, agv.length_m) >= ROOM_SLACK_M for path, far in lanes
+    )
+
+
+def _far_end(draft: Draft, edge: int, key: str) -> str:
+    a, b, _ = draft.edges[edge]
+    return b if a == key else a
+
+
+def _coords(line: BaseGeometry) -> list[XY]:
+    return [(float(x), float(y)) for x, y in line.coords]
 
 
 def _angle_between(a: float, b: float) -> float:

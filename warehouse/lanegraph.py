@@ -26,7 +26,7 @@ from shapely.geometry.base import BaseGeometry
 
 from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
-from warehouse.clearance import Conflict, LaneShape, conflicts, minimum_radius, zone_radius
+from warehouse.clearance import Conflict, LaneShape, conflicts, minimum_radius
 from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
@@ -39,6 +39,7 @@ from warehouse.model import (
     lane_capacity,
     lane_room_m,
 )
+from warehouse.radii import Radii
 from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
 from warehouse.setback import set_back
 
@@ -76,12 +77,12 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
     reach = dict.fromkeys((mark.name for mark in floorplan.stations), first)
-    radii = _Radii(agv)
+    radii = Radii(agv)
     for _attempt in range(ATTEMPTS):
         draft = Draft.from_chains(chains)
         clear = free.buffer(-agv.width_m / 2)
         shapely.prepare(clear)
-        attach_stations(draft, floorplan, clear, reach, agv)
+        attach_stations(draft, floorplan, clear, reach, radii)
         if not floorplan.lanes:
             _pull_roads(draft, free, radii, agv)
         short = _settle(draft, clear, radii, where)
@@ -141,7 +142,7 @@ def _check_station_place(
 
 
 # --- pulling the roadmap taut ----------------------------------------------------------------
-def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -> None:
+def _pull_roads(draft: Draft, free: BaseGeometry, radii: Radii, agv: AgvSpec) -> None:
     """Pull every roadmap lane taut between its junctions (the corridor centres swing wide
     through open floor), keeping the wall margin and off the space parked vehicles need. A
     lane stays as it was where pulling would leave a lane at either end too short for its
@@ -160,7 +161,7 @@ def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -
             draft.edges[edge] = (a, b, line)
 
 
-def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: _Radii, agv: AgvSpec) -> set[int]:
+def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: Radii, agv: AgvSpec) -> set[int]:
     """The lanes at `nodes` long enough to hold one AGV clear of both end zones."""
     return {
         e
@@ -180,7 +181,7 @@ def _room(draft: Draft, edge: int, radius_a: float, radius_b: float, agv: AgvSpe
 
 
 # --- making the graph simple, every lane long enough and every lane clear of the others ----
-def _settle(draft: Draft, clear: BaseGeometry, radii: _Radii, where: str) -> dict[str, _Move]:
+def _settle(draft: Draft, clear: BaseGeometry, radii: Radii, where: str) -> dict[str, _Move]:
     """Contract short junction lanes and repair separation conflicts; return the stations
     whose access lane is too short or too close to another lane (to be attached anew)."""
     agv = radii.agv
@@ -328,7 +329,7 @@ def _xy(point: tuple[float, float]) -> str:
     return f"{point[0]:.2f}, {point[1]:.2f}"
 
 
-def _make_simple(draft: Draft, agv: AgvSpec, radii: _Radii) -> None:
+def _make_simple(draft: Draft, agv: AgvSpec, radii: Radii) -> None:
     """Split loops and parallel lanes with intermediate nodes so two nodes share one lane;
     where the pieces would be too short to hold an AGV, drop the longer duplicate instead."""
     radius = radii.of(draft)
@@ -350,27 +351,8 @@ def _make_simple(draft: Draft, agv: AgvSpec, radii: _Radii) -> None:
             draft.split(tail, draft.edges[tail][2].length / 2)
 
 
-class _Radii:
-    """Clear-zone radii of a draft's nodes, cached by the node's position and lane heads
-    (most nodes do not change between two repair steps)."""
-
-    def __init__(self, agv: AgvSpec) -> None:
-        self.agv = agv
-        self.cache: dict[tuple[object, ...], float] = {}
-
-    def of(self, draft: Draft) -> dict[str, float]:
-        return {key: self.at(draft, key) for key in draft.pos}
-
-    def at(self, draft: Draft, key: str) -> float:
-        paths = sorted(tuple(draft.path_from(e, key)) for e in draft.incident(key))
-        cache_key = (draft.pos[key], *paths)
-        if cache_key not in self.cache:
-            self.cache[cache_key] = zone_radius(draft.pos[key], paths, self.agv)
-        return self.cache[cache_key]
-
-
 # --- freezing -------------------------------------------------------------------------------
-def _freeze(draft: Draft, floorplan: Floorplan, radii: _Radii) -> Warehouse:
+def _freeze(draft: Draft, floorplan: Floorplan, radii: Radii) -> Warehouse:
     radius = {k: math.ceil(r * 1000) / 1000 for k, r in radii.of(draft).items()}
     used = {k for a, b, _ in draft.edges.values() for k in (a, b)}
     junctions = sorted(

@@ -20,9 +20,6 @@ from warehouse.floorplan import StationMark
 CLOSE_M = 1.6
 """Discs closer together than twice this are joined into one band (docks in a row), so the
 corridor lane runs straight past the row instead of weaving between the discs."""
-NEAR_M = 1.5
-"""Stations up to this much beyond the disc from a corridor centre get a disc too: the centre
-swings toward them where corridors turn or meet."""
 MIN_PART_M2 = 1.0
 """Pieces of floor smaller than this (corners cut off by a disc) do not count as cut off."""
 
@@ -33,14 +30,14 @@ def set_back(
     stations: tuple[StationMark, ...],
     radius: float,
 ) -> BaseGeometry:
-    """`space` without a disc of `radius` round every station near `chains`,
+    """`space` without a disc of `radius` round every station closer than that to `chains`,
     except discs that would split the space into more pieces (first all, closed into bands,
     then all, then one by one)."""
     lines = shapely.multilinestrings(chains) if chains else shapely.MultiLineString()
     near = [
         Point(mark.x, mark.y)
         for mark in sorted(stations, key=lambda m: m.name)
-        if lines.distance(Point(mark.x, mark.y)) < radius + NEAR_M
+        if lines.distance(Point(mark.x, mark.y)) < radius
     ]
     if not near:
         return space
