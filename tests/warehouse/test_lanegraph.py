@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import itertools
 import math
-import re
+from collections.abc import Callable
 from pathlib import Path
 
 import networkx as nx
@@ -12,16 +11,14 @@ import pytest
 import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from shapely.geometry import LineString, Point, box
+from shapely.geometry import LineString, box
 
 from warehouse.agv import AGV
 from warehouse.clearance import (
     LaneShape,
     conflicts,
     corridor,
-    lane_direction,
     minimum_radius,
-    smallest_angle,
     waiting_footprint,
     zone_radius,
 )
@@ -29,106 +26,13 @@ from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.lanegraph import build_warehouse
 from warehouse.mapfile import load_map
-from warehouse.model import NodeKind, Warehouse, lane_capacity
+from warehouse.model import NodeKind, Warehouse
 
 MAPS = Path(__file__).resolve().parents[2] / "maps"
-
-
 CORRIDOR_M = AGV.half_diagonal_m + 0.05
 """Half-width of a lane's swept corridor: any footprint of a vehicle on the lane, any heading."""
-SLIVER_M2 = 1e-4
-"""Overlaps below a square centimetre are polygon-approximation noise."""
-
-
-def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
-    """Every broken invariant, checked from the geometry alone."""
-    found: list[str] = separation_problems(warehouse)
-    free = plan.free_space
-    base = minimum_radius(AGV)
-    for node in warehouse.nodes.values():
-        lanes = [warehouse.lane_between(node.id, n) for n in warehouse.graph.neighbors(node.id)]
-        theta = smallest_angle([lane_direction(lane.path_from(node.id)) for lane in lanes])
-        d = node.radius_m + AGV.length_m / 2
-        if node.radius_m < base - 1e-9 or d * math.sin(theta / 2) < base - 1e-3:
-            found.append(f"node {node.id}: radius {node.radius_m} too small for {theta:.2f} rad")
-        if node.is_station != (not re.fullmatch(r"n\d+", node.id)):
-            found.append(f"node {node.id}: id does not follow the naming rule")
-    for lane in warehouse.lanes.values():
-        a, b = warehouse.nodes[lane.a], warehouse.nodes[lane.b]
-        if lane.geometry[0] != a.position or lane.geometry[-1] != b.position:
-            found.append(f"lane {lane.id}: geometry does not run from {a.id} to {b.id}")
-        for via, to in ((a.id, b.id), (b.id, a.id)):
-            clear = warehouse.clear_m(lane.id, via, AGV.length_m)
-            if clear + warehouse.stop_back_m(lane.id, to, AGV.length_m) > lane.length_m - 1e-6:
-                found.append(f"lane {lane.id}: a vehicle from {via} stops before it clears it")
-        if lane.capacity != lane_capacity(lane.length_m, a.radius_m, b.radius_m, AGV.slot_m):
-            found.append(f"lane {lane.id}: wrong capacity")
-        line = LineString(lane.geometry)
-        if not free.covers(line) or line.distance(free.boundary) < AGV.width_m / 2 - 1e-6:
-            found.append(f"lane {lane.id}: closer than half the AGV's width to a wall")
-    for one, two in itertools.combinations(warehouse.lanes.values(), 2):
-        shared = {one.a, one.b} & {two.a, two.b}
-        touch = LineString(one.geometry).intersection(LineString(two.geometry))
-        allowed = shapely.union_all([Point(warehouse.nodes[n].position) for n in shared])
-        if not touch.is_empty and not allowed.buffer(1e-6).covers(touch):
-            found.append(f"lanes {one.id} and {two.id} cross away from a common node")
-    return found
-
-
-def separation_problems(warehouse: Warehouse) -> list[str]:
-    """The three rules that keep vehicles on different lanes apart, computed independently of
-    the builder: corridors meet only in a shared node's zone (parked vehicles count), a waiting
-    vehicle touches no other corridor nor a vehicle turning at its node, zones never overlap."""
-    found: list[str] = []
-    lanes = sorted(warehouse.lanes.values(), key=lambda lane: lane.id)
-    nodes = warehouse.nodes
-    corridor = {lane.id: LineString(lane.geometry).buffer(CORRIDOR_M) for lane in lanes}
-    zone = {n.id: Point(n.position).buffer(n.radius_m) for n in nodes.values()}
-
-    def outside(overlap: shapely.Geometry, shared: set[str]) -> float:
-        allowed = shapely.union_all([zone[n].buffer(0.005) for n in shared])
-        return float(overlap.difference(allowed).area)
-
-    for one, two in itertools.combinations(lanes, 2):
-        shared = {one.a, one.b} & {two.a, two.b}
-        if outside(corridor[one.id].intersection(corridor[two.id]), shared) > SLIVER_M2:
-            found.append(f"corridors of {one.id} and {two.id} meet outside a shared zone")
-    for station in (n for n in nodes.values() if n.is_station):
-        access = warehouse.access_lane(station.id)
-        junction = access.other_end(station.id)
-        parked = Point(station.position).buffer(AGV.half_diagonal_m)
-        for lane in lanes:
-            shared = {junction} & {lane.a, lane.b}
-            if lane is not access and outside(parked.intersection(corridor[lane.id]), shared) > (
-                SLIVER_M2
-            ):
-                found.append(f"a vehicle parked at {station.id} stands in lane {lane.id}")
-    for lane in lanes:
-        for end in (lane.a, lane.b):
-            path = LineString(lane.path_from(end))
-            centre = path.interpolate(nodes[end].radius_m + AGV.length_m / 2)
-            ahead = path.interpolate(nodes[end].radius_m + AGV.length_m / 2 - 0.05)
-            heading = math.atan2(ahead.y - centre.y, ahead.x - centre.x)
-            waiting = rectangle(centre.x, centre.y, heading)
-            turning = Point(nodes[end].position).buffer(AGV.half_diagonal_m)
-            if waiting.intersection(turning).area > SLIVER_M2:
-                found.append(f"a vehicle waiting on {lane.id} for {end} hits one turning there")
-            for other in lanes:
-                if other is not lane and waiting.intersection(corridor[other.id]).area > SLIVER_M2:
-                    found.append(f"a vehicle waiting on {lane.id} for {end} touches {other.id}")
-    for u, v in itertools.combinations(sorted(nodes.values(), key=lambda n: n.id), 2):
-        if math.dist(u.position, v.position) < u.radius_m + v.radius_m - 1e-3:
-            found.append(f"clear zones of {u.id} and {v.id} overlap")
-    return found
-
-
-def rectangle(x: float, y: float, heading: float) -> shapely.Polygon:
-    """The AGV's footprint centred at (x, y), its length along `heading`."""
-    c, s = math.cos(heading), math.sin(heading)
-    hl, hw = AGV.length_m / 2, AGV.width_m / 2
-    corners = [(x + c * dx - s * dy, y + s * dx + c * dy) for dx, dy in
-               ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]  # fmt: skip
-    return shapely.Polygon(corners)
+Problems = Callable[[Warehouse, Floorplan], list[str]]
+Separation = Callable[[Warehouse], list[str]]
 
 
 def hall(
@@ -152,9 +56,9 @@ BASIC = [
 
 
 @pytest.mark.parametrize("name", ["vmac2011", "narrow", "large"])
-def test_reference_map_builds_with_every_invariant(name: str) -> None:
+def test_reference_map_builds_with_every_invariant(name: str, layout_problems: Problems) -> None:
     bundle = load_map(MAPS / f"{name}.mif")
-    assert problems(bundle.warehouse, bundle.floorplan) == []
+    assert layout_problems(bundle.warehouse, bundle.floorplan) == []
     assert nx.is_connected(bundle.warehouse.graph)
     assert max(n.radius_m for n in bundle.warehouse.nodes.values()) <= 2.0
 
@@ -230,7 +134,7 @@ def test_station_unreachable_from_a_dock_is_rejected() -> None:
         build_warehouse(hall(BASIC, wall_across))
 
 
-def test_explicit_lanes_snap_ends_and_node_crossings() -> None:
+def test_explicit_lanes_snap_ends_and_node_crossings(layout_problems: Problems) -> None:
     lanes = (
         LineString([(2, 6), (18, 6)]),
         LineString([(10, 1.5), (10, 10.5)]),
@@ -246,7 +150,7 @@ def test_explicit_lanes_snap_ends_and_node_crossings() -> None:
     crossing = [n for n in warehouse.nodes.values() if (n.x, n.y) == pytest.approx((10, 6))]
     assert len(crossing) == 1 and warehouse.graph.degree(crossing[0].id) == 4
     assert warehouse.route_length(nx.shortest_path(warehouse.graph, "Loading-A", "Truck-1"))
-    assert problems(warehouse, plan) == []
+    assert layout_problems(warehouse, plan) == []
 
 
 def _random_plan(data: st.DataObject) -> Floorplan:
@@ -272,15 +176,17 @@ def _random_plan(data: st.DataObject) -> Floorplan:
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.data())
-def test_random_warehouses_build_a_valid_graph_or_raise_map_error(data: st.DataObject) -> None:
+@given(data=st.data())
+def test_random_warehouses_build_a_valid_graph_or_raise_map_error(
+    data: st.DataObject, layout_problems: Problems
+) -> None:
     plan = _random_plan(data)
     try:
         warehouse = build_warehouse(plan)
     except MapError as error:
         assert str(error).startswith("hall.mif")
         return
-    assert problems(warehouse, plan) == []
+    assert layout_problems(warehouse, plan) == []
 
 
 def test_right_angle_node_zone_holds_the_corridor_overlap() -> None:
@@ -327,6 +233,8 @@ def test_stations_crowding_each_other_are_rejected_naming_a_station() -> None:
         build_warehouse(plan)
 
 
-def test_two_vehicles_on_the_reference_maps_lanes_never_share_space() -> None:
+def test_two_vehicles_on_the_reference_maps_lanes_never_share_space(
+    separation_problems_check: Separation,
+) -> None:
     for name in ("vmac2011", "narrow", "large"):
-        assert separation_problems(load_map(MAPS / f"{name}.mif").warehouse) == [], name
+        assert separation_problems_check(load_map(MAPS / f"{name}.mif").warehouse) == [], name
