@@ -11,6 +11,7 @@ so vehicles on it, or parked at either station, never touch vehicles elsewhere.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -31,6 +32,8 @@ from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M
 
 CANDIDATE_STEP_M = 0.25
+FINE_STEP_M = 0.05
+FINE_SPAN_M = 2.0
 MIN_ACCESS_ANGLE = math.radians(45)
 JUNCTION_GAP_M = 2.35
 """A new junction is put at least this far from an existing one (else the existing is used):
@@ -47,10 +50,10 @@ def attach_stations(
     reach: dict[str, float],
     radii: Radii,
 ) -> None:
-    """Join every station (in kind, name order, for determinism); `reach[name]` is the least
+    """Join every station (in `_attach_order`, for determinism); `reach[name]` is the least
     access-lane length the builder asks for, raised when a junction's zone turns out large."""
     agv = radii.agv
-    marks = sorted(floorplan.stations, key=lambda m: (str(m.kind), m.name))
+    marks = sorted(floorplan.stations, key=_attach_order)
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
     stubs: set[str] = set()
     on_lane = 2 * minimum_radius(agv)
@@ -69,6 +72,13 @@ def attach_stations(
             if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
                 raise
     drop_stubs(draft, stubs)
+
+
+def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, str]]]:
+    """Kind, then name with its numbers compared as numbers: Dock-2 before Dock-10, so a row of
+    docks is joined one neighbour after the other."""
+    parts = re.findall(r"(\d+)|(\D+)", mark.name)
+    return (str(mark.kind), [(int(d), "") if d else (-1, t) for d, t in parts])
 
 
 def _take_over_dead_end(
@@ -317,7 +327,9 @@ def _bay_fits(
 
 def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
     """Junctions and points along roadmap lanes where an access lane may join: every
-    `CANDIDATE_STEP_M` and the foot of the perpendicular from `station` (a square bay)."""
+    `CANDIDATE_STEP_M`, every `FINE_STEP_M` near the foot of the perpendicular from `station`,
+    and the foot itself (a square bay). A bay pushed aside by its neighbour's junction takes
+    the nearest place that fits, so a row of docks does not drift ever further aslant."""
     coords: list[Any] = []
     targets: list[tuple[str, object, float]] = []
     for key, pos in draft.pos.items():
@@ -327,10 +339,10 @@ def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[st
     for edge, (a, b, line) in draft.edges.items():
         if a in draft.stations or b in draft.stations:
             continue
-        along = np.arange(JUNCTION_GAP_M, line.length - JUNCTION_GAP_M, CANDIDATE_STEP_M)
         foot = line.project(station)
-        if JUNCTION_GAP_M <= foot <= line.length - JUNCTION_GAP_M:
-            along = np.append(along, foot)
+        fine = np.arange(foot - FINE_SPAN_M, foot + FINE_SPAN_M, FINE_STEP_M)
+        along = np.concatenate([np.arange(0.0, line.length, CANDIDATE_STEP_M), fine, [foot]])
+        along = along[(along >= JUNCTION_GAP_M) & (along <= line.length - JUNCTION_GAP_M)]
         coords.extend(shapely.get_coordinates(shapely.line_interpolate_point(line, along)))
         targets.extend(("edge", edge, float(t)) for t in along)
     return np.array(coords).reshape(-1, 2), targets

@@ -17,9 +17,9 @@ from shapely.geometry.base import BaseGeometry
 
 from warehouse.floorplan import StationMark
 
-CLOSE_M = 1.6
-"""Discs closer together than twice this are joined into one band (docks in a row), so the
-corridor lane runs straight past the row instead of weaving between the discs."""
+BAND_GAP_M = 1.6
+"""Discs closer together than this (docks in a row) are joined into one band by the hull of
+each pair, so the corridor lane runs straight past the row instead of weaving between them."""
 MIN_PART_M2 = 1.0
 """Pieces of floor smaller than this (corners cut off by a disc) do not count as cut off."""
 
@@ -31,29 +31,45 @@ def set_back(
     radius: float,
 ) -> BaseGeometry:
     """`space` without a disc of `radius` round every station closer than that to `chains`,
-    except discs that would split the space into more pieces (first all, closed into bands,
-    then all, then one by one)."""
+    except discs that would split the space into more pieces. Stations of one kind (a row of
+    docks) are cut out together, their discs joined into one band if that splits nothing,
+    else as they are, else one by one."""
     lines = shapely.multilinestrings(chains) if chains else shapely.MultiLineString()
-    near = [
-        Point(mark.x, mark.y)
-        for mark in sorted(stations, key=lambda m: m.name)
-        if lines.distance(Point(mark.x, mark.y)) < radius
-    ]
-    if not near:
-        return space
     pieces = _pieces(space)
-    discs = [point.buffer(radius) for point in near]
-    band = shapely.union_all(discs).buffer(CLOSE_M).buffer(-CLOSE_M)
-    for cut in (band, shapely.union_all(discs)):
-        every = space.difference(cut)
-        if _pieces(every) <= pieces:
-            return every
     kept = space
-    for disc in discs:
-        trial = kept.difference(disc)
-        if _pieces(trial) <= pieces:
-            kept = trial
+    for kind in sorted({mark.kind for mark in stations}):
+        discs = [
+            Point(mark.x, mark.y).buffer(radius)
+            for mark in sorted(stations, key=lambda m: m.name)
+            if mark.kind == kind and lines.distance(Point(mark.x, mark.y)) < radius
+        ]
+        kept = _cut_out(kept, discs, pieces)
     return kept
+
+
+def _cut_out(space: BaseGeometry, discs: list[BaseGeometry], pieces: int) -> BaseGeometry:
+    if not discs:
+        return space
+    together = shapely.union_all(discs)
+    for cut in (_band(discs), together):
+        trial = space.difference(cut)
+        if _pieces(trial) <= pieces:
+            return trial
+    for disc in discs:
+        trial = space.difference(disc)
+        if _pieces(trial) <= pieces:
+            space = trial
+    return space
+
+
+def _band(discs: list[BaseGeometry]) -> BaseGeometry:
+    hulls = [
+        one.union(two).convex_hull
+        for i, one in enumerate(discs)
+        for two in discs[i + 1 :]
+        if one.distance(two) < BAND_GAP_M
+    ]
+    return shapely.union_all([*discs, *hulls])
 
 
 def _pieces(space: BaseGeometry) -> int:
