@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import random
 import string
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from warehouse.mif_writer import CONVENTIONS, UNITS, Drawing, Shape, rect, write_mif
@@ -54,7 +54,7 @@ class GeneratedHall:
     seed: int
     units: str
     convention: str
-    docks: int = field(default=0)
+    docks: int
 
 
 def generate_hall(seed: int, options: HallOptions = HallOptions()) -> GeneratedHall:
