@@ -30,9 +30,12 @@ from warehouse.model import Point as XY
 from warehouse.onlane import drop_stubs, split_at_station
 from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M
+from warehouse.slide import slide_junction
 
 CANDIDATE_STEP_M = 0.25
 FINE_STEP_M = 0.05
+SQUARE_ENOUGH = math.radians(12)
+"""A bay leaning less than this off square is as good as square (no junction is slid for it)."""
 FINE_SPAN_M = 2.0
 MIN_ACCESS_ANGLE = math.radians(45)
 JUNCTION_GAP_M = 2.35
@@ -158,6 +161,8 @@ def _attach(
     zones = (
         shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
     )
+    if _square_bay_by_sliding(draft, mark, clear, zones, reach, radii):
+        return
     shapely.prepare(lines)
     for start in range(0, len(order), 64):
         batch = order[start : start + 64]
@@ -214,6 +219,96 @@ def _remedy(
             "its own) or widen the corridor"
         )
     return "move it into open floor or give it a bay of its own off the corridor"
+
+
+def _square_bay_by_sliding(
+    draft: Draft,
+    mark: StationMark,
+    clear: BaseGeometry,
+    zones: BaseGeometry | None,
+    reach: float,
+    radii: Radii,
+) -> bool:
+    """A square bay onto the nearest corridor whose foot is too close to a junction of the
+    corridor that no station uses yet: the junction slides onto the foot (`warehouse.slide`)."""
+    here = Point(mark.x, mark.y)
+    roadmap = sorted(
+        (line.distance(here), e)
+        for e, (a, b, line) in draft.edges.items()
+        if not {a, b} & draft.stations.keys()
+    )
+    if not roadmap or roadmap[0][0] < reach:
+        return False
+    edge = roadmap[0][1]
+    a, b, line = draft.edges[edge]
+    foot = _square_foot(line, here, clear)
+    square = here.distance(line.interpolate(foot))
+    for end, along in ((a, foot), (b, line.length - foot)):
+        if along >= JUNCTION_GAP_M or not _plain_junction(draft, end):
+            continue
+        if along <= math.tan(SQUARE_ENOUGH) * square:
+            continue  # the junction itself is as good as square: `_attach` takes it
+        trial = draft.copy()
+        node = slide_junction(trial, end, edge, along, clear)
+        if node and _bay_ok(trial, mark, node, clear, zones, radii):
+            _connect(trial, mark, ("node", node, 0.0))
+            draft.__dict__.update(trial.__dict__)
+            return True
+    return False
+
+
+def _square_foot(line: LineString, here: Point, clear: BaseGeometry) -> float:
+    """Where along `line` a bay square to the wall the station stands against meets it (the
+    corridor may still lean where it swings to a junction), else the nearest point."""
+    wall = shapely.ops.nearest_points(clear.boundary, here)[0]
+    away = np.array([here.x - wall.x, here.y - wall.y])
+    norm = float(np.hypot(*away))
+    if norm > 1e-9:
+        reach = here.distance(line) * 3 + 1.0
+        end = np.array([here.x, here.y]) + away / norm * reach
+        crossing = line.intersection(LineString([(here.x, here.y), tuple(end)]))
+        if not crossing.is_empty:
+            return float(line.project(Point(shapely.get_coordinates(crossing)[0])))
+    return float(line.project(here))
+
+
+def _paths_at(draft: Draft, key: str) -> list[list[XY]]:
+    return [draft.path_from(e, key) for e in draft.incident(key)]
+
+
+def _plain_junction(draft: Draft, key: str) -> bool:
+    """A roadmap junction of three or more lanes, none of them a station's access lane."""
+    edges = draft.incident(key)
+    ends = {n for e in edges for n in draft.edges[e][:2]}
+    return key not in draft.stations and len(edges) >= 3 and not ends & draft.stations.keys()
+
+
+def _bay_ok(
+    draft: Draft,
+    mark: StationMark,
+    node: str,
+    clear: BaseGeometry,
+    zones: BaseGeometry | None,
+    radii: Radii,
+) -> bool:
+    """The straight access lane from the station to `node` passes every check `_attach` makes."""
+    origin = np.array([mark.x, mark.y])
+    point = np.array(draft.pos[node])
+    segment = LineString([origin, point])
+    approach = shapely.ops.substring(segment, 0.0, segment.length - 0.02)
+    lines = multi_lines([line for _, _, line in draft.edges.values()])
+    target = ("node", node, 0.0)
+    headings = [lane_direction(trial_path) for trial_path in _paths_at(draft, node)]
+    headings.append(math.atan2(origin[1] - point[1], origin[0] - point[0]))
+    return bool(
+        smallest_angle(headings) >= MIN_ACCESS_ANGLE
+        and clear.covers(segment)
+        and not shapely.intersects(lines, approach)
+        and (zones is None or not shapely.intersects(zones, approach))
+        and _angle_ok(draft, target, origin, point)
+        and _apart(draft, target, segment, radii.agv)
+        and _room_ok(draft, target, (mark.x, mark.y), radii)
+    )
 
 
 def _attach_by_detour(

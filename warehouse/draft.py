@@ -40,6 +40,12 @@ class Draft:
             draft.add_edge(ends[0], ends[1], chain)
         return draft
 
+    def copy(self) -> Draft:
+        """An independent draft to try a change on (geometries are immutable, so shared)."""
+        return Draft(
+            dict(self.pos), dict(self.stations), dict(self.edges), self._next_node, self._next_edge
+        )
+
     def new_node(self, position: Point) -> str:
         self._next_node += 1
         key = f"j{self._next_node}"

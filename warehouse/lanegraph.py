@@ -26,7 +26,14 @@ from shapely.geometry.base import BaseGeometry
 
 from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
-from warehouse.clearance import Conflict, LaneShape, conflicts, minimum_radius
+from warehouse.clearance import (
+    Conflict,
+    LaneShape,
+    conflicts,
+    lane_direction,
+    minimum_radius,
+    smallest_angle,
+)
 from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
@@ -36,9 +43,11 @@ from warehouse.model import (
     Node,
     NodeKind,
     Warehouse,
+    followers_fit,
     lane_capacity,
     lane_room_m,
 )
+from warehouse.model import Point as XY
 from warehouse.radii import Radii
 from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
 from warehouse.setback import set_back
@@ -53,6 +62,7 @@ against them keep this much more from walls, so still `MARGIN_M`."""
 ATTEMPTS = 6
 REACH_STEP_M = 0.5
 """How much longer a station's access lane is asked to be after an attempt failed."""
+MIN_PULLED_ANGLE = math.radians(45)
 SET_BACK_SLACK_M = 0.1
 """Corridor lanes are set back this much beyond the shortest access lane from stations."""
 MERGE_LIMIT_M = 4.0
@@ -146,7 +156,8 @@ def _pull_roads(draft: Draft, free: BaseGeometry, radii: Radii, agv: AgvSpec) ->
     """Pull every roadmap lane taut between its junctions (the corridor centres swing wide
     through open floor), keeping the wall margin and off the space parked vehicles need. A
     lane stays as it was where pulling would leave a lane at either end too short for its
-    end zones: lanes leaving a node closer together widen its zone."""
+    end zones, or would close the angle between lanes at either end below
+    `MIN_PULLED_ANGLE`: lanes leaving a node closer together widen its zone."""
     space = free.buffer(-(agv.width_m / 2 + MARGIN_M + ARC_SLACK_M))
     parked = [Point(draft.pos[s]).buffer(2 * minimum_radius(agv)) for s in draft.stations]
     if parked:
@@ -156,9 +167,22 @@ def _pull_roads(draft: Draft, free: BaseGeometry, radii: Radii, agv: AgvSpec) ->
         if {a, b} & draft.stations.keys():
             continue
         fitting = _fitting_lanes(draft, (a, b), radii, agv)
+        angles = _angles(draft, (a, b))
         draft.edges[edge] = (a, b, pull_taut(line, space))
-        if not fitting <= _fitting_lanes(draft, (a, b), radii, agv):
+        narrower = [
+            after < min(before, MIN_PULLED_ANGLE)
+            for before, after in zip(angles, _angles(draft, (a, b)), strict=True)
+        ]
+        if any(narrower) or not fitting <= _fitting_lanes(draft, (a, b), radii, agv):
             draft.edges[edge] = (a, b, line)
+
+
+def _angles(draft: Draft, nodes: tuple[str, str]) -> list[float]:
+    """The smallest angle between the lanes leaving each of `nodes`."""
+    return [
+        smallest_angle([lane_direction(draft.path_from(e, key)) for e in draft.incident(key)])
+        for key in nodes
+    ]
 
 
 def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: Radii, agv: AgvSpec) -> set[int]:
@@ -386,9 +410,16 @@ def _freeze(draft: Draft, floorplan: Floorplan, radii: Radii) -> Warehouse:
             a=ids[a],
             b=ids[b],
             geometry=geometry,
-            capacity=lane_capacity(line.length, radius[a], radius[b], radii.agv.slot_m),
+            capacity=_capacity(geometry, radius[a], radius[b], radii.agv),
         )
     return Warehouse(nodes=nodes, lanes=lanes, name=_name(floorplan.source))
+
+
+def _capacity(geometry: tuple[XY, ...], radius_a: float, radius_b: float, agv: AgvSpec) -> int:
+    """Slots between the end zones; one where a sharp bend brings a follower too close."""
+    if not followers_fit(geometry, agv.slot_m, 2 * agv.half_diagonal_m):
+        return 1
+    return lane_capacity(LineString(geometry).length, radius_a, radius_b, agv.slot_m)
 
 
 def _name(source: str) -> str:

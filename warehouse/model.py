@@ -21,6 +21,9 @@ from enum import StrEnum
 from typing import Any
 
 import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import LineString
 
 Point = tuple[float, float]
 
@@ -319,6 +322,26 @@ def lane_room_m(
         - _leave_distance(geometry, radius_a + half)
         - _leave_distance(tuple(reversed(geometry)), radius_b + half)
     )
+
+
+FOLLOW_SAMPLE_M = 0.05
+FOLLOW_MARGIN_M = 0.01
+"""Sampling every `FOLLOW_SAMPLE_M` can miss the closest pair by a few millimetres."""
+
+
+def followers_fit(geometry: tuple[Point, ...], slot_m: float, apart_m: float) -> bool:
+    """Whether two vehicles one slot apart along the lane (a follower stops a slot behind the
+    vehicle ahead, measured along the lane) are always at least `apart_m` apart in a straight
+    line. Round a sharp bend they are not: the leader turning on the spot at the corner and the
+    follower a slot behind it would touch, so such a lane holds one vehicle."""
+    total = polyline_length(geometry)
+    if total <= slot_m:
+        return True
+    line = LineString(geometry)
+    along = np.arange(0.0, total - slot_m + 1e-9, FOLLOW_SAMPLE_M)
+    first = shapely.get_coordinates(shapely.line_interpolate_point(line, along))
+    second = shapely.get_coordinates(shapely.line_interpolate_point(line, along + slot_m))
+    return bool(np.all(np.hypot(*(second - first).T) >= apart_m + FOLLOW_MARGIN_M))
 
 
 def lane_capacity(length_m: float, radius_a: float, radius_b: float, slot_m: float) -> int:

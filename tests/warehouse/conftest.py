@@ -47,8 +47,13 @@ def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
             clear = warehouse.clear_m(lane.id, via, AGV.length_m)
             if clear + warehouse.stop_back_m(lane.id, to, AGV.length_m) > lane.length_m - 1e-6:
                 found.append(f"lane {lane.id}: a vehicle from {via} stops before it clears it")
-        if lane.capacity != lane_capacity(lane.length_m, a.radius_m, b.radius_m, AGV.slot_m):
+        slots = lane_capacity(lane.length_m, a.radius_m, b.radius_m, AGV.slot_m)
+        gap = _follower_gap(lane.geometry) if slots > 1 else math.inf
+        bent = lane.capacity == 1 and gap < 2 * AGV.half_diagonal_m + 0.02
+        if lane.capacity != slots and not bent:
             found.append(f"lane {lane.id}: wrong capacity")
+        if lane.capacity > 1 and gap < 2 * AGV.half_diagonal_m - 1e-3:
+            found.append(f"lane {lane.id}: two vehicles a slot apart round its bend touch")
         line = LineString(lane.geometry)
         if not free.covers(line) or line.distance(free.boundary) < AGV.width_m / 2 - 1e-6:
             found.append(f"lane {lane.id}: closer than half the AGV's width to a wall")
@@ -59,6 +64,20 @@ def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
         if not touch.is_empty and not allowed.buffer(1e-6).covers(touch):
             found.append(f"lanes {one.id} and {two.id} cross away from a common node")
     return found
+
+
+def _follower_gap(geometry: tuple[tuple[float, float], ...]) -> float:
+    """Least straight-line distance between two points a slot apart along the lane: where a
+    follower stops behind a vehicle ahead (round a sharp bend, closer than along the lane)."""
+    line = LineString(geometry)
+    steps = int((line.length - AGV.slot_m) / 0.02)
+    return min(
+        (
+            line.interpolate(i * 0.02).distance(line.interpolate(i * 0.02 + AGV.slot_m))
+            for i in range(max(steps, -1) + 1)
+        ),
+        default=math.inf,
+    )
 
 
 def separation_problems(warehouse: Warehouse) -> list[str]:
