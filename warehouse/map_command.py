@@ -62,6 +62,12 @@ def format_report(report: dict[str, Any]) -> str:
             "  the same, stations >= 15 m apart",
             f"{report['normalised_mean_shortest_path_far']:.3f}",
         ),
+        *(
+            (f"  on {leg.replace('_', ' ')} legs", f"{ratio:.3f}")
+            for leg, ratio in report["mission_leg_detour"].items()
+        ),
+        ("sharp turns (> 45 deg) on mission legs", f"{100 * report['sharp_turn_share']:.0f} %"),
+        ("min distance between unrelated lanes", f"{report['min_lane_separation_m']:.2f} m"),
         ("build time", f"{report['build_s']:.3f} s"),
     ]
     width = max(len(label) for label, _ in rows)

@@ -1,5 +1,10 @@
 """Quality figures of a lane graph, as printed by `loadmaster map`.
 
+Besides all station pairs, the figures that measure what vehicles drive: the detour on each
+kind of mission leg (dock -> loading, loading -> truck, truck -> loading, truck -> dock), the
+share of junctions on those legs where a vehicle turns sharply, and the least distance between
+two lanes that share no node.
+
 `normalised_mean_shortest_path` compares lane-graph distances between stations with the
 shortest collision-free path of the AGV's centre in the free space (`_far`: only pairs at least
 `FAR_M` apart). That geodesic is computed exactly on a visibility graph: the free space is
@@ -24,8 +29,9 @@ from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 
 from warehouse.agv import AGV, AgvSpec
+from warehouse.clearance import lane_direction
 from warehouse.mapfile import MapBundle
-from warehouse.model import NodeKind, Point, Warehouse
+from warehouse.model import Node, NodeKind, Point, Warehouse
 
 QUAD_SEGS = 2
 FAR_M = 15.0
@@ -51,6 +57,11 @@ def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
         "min_wall_clearance_m": round(min_wall_clearance(warehouse, free), 3),
         "normalised_mean_shortest_path": round(_mean(pairs, 0.0), 4),
         "normalised_mean_shortest_path_far": round(_mean(pairs, FAR_M), 4),
+        "mission_leg_detour": {
+            leg: round(ratio, 4) for leg, ratio in mission_leg_detours(warehouse, free, agv).items()
+        },
+        "sharp_turn_share": round(sharp_turn_share(warehouse), 4),
+        "min_lane_separation_m": round(min_lane_separation(warehouse), 3),
         "build_s": round(bundle.build_s, 4),
     }
 
@@ -87,15 +98,88 @@ def normalised_mean_shortest_path(
     return _mean(path_ratios(warehouse, free, agv), min_geodesic_m)
 
 
+MISSION_LEGS = {
+    "dock_to_loading": (NodeKind.DOCK, NodeKind.LOADING),
+    "loading_to_truck": (NodeKind.LOADING, NodeKind.UNLOADING),
+    "truck_to_loading": (NodeKind.UNLOADING, NodeKind.LOADING),
+    "truck_to_dock": (NodeKind.UNLOADING, NodeKind.DOCK),
+}
+"""The legs vehicles drive: out of the dock to a loading station, on to a truck, back to a
+loading station for the next pallet, home to the dock."""
+SHARP_TURN = math.radians(45)
+
+
+def mission_leg_detours(
+    warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec = AGV
+) -> dict[str, float]:
+    """Mean lane-graph distance / free-space geodesic over every pair of each leg kind."""
+    stations, geodesic = _station_geodesics(warehouse, free, agv)
+    lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.graph))
+    index = {node.id: i for i, node in enumerate(stations)}
+    result = {}
+    for leg, (start, end) in MISSION_LEGS.items():
+        ratios = [
+            lengths[a.id][b.id] / geodesic[index[a.id]][index[b.id]]
+            for a in warehouse.stations(start)
+            for b in warehouse.stations(end)
+            if b.id in lengths[a.id] and geodesic[index[a.id]].get(index[b.id], 0.0) > 1e-9
+        ]
+        result[leg] = float(np.mean(ratios)) if ratios else math.nan
+    return result
+
+
+def sharp_turn_share(warehouse: Warehouse) -> float:
+    """Share of the junctions passed on the shortest mission legs where the vehicle turns by
+    more than 45 degrees (a differential drive stops and turns on the spot there)."""
+    turns = sharp = 0
+    for start, end in MISSION_LEGS.values():
+        for a in warehouse.stations(start):
+            for b in warehouse.stations(end):
+                if not nx.has_path(warehouse.graph, a.id, b.id):
+                    continue
+                path = nx.shortest_path(warehouse.graph, a.id, b.id, weight="weight")
+                for before, node, after in zip(path, path[1:], path[2:], strict=False):
+                    arriving = warehouse.lane_between(before, node).path_from(node)
+                    leaving = warehouse.lane_between(node, after).path_from(node)
+                    turn = math.pi - _angle(lane_direction(arriving), lane_direction(leaving))
+                    turns += 1
+                    sharp += turn > SHARP_TURN
+    return sharp / turns if turns else 0.0
+
+
+def min_lane_separation(warehouse: Warehouse) -> float:
+    """Smallest distance between two lanes that share no node (the separation rules keep it
+    at two corridor half-widths, 1.09 m, or more)."""
+    lanes = sorted(warehouse.lanes.values(), key=lambda lane: lane.id)
+    lines = [LineString(lane.geometry) for lane in lanes]
+    found = math.inf
+    for i, one in enumerate(lanes):
+        for j in range(i + 1, len(lanes)):
+            if not {one.a, one.b} & {lanes[j].a, lanes[j].b}:
+                found = min(found, float(lines[i].distance(lines[j])))
+    return found
+
+
+def _angle(one: float, two: float) -> float:
+    d = abs(one - two) % (2 * math.pi)
+    return min(d, 2 * math.pi - d)
+
+
+def _station_geodesics(
+    warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec
+) -> tuple[list[Node], dict[int, dict[int, float]]]:
+    stations = sorted((n for n in warehouse.nodes.values() if n.is_station), key=lambda n: n.id)
+    space = free.buffer(-agv.width_m / 2, quad_segs=QUAD_SEGS)
+    return stations, _visibility_distances(space, [n.position for n in stations])
+
+
 def path_ratios(
     warehouse: Warehouse, free: BaseGeometry, agv: AgvSpec = AGV
 ) -> list[tuple[float, float]]:
     """(geodesic distance, lane-graph distance / geodesic) for every connected station pair."""
-    stations = sorted((n for n in warehouse.nodes.values() if n.is_station), key=lambda n: n.id)
-    if len(stations) < 2:
+    if sum(1 for n in warehouse.nodes.values() if n.is_station) < 2:
         return []
-    space = free.buffer(-agv.width_m / 2, quad_segs=QUAD_SEGS)
-    geodesic = _visibility_distances(space, [n.position for n in stations])
+    stations, geodesic = _station_geodesics(warehouse, free, agv)
     lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.graph))
     pairs = []
     for i, j in itertools.combinations(range(len(stations)), 2):

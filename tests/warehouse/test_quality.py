@@ -64,3 +64,18 @@ def test_far_pairs_figure_leaves_out_neighbouring_stations() -> None:
     assert (
         1.0 <= report["normalised_mean_shortest_path_far"] < report["normalised_mean_shortest_path"]
     )
+
+
+def test_report_measures_the_mission_legs_vehicles_drive() -> None:
+    report = quality_report(load_map(MAPS / "vmac2011.mif"))
+    legs = report["mission_leg_detour"]
+    assert set(legs) == {"dock_to_loading", "loading_to_truck", "truck_to_loading", "truck_to_dock"}
+    assert all(1.0 <= ratio < 2.0 for ratio in legs.values())
+    assert legs["loading_to_truck"] == legs["truck_to_loading"]  # lanes are driven both ways
+    assert 0.0 < report["sharp_turn_share"] < 1.0  # every bay is a right-angle turn
+
+
+@pytest.mark.parametrize("name", ["vmac2011", "narrow", "large"])
+def test_lanes_that_share_no_node_keep_two_corridor_half_widths_apart(name: str) -> None:
+    report = quality_report(load_map(MAPS / f"{name}.mif"))
+    assert report["min_lane_separation_m"] >= 2 * (AGV.half_diagonal_m + 0.05) - 1e-3
