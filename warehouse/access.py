@@ -34,6 +34,7 @@ from warehouse.slide import slide_junction
 
 CANDIDATE_STEP_M = 0.25
 FINE_STEP_M = 0.05
+SLIDE_STEP_M = 0.2
 SQUARE_ENOUGH = math.radians(12)
 """A bay leaning less than this off square is as good as square (no junction is slid for it)."""
 FINE_SPAN_M = 2.0
@@ -230,7 +231,8 @@ def _square_bay_by_sliding(
     radii: Radii,
 ) -> bool:
     """A square bay onto the nearest corridor whose foot is too close to a junction of the
-    corridor that no station uses yet: the junction slides onto the foot (`warehouse.slide`)."""
+    corridor that no station uses yet: the junction slides onto the foot (`warehouse.slide`),
+    or as far toward it as the lanes at the junction allow (a bay leaning a little)."""
     here = Point(mark.x, mark.y)
     roadmap = sorted(
         (line.distance(here), e)
@@ -248,12 +250,13 @@ def _square_bay_by_sliding(
             continue
         if along <= math.tan(SQUARE_ENOUGH) * square:
             continue  # the junction itself is as good as square: `_attach` takes it
-        trial = draft.copy()
-        node = slide_junction(trial, end, edge, along, clear)
-        if node and _bay_ok(trial, mark, node, clear, zones, radii):
-            _connect(trial, mark, ("node", node, 0.0))
-            draft.__dict__.update(trial.__dict__)
-            return True
+        for part in np.arange(along, SLIDE_STEP_M / 2, -SLIDE_STEP_M):
+            trial = draft.copy()
+            node = slide_junction(trial, end, edge, float(part), clear)
+            if node and _bay_ok(trial, mark, node, clear, zones, radii):
+                _connect(trial, mark, ("node", node, 0.0))
+                draft.__dict__.update(trial.__dict__)
+                return True
     return False
 
 
