@@ -21,7 +21,7 @@ from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.agv import AgvSpec
-from warehouse.clearance import lane_direction, minimum_radius, smallest_angle, zone_radius
+from warehouse.clearance import lane_direction, minimum_radius, smallest_angle
 from warehouse.draft import Draft, multi_lines
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
@@ -184,7 +184,7 @@ def _attach(
             ):
                 _connect(draft, mark, targets[i])
                 return
-    if _attach_by_detour(draft, mark, clear, others, reach, agv):
+    if _attach_by_detour(draft, mark, clear, others, reach, radii):
         return
     nearest = lines.distance(Point(mark.x, mark.y)) if draft.edges else math.inf
     raise MapError(
@@ -320,7 +320,7 @@ def _attach_by_detour(
     clear: BaseGeometry,
     others: list[Point],
     reach: float,
-    agv: AgvSpec,
+    radii: Radii,
 ) -> bool:
     """For a station too close to a corridor's centre line: bend the roadmap lane toward a new
     junction placed `reach` or more from the station, so that the access lane and both legs of
@@ -333,6 +333,7 @@ def _attach_by_detour(
     }
     if not roadmap:
         return False
+    agv = radii.agv
     zones = [p.buffer(2 * minimum_radius(agv)) for p in others]
     best: tuple[float, int, float, float, tuple[float, float]] | None = None
     for radius in reach + np.array([0.0, 0.4, 0.8, 1.4]):
@@ -341,7 +342,7 @@ def _attach_by_detour(
                 float(here[0] + radius * math.cos(angle)),
                 float(here[1] + radius * math.sin(angle)),
             )
-            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius, agv)
+            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius, radii)
             if option is not None and (best is None or option[0] < best[0]):
                 best = option
     if best is None:
@@ -360,7 +361,7 @@ def _best_leg_pair(
     here: np.ndarray,
     via: tuple[float, float],
     access: float,
-    agv: AgvSpec,
+    radii: Radii,
 ) -> tuple[float, int, float, float, tuple[float, float]] | None:
     point = Point(via)
     if not clear.covers(point):
@@ -374,6 +375,7 @@ def _best_leg_pair(
         return None
     others = multi_lines([ln for e, (_, _, ln) in draft.edges.items() if e != edge])
     approach = shapely.ops.substring(link, 0, link.length - 0.02)
+    agv = radii.agv
     if shapely.distance(others, link) < 2 * minimum_radius(agv):
         return None
     best = None
@@ -403,24 +405,27 @@ def _best_leg_pair(
         if any(z.intersects(leg) for z in zones for leg in legs):
             continue
         cost = access + legs[0].length + legs[1].length - 2 * half
-        if (best is None or cost < best[0]) and _bay_fits(tuple(here), via, bent, agv):
+        ends = (radii.at(draft, roadmap[edge][0]), radii.at(draft, roadmap[edge][1]))
+        if (best is None or cost < best[0]) and _bay_fits(tuple(here), via, bent, radii, ends):
             best = (cost, edge, start, end, via)
     return best
 
 
 def _bay_fits(
-    station: tuple[float, float], via: tuple[float, float], bent: list[LineString], agv: AgvSpec
+    station: tuple[float, float],
+    via: tuple[float, float],
+    bent: list[LineString],
+    radii: Radii,
+    ends: tuple[float, float],
 ) -> bool:
-    """The access lane leaves one AGV room between the zones of the new junction (sized from
-    the lanes leaving it) and of the station."""
-    paths = [
-        [via, station],
-        [(float(x), float(y)) for x, y in bent[0].coords][::-1],
-        [(float(x), float(y)) for x, y in bent[1].coords],
-    ]
-    radius = zone_radius(via, paths, agv)
-    room = lane_room_m((via, station), radius, minimum_radius(agv), agv.length_m)
-    return bool(room >= ROOM_SLACK_M)
+    """The access lane and both legs of the bent lane leave one AGV room between the zones of
+    the new junction (sized from the lanes leaving it) and of their far ends (radii `ends`)."""
+    agv = radii.agv
+    back = [(float(x), float(y)) for x, y in bent[0].coords][::-1]
+    on = [(float(x), float(y)) for x, y in bent[1].coords]
+    radius = radii.of_paths(via, [[via, station], back, on])
+    lanes = [((via, station), minimum_radius(agv)), (tuple(back), ends[0]), (tuple(on), ends[1])]
+    return all(lane_room_m(path, radius, far, agv.length_m) >= ROOM_SLACK_M for path, far in lanes)
 
 
 def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[str, object, float]]]:

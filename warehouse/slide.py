@@ -25,6 +25,13 @@ THROUGH = math.radians(120)
 """Two lanes leaving a junction at least this far apart are one corridor running through."""
 BEND_AT_M = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0)
 """Where along a moved lane its new straight first piece may rejoin it."""
+CORRIDOR_PROBE_M = 3.0
+"""The corridor's direction at the moved junction is taken this far along it."""
+SQUARE_M = 1.2
+"""A moved cross lane first leaves the corridor square for this long (beyond the 1 m where
+lane directions are probed), so the junction's zone stays that of a right-angle crossing."""
+KEEP_END_M = 0.5
+"""A moved lane keeps at least this much of its old course before its far end."""
 
 
 def slide_junction(draft: Draft, key: str, edge: int, along: float, clear: BaseGeometry) -> str:
@@ -45,7 +52,12 @@ def slide_junction(draft: Draft, key: str, edge: int, along: float, clear: BaseG
     fixed = multi_lines(
         [ln for e, (_, _, ln) in draft.edges.items() if e not in others and e != edge]
     )
-    bent = {e: _bent(draft.path_from(e, key), at, clear, fixed) for e in others}
+    ahead = line.interpolate(min(line.length, along + CORRIDOR_PROBE_M))
+    across = math.atan2(ahead.y - foot.y, ahead.x - foot.x) + math.pi / 2
+    bent = {
+        e: _bent(draft.path_from(e, key), at, None if e == through else across, clear, fixed)
+        for e in others
+    }
     if any(not b for b in bent.values()):
         return ""
     ends = {e: _far(draft, e, key) for e in others}
@@ -61,20 +73,36 @@ def slide_junction(draft: Draft, key: str, edge: int, along: float, clear: BaseG
     return node
 
 
-def _bent(path: list[Point], at: Point, clear: BaseGeometry, fixed: BaseGeometry) -> list[Point]:
-    """`path` (from the old junction) starting at `at` instead: straight to its point furthest
-    `BEND_AT_M` along that keeps to the clear floor and crosses no fixed lane (the longer the
-    straight piece, the less it leans over the corridor and the smaller the junction's zone)."""
+def _bent(
+    path: list[Point], at: Point, across: float | None, clear: BaseGeometry, fixed: BaseGeometry
+) -> list[Point]:
+    """`path` (from the old junction) starting at `at` instead. A cross lane (`across` its
+    square heading) first leaves the corridor square for `SQUARE_M`, so the moved junction
+    keeps a right-angle zone; then, like the corridor itself (`across` None), it runs straight
+    to its point furthest `BEND_AT_M` along that keeps to the clear floor and crosses no fixed
+    lane (the longer the straight piece, the less it leans). Empty if none does."""
     line = LineString(path)
-    for d in sorted(BEND_AT_M, reverse=True):
-        if d >= line.length - 0.5:
-            continue
-        point = line.interpolate(d)
-        piece = LineString([at, (point.x, point.y)])
-        if clear.covers(piece) and not shapely.intersects(fixed, piece):
-            rest = shapely.ops.substring(line, d, line.length)
-            return [at, *((float(x), float(y)) for x, y in rest.coords)]
+    squares = (SQUARE_M, 0.0) if across is not None else (0.0,)
+    for square in squares:
+        for d in sorted(BEND_AT_M, reverse=True):
+            if d > line.length - KEEP_END_M:
+                continue
+            point = line.interpolate(d)
+            head = [at]
+            if square:
+                head.append(_square_corner(at, (point.x, point.y), across or 0.0, square))
+            piece = LineString([*head, (point.x, point.y)])
+            if clear.covers(piece) and not shapely.intersects(fixed, piece):
+                rest = shapely.ops.substring(line, d, line.length)
+                return [*head, *((float(x), float(y)) for x, y in rest.coords)]
     return []
+
+
+def _square_corner(at: Point, toward: Point, across: float, length: float) -> Point:
+    """The point `length` from `at` along `across` or its opposite, whichever faces `toward`."""
+    ux, uy = math.cos(across), math.sin(across)
+    side = math.copysign(1.0, ux * (toward[0] - at[0]) + uy * (toward[1] - at[1]))
+    return (at[0] + side * length * ux, at[1] + side * length * uy)
 
 
 def _far(draft: Draft, edge: int, key: str) -> str:
