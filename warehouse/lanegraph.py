@@ -65,6 +65,10 @@ REACH_STEP_M = 0.5
 MIN_PULLED_ANGLE = math.radians(45)
 SET_BACK_SLACK_M = 0.1
 """Corridor lanes are set back this much beyond the shortest access lane from stations."""
+CROWDED_RADIUS_M = 1.6
+"""A short link between two junctions is dropped (if the stations can do without it) rather
+than contracted when the merged junction's zone would grow beyond this: its lanes would leave
+it close together, every neighbouring lane would turn short and be contracted in turn."""
 MERGE_LIMIT_M = 4.0
 """Two junctions whose lanes crowd each other are merged if at most this far apart."""
 
@@ -206,7 +210,7 @@ def _room(draft: Draft, edge: int, radius_a: float, radius_b: float, agv: AgvSpe
 
 # --- making the graph simple, every lane long enough and every lane clear of the others ----
 def _settle(draft: Draft, clear: BaseGeometry, radii: Radii, where: str) -> dict[str, _Move]:
-    """Contract short junction lanes and repair separation conflicts; return the stations
+    """Drop or contract short junction lanes and repair separation conflicts; return the stations
     whose access lane is too short or too close to another lane (to be attached anew)."""
     agv = radii.agv
     for _ in range(4 * len(draft.edges) + 10):
@@ -225,7 +229,12 @@ def _settle(draft: Draft, clear: BaseGeometry, radii: Radii, where: str) -> dict
             edge = junction_lanes[0]
             a, b, _ = draft.edges[edge]
             keep = a if len(draft.incident(a)) >= len(draft.incident(b)) else b
-            draft.contract(edge, keep, clear)
+            merged = draft.copy()
+            merged.contract(edge, keep, clear)
+            if radii.at(merged, keep) > CROWDED_RADIUS_M and _droppable(draft, edge):
+                del draft.edges[edge]  # contracting would pile the lanes onto one crowded node
+            else:
+                draft.__dict__.update(merged.__dict__)
             continue
         result: dict[str, _Move] = {}
         for room, edge in short:
