@@ -11,6 +11,7 @@ so vehicles on it, or parked at either station, never touch vehicles elsewhere.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -24,12 +25,24 @@ from warehouse.clearance import lane_direction, minimum_radius, smallest_angle
 from warehouse.draft import Draft, multi_lines
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
+from warehouse.model import ROOM_SLACK_M, lane_room_m
+from warehouse.model import Point as XY
+from warehouse.onlane import drop_stubs, split_at_station
+from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M
+from warehouse.slide import slide_junction
 
 CANDIDATE_STEP_M = 0.25
+FINE_STEP_M = 0.05
+SLIDE_STEP_M = 0.2
+SQUARE_ENOUGH = math.radians(12)
+"""A bay leaning less than this off square is as good as square (no junction is slid for it)."""
+FINE_SPAN_M = 2.0
 MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.8
-"""A new junction is put at least this far from an existing one (else the existing is used)."""
+JUNCTION_GAP_M = 2.35
+"""A new junction is put at least this far from an existing one (else the existing is used):
+two right-angle T junctions (zones of 0.77 m) with one AGV (0.76 m) between their zones, so
+docks side by side 2.35 m apart each get a junction of their own."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""
 
@@ -39,37 +52,64 @@ def attach_stations(
     floorplan: Floorplan,
     clear: BaseGeometry,
     reach: dict[str, float],
-    agv: AgvSpec,
+    radii: Radii,
 ) -> None:
-    """Join every station (in kind, name order, for determinism); `reach[name]` is the least
+    """Join every station (in `_attach_order`, for determinism); `reach[name]` is the least
     access-lane length the builder asks for, raised when a junction's zone turns out large."""
-    marks = sorted(floorplan.stations, key=lambda m: (str(m.kind), m.name))
+    agv = radii.agv
+    marks = sorted(floorplan.stations, key=_attach_order)
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
+    stubs: set[str] = set()
+    on_lane = 2 * minimum_radius(agv)
     for mark in marks:
-        if _take_over_dead_end(draft, mark, clear, snap, reach[mark.name]):
+        here = reach[mark.name]
+        if _take_over_dead_end(draft, mark, clear, snap, here):
             continue
         others = [Point(m.x, m.y) for m in marks if m is not mark]
-        _attach(draft, mark, clear, others, reach[mark.name], agv, floorplan.source)
+        if floorplan.lanes and split_at_station(
+            draft, mark, clear, (here, on_lane), agv, stubs, others, True
+        ):
+            continue
+        try:
+            _attach(draft, mark, clear, others, here, radii, floorplan.source)
+        except MapError:
+            if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
+                raise
+    drop_stubs(draft, stubs)
+
+
+def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, str]]]:
+    """Kind, then name with its numbers compared as numbers: Dock-2 before Dock-10, so a row of
+    docks is joined one neighbour after the other."""
+    parts = re.findall(r"(\d+)|(\D+)", mark.name)
+    return (str(mark.kind), [(int(d), "") if d else (-1, t) for d, t in parts])
 
 
 def _take_over_dead_end(
     draft: Draft, mark: StationMark, clear: BaseGeometry, snap: float, reach: float
 ) -> bool:
-    """A lane that dead-ends at the station (within `snap`) becomes its access lane: all of it
-    if it leads on to other roadmap lanes, else (a lone corridor) its first `reach` metres."""
+    """A dead-end lane passing within `snap` of the station becomes its access lane from the
+    point nearest the station on (the stub beyond it, toward a room corner, is dropped): all
+    of the rest if it leads on to other roadmap lanes, else (a lone corridor) `reach` metres."""
     here = (mark.x, mark.y)
-    for key, pos in sorted(draft.pos.items(), key=lambda kv: math.dist(kv[1], here)):
-        if math.dist(pos, here) > snap:
-            return False
-        edges = draft.incident(key)
-        if key in draft.stations or len(edges) != 1:
-            continue
-        (edge,) = edges
+    station = Point(here)
+    ends = [
+        (key, draft.incident(key)[0])
+        for key in draft.pos
+        if key not in draft.stations and len(draft.incident(key)) == 1
+    ]
+    ends.sort(key=lambda ke: (draft.edges[ke[1]][2].distance(station), ke[0]))
+    for key, edge in ends:
         a, b, line = draft.edges[edge]
+        if line.distance(station) > snap:
+            return False
         far = b if a == key else a
-        link = LineString([here, pos]) if math.dist(pos, here) > 1e-9 else None
-        if a == b or far in draft.stations or line.length < reach:
+        path = LineString(draft.path_from(edge, key))
+        start = path.project(station)
+        foot = path.interpolate(start)
+        if a == b or far in draft.stations or path.length - start < reach:
             continue
+        link = LineString([here, (foot.x, foot.y)]) if foot.distance(station) > 1e-6 else None
         if link is not None and not _clear_link(draft, edge, link, clear):
             continue
         onward = [
@@ -77,17 +117,21 @@ def _take_over_dead_end(
             for e in draft.incident(far)
             if e != edge and not {draft.edges[e][0], draft.edges[e][1]} & draft.stations.keys()
         ]
+        stop = path.length
         if not onward:
-            if line.length < 2 * reach:
+            if path.length - start < 2 * reach:
                 continue
-            far = draft.split(edge, reach if a == key else line.length - reach)
-            (edge,) = draft.incident(key)
-        path = draft.path_from(edge, key)
-        if link is not None:
-            path = [here, *path]
+            stop = start + reach
+        rest = shapely.ops.substring(path, start, stop)
+        coords = [(float(x), float(y)) for x, y in rest.coords]
         del draft.edges[edge]
         del draft.pos[key]
-        draft.add_edge(draft.add_station(mark), far, LineString(path))
+        if stop < path.length:
+            far = draft.new_node(coords[-1])
+            draft.add_edge(
+                far, b if a == key else a, shapely.ops.substring(path, stop, path.length)
+            )
+        draft.add_edge(draft.add_station(mark), far, LineString([here, *coords]))
         return True
     return False
 
@@ -103,11 +147,12 @@ def _attach(
     clear: BaseGeometry,
     others: list[Point],
     reach: float,
-    agv: AgvSpec,
+    radii: Radii,
     where: str,
 ) -> None:
+    agv = radii.agv
     origin = np.array([mark.x, mark.y])
-    points, targets = _candidates(draft)
+    points, targets = _candidates(draft, Point(mark.x, mark.y))
     if len(points):
         distance = np.linalg.norm(points - origin, axis=1)
         order = [i for i in np.argsort(distance, kind="stable") if distance[i] >= reach]
@@ -117,6 +162,8 @@ def _attach(
     zones = (
         shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
     )
+    if _square_bay_by_sliding(draft, mark, clear, zones, reach, radii):
+        return
     shapely.prepare(lines)
     for start in range(0, len(order), 64):
         batch = order[start : start + 64]
@@ -133,17 +180,137 @@ def _attach(
                 good
                 and _angle_ok(draft, targets[i], origin, points[i])
                 and _apart(draft, targets[i], segment, agv)
+                and _room_ok(draft, targets[i], (mark.x, mark.y), radii)
             ):
                 _connect(draft, mark, targets[i])
                 return
-    if _attach_by_detour(draft, mark, clear, others, reach, agv):
+    if _attach_by_detour(draft, mark, clear, others, reach, radii):
         return
     nearest = lines.distance(Point(mark.x, mark.y)) if draft.edges else math.inf
     raise MapError(
         f"{where}, object {mark.object_no}",
-        f"station {mark.name} cannot be joined to the lanes: no clear straight access lane of "
-        f"at least {reach:.2f} m that keeps {2 * minimum_radius(agv):.2f} m from other lanes "
-        f"and stations (the nearest lane is {nearest:.2f} m away)",
+        f"station {mark.name} at ({mark.x:g}, {mark.y:g}) cannot be joined to the lanes: no "
+        f"clear straight access lane of at least {reach:.2f} m that keeps "
+        f"{2 * minimum_radius(agv):.2f} m from other lanes and stations (the nearest lane is "
+        f"{nearest:.2f} m away); {_remedy(mark, clear, others, nearest, reach)}",
+    )
+
+
+def _remedy(
+    mark: StationMark, clear: BaseGeometry, others: list[Point], nearest: float, reach: float
+) -> str:
+    """What change to the drawing would let the station have a bay."""
+    here = Point(mark.x, mark.y)
+    crowding = sorted(
+        (here.distance(p), p.x, p.y)
+        for p in others
+        if here.distance(p) < JUNCTION_GAP_M and clear.covers(LineString([here, p]))
+    )
+    if crowding:
+        gap, x, y = crowding[0]
+        return (
+            f"it is {gap:.2f} m from the station at ({x:g}, {y:g}); stations side "
+            f"by side need {JUNCTION_GAP_M:.2f} m each so that every one has a bay of its own: "
+            "move them apart or put every other one elsewhere"
+        )
+    if nearest < reach:
+        return (
+            f"the floor beside it is too narrow to keep the lane {reach:.2f} m away: set the "
+            f"station {reach - nearest:.2f} m further back from the corridor (into a bay of "
+            "its own) or widen the corridor"
+        )
+    return "move it into open floor or give it a bay of its own off the corridor"
+
+
+def _square_bay_by_sliding(
+    draft: Draft,
+    mark: StationMark,
+    clear: BaseGeometry,
+    zones: BaseGeometry | None,
+    reach: float,
+    radii: Radii,
+) -> bool:
+    """A square bay onto the nearest corridor whose foot is too close to a junction of the
+    corridor that no station uses yet: the junction slides onto the foot (`warehouse.slide`),
+    or as far toward it as the lanes at the junction allow (a bay leaning a little)."""
+    here = Point(mark.x, mark.y)
+    roadmap = sorted(
+        (line.distance(here), e)
+        for e, (a, b, line) in draft.edges.items()
+        if not {a, b} & draft.stations.keys()
+    )
+    if not roadmap or roadmap[0][0] < reach:
+        return False
+    edge = roadmap[0][1]
+    a, b, line = draft.edges[edge]
+    foot = _square_foot(line, here, clear)
+    square = here.distance(line.interpolate(foot))
+    for end, along in ((a, foot), (b, line.length - foot)):
+        if along >= JUNCTION_GAP_M or not _plain_junction(draft, end):
+            continue
+        if along <= math.tan(SQUARE_ENOUGH) * square:
+            continue  # the junction itself is as good as square: `_attach` takes it
+        for part in np.arange(along, SLIDE_STEP_M / 2, -SLIDE_STEP_M):
+            trial = draft.copy()
+            node = slide_junction(trial, end, edge, float(part), clear)
+            if node and _bay_ok(trial, mark, node, clear, zones, radii):
+                _connect(trial, mark, ("node", node, 0.0))
+                draft.__dict__.update(trial.__dict__)
+                return True
+    return False
+
+
+def _square_foot(line: LineString, here: Point, clear: BaseGeometry) -> float:
+    """Where along `line` a bay square to the wall the station stands against meets it (the
+    corridor may still lean where it swings to a junction), else the nearest point."""
+    wall = shapely.ops.nearest_points(clear.boundary, here)[0]
+    away = np.array([here.x - wall.x, here.y - wall.y])
+    norm = float(np.hypot(*away))
+    if norm > 1e-9:
+        reach = here.distance(line) * 3 + 1.0
+        end = np.array([here.x, here.y]) + away / norm * reach
+        crossing = line.intersection(LineString([(here.x, here.y), tuple(end)]))
+        if not crossing.is_empty:
+            return float(line.project(Point(shapely.get_coordinates(crossing)[0])))
+    return float(line.project(here))
+
+
+def _paths_at(draft: Draft, key: str) -> list[list[XY]]:
+    return [draft.path_from(e, key) for e in draft.incident(key)]
+
+
+def _plain_junction(draft: Draft, key: str) -> bool:
+    """A roadmap junction of three or more lanes, none of them a station's access lane."""
+    edges = draft.incident(key)
+    ends = {n for e in edges for n in draft.edges[e][:2]}
+    return key not in draft.stations and len(edges) >= 3 and not ends & draft.stations.keys()
+
+
+def _bay_ok(
+    draft: Draft,
+    mark: StationMark,
+    node: str,
+    clear: BaseGeometry,
+    zones: BaseGeometry | None,
+    radii: Radii,
+) -> bool:
+    """The straight access lane from the station to `node` passes every check `_attach` makes."""
+    origin = np.array([mark.x, mark.y])
+    point = np.array(draft.pos[node])
+    segment = LineString([origin, point])
+    approach = shapely.ops.substring(segment, 0.0, segment.length - 0.02)
+    lines = multi_lines([line for _, _, line in draft.edges.values()])
+    target = ("node", node, 0.0)
+    headings = [lane_direction(trial_path) for trial_path in _paths_at(draft, node)]
+    headings.append(math.atan2(origin[1] - point[1], origin[0] - point[0]))
+    return bool(
+        smallest_angle(headings) >= MIN_ACCESS_ANGLE
+        and clear.covers(segment)
+        and not shapely.intersects(lines, approach)
+        and (zones is None or not shapely.intersects(zones, approach))
+        and _angle_ok(draft, target, origin, point)
+        and _apart(draft, target, segment, radii.agv)
+        and _room_ok(draft, target, (mark.x, mark.y), radii)
     )
 
 
@@ -153,7 +320,7 @@ def _attach_by_detour(
     clear: BaseGeometry,
     others: list[Point],
     reach: float,
-    agv: AgvSpec,
+    radii: Radii,
 ) -> bool:
     """For a station too close to a corridor's centre line: bend the roadmap lane toward a new
     junction placed `reach` or more from the station, so that the access lane and both legs of
@@ -166,6 +333,7 @@ def _attach_by_detour(
     }
     if not roadmap:
         return False
+    agv = radii.agv
     zones = [p.buffer(2 * minimum_radius(agv)) for p in others]
     best: tuple[float, int, float, float, tuple[float, float]] | None = None
     for radius in reach + np.array([0.0, 0.4, 0.8, 1.4]):
@@ -174,7 +342,7 @@ def _attach_by_detour(
                 float(here[0] + radius * math.cos(angle)),
                 float(here[1] + radius * math.sin(angle)),
             )
-            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius, agv)
+            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius, radii)
             if option is not None and (best is None or option[0] < best[0]):
                 best = option
     if best is None:
@@ -193,7 +361,7 @@ def _best_leg_pair(
     here: np.ndarray,
     via: tuple[float, float],
     access: float,
-    agv: AgvSpec,
+    radii: Radii,
 ) -> tuple[float, int, float, float, tuple[float, float]] | None:
     point = Point(via)
     if not clear.covers(point):
@@ -207,10 +375,11 @@ def _best_leg_pair(
         return None
     others = multi_lines([ln for e, (_, _, ln) in draft.edges.items() if e != edge])
     approach = shapely.ops.substring(link, 0, link.length - 0.02)
+    agv = radii.agv
     if shapely.distance(others, link) < 2 * minimum_radius(agv):
         return None
     best = None
-    for half in (0.6, 0.9, 1.2, 1.8, 2.5):
+    for half in (0.6, 0.9, 1.2, 1.8, 2.5, 3.2, 4.0):
         start, end = centre - half, centre + half
         if start < JUNCTION_GAP_M / 2 or end > line.length - JUNCTION_GAP_M / 2:
             continue
@@ -236,13 +405,34 @@ def _best_leg_pair(
         if any(z.intersects(leg) for z in zones for leg in legs):
             continue
         cost = access + legs[0].length + legs[1].length - 2 * half
-        if best is None or cost < best[0]:
+        ends = (radii.at(draft, roadmap[edge][0]), radii.at(draft, roadmap[edge][1]))
+        if (best is None or cost < best[0]) and _bay_fits(tuple(here), via, bent, radii, ends):
             best = (cost, edge, start, end, via)
     return best
 
 
-def _candidates(draft: Draft) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
-    """Junctions and points along roadmap lanes where an access lane may join."""
+def _bay_fits(
+    station: tuple[float, float],
+    via: tuple[float, float],
+    bent: list[LineString],
+    radii: Radii,
+    ends: tuple[float, float],
+) -> bool:
+    """The access lane and both legs of the bent lane leave one AGV room between the zones of
+    the new junction (sized from the lanes leaving it) and of their far ends (radii `ends`)."""
+    agv = radii.agv
+    back = [(float(x), float(y)) for x, y in bent[0].coords][::-1]
+    on = [(float(x), float(y)) for x, y in bent[1].coords]
+    radius = radii.of_paths(via, [[via, station], back, on])
+    lanes = [((via, station), minimum_radius(agv)), (tuple(back), ends[0]), (tuple(on), ends[1])]
+    return all(lane_room_m(path, radius, far, agv.length_m) >= ROOM_SLACK_M for path, far in lanes)
+
+
+def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
+    """Junctions and points along roadmap lanes where an access lane may join: every
+    `CANDIDATE_STEP_M`, every `FINE_STEP_M` near the foot of the perpendicular from `station`,
+    and the foot itself (a square bay). A bay pushed aside by its neighbour's junction takes
+    the nearest place that fits, so a row of docks does not drift ever further aslant."""
     coords: list[Any] = []
     targets: list[tuple[str, object, float]] = []
     for key, pos in draft.pos.items():
@@ -252,7 +442,10 @@ def _candidates(draft: Draft) -> tuple[np.ndarray, list[tuple[str, object, float
     for edge, (a, b, line) in draft.edges.items():
         if a in draft.stations or b in draft.stations:
             continue
-        along = np.arange(JUNCTION_GAP_M, line.length - JUNCTION_GAP_M, CANDIDATE_STEP_M)
+        foot = line.project(station)
+        fine = np.arange(foot - FINE_SPAN_M, foot + FINE_SPAN_M, FINE_STEP_M)
+        along = np.concatenate([np.arange(0.0, line.length, CANDIDATE_STEP_M), fine, [foot]])
+        along = along[(along >= JUNCTION_GAP_M) & (along <= line.length - JUNCTION_GAP_M)]
         coords.extend(shapely.get_coordinates(shapely.line_interpolate_point(line, along)))
         targets.extend(("edge", edge, float(t)) for t in along)
     return np.array(coords).reshape(-1, 2), targets
@@ -282,6 +475,44 @@ def _apart(
     joined = set(draft.incident(key)) if target[0] == "node" else {int(key)}
     others = [line for e, (_, _, line) in draft.edges.items() if e not in joined]
     return not others or shapely.distance(multi_lines(others), segment) >= 2 * minimum_radius(agv)
+
+
+def _room_ok(draft: Draft, target: tuple[str, object, float], station: XY, radii: Radii) -> bool:
+    """Every lane at the junction the access lane would meet, and the access lane, still hold
+    one AGV between their end zones once the junction's zone has grown for the new lane."""
+    agv = radii.agv
+    if target[0] == "node":
+        key = str(target[1])
+        at = draft.pos[key]
+        lanes = [
+            (draft.path_from(e, key), radii.at(draft, _far_end(draft, e, key)))
+            for e in draft.incident(key)
+        ]
+    else:
+        edge = int(str(target[1]))
+        a, b, line = draft.edges[edge]
+        point = line.interpolate(target[2])
+        at = (point.x, point.y)
+        before = shapely.ops.substring(line, target[2], 0.0)
+        after = shapely.ops.substring(line, target[2], line.length)
+        lanes = [
+            (_coords(before), radii.at(draft, a)),
+            (_coords(after), radii.at(draft, b)),
+        ]
+    lanes.append(([at, station], minimum_radius(agv)))
+    radius = radii.of_paths(at, [path for path, _ in lanes])
+    return all(
+        lane_room_m(tuple(path), radius, far, agv.length_m) >= ROOM_SLACK_M for path, far in lanes
+    )
+
+
+def _far_end(draft: Draft, edge: int, key: str) -> str:
+    a, b, _ = draft.edges[edge]
+    return b if a == key else a
+
+
+def _coords(line: BaseGeometry) -> list[XY]:
+    return [(float(x), float(y)) for x, y in line.coords]
 
 
 def _angle_between(a: float, b: float) -> float:

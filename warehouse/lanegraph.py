@@ -26,12 +26,31 @@ from shapely.geometry.base import BaseGeometry
 
 from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
-from warehouse.clearance import Conflict, LaneShape, conflicts, minimum_radius, zone_radius
+from warehouse.clearance import (
+    Conflict,
+    LaneShape,
+    conflicts,
+    lane_direction,
+    minimum_radius,
+    smallest_angle,
+)
 from warehouse.draft import Draft
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
-from warehouse.model import Lane, Node, NodeKind, Warehouse, lane_capacity
+from warehouse.model import (
+    ROOM_SLACK_M,
+    Lane,
+    Node,
+    NodeKind,
+    Warehouse,
+    followers_fit,
+    lane_capacity,
+    lane_room_m,
+)
+from warehouse.model import Point as XY
+from warehouse.radii import Radii
 from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
+from warehouse.setback import set_back
 
 MARGIN_M = 0.15
 """Extra clearance between a roadmap lane and any wall, beyond half the AGV's width."""
@@ -43,6 +62,13 @@ against them keep this much more from walls, so still `MARGIN_M`."""
 ATTEMPTS = 6
 REACH_STEP_M = 0.5
 """How much longer a station's access lane is asked to be after an attempt failed."""
+MIN_PULLED_ANGLE = math.radians(45)
+SET_BACK_SLACK_M = 0.1
+"""Corridor lanes are set back this much beyond the shortest access lane from stations."""
+CROWDED_RADIUS_M = 1.6
+"""A short link between two junctions is dropped (if the stations can do without it) rather
+than contracted when the merged junction's zone would grow beyond this: its lanes would leave
+it close together, every neighbouring lane would turn short and be contracted in turn."""
 MERGE_LIMIT_M = 4.0
 """Two junctions whose lanes crowd each other are merged if at most this far apart."""
 
@@ -54,21 +80,23 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
     free = floorplan.free_space
     for mark in floorplan.stations:
         _check_station_place(mark, floorplan, free, agv)
+    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     if floorplan.lanes:
         chains = explicit_chains(floorplan.lanes)
     else:
         eroded = free.buffer(-(agv.width_m / 2 + MARGIN_M))
+        chains = skeleton_chains(eroded)
+        eroded = set_back(eroded, chains, floorplan.stations, first + SET_BACK_SLACK_M)
         chains = [c.simplify(SIMPLIFY_M) for c in skeleton_chains(eroded)]
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
-    first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.slot_m + 0.02  # a right-angle T
     reach = dict.fromkeys((mark.name for mark in floorplan.stations), first)
-    radii = _Radii(agv)
+    radii = Radii(agv)
     for _attempt in range(ATTEMPTS):
         draft = Draft.from_chains(chains)
         clear = free.buffer(-agv.width_m / 2)
         shapely.prepare(clear)
-        attach_stations(draft, floorplan, clear, reach, agv)
+        attach_stations(draft, floorplan, clear, reach, radii)
         if not floorplan.lanes:
             _pull_roads(draft, free, radii, agv)
         short = _settle(draft, clear, radii, where)
@@ -128,11 +156,12 @@ def _check_station_place(
 
 
 # --- pulling the roadmap taut ----------------------------------------------------------------
-def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -> None:
+def _pull_roads(draft: Draft, free: BaseGeometry, radii: Radii, agv: AgvSpec) -> None:
     """Pull every roadmap lane taut between its junctions (the corridor centres swing wide
     through open floor), keeping the wall margin and off the space parked vehicles need. A
     lane stays as it was where pulling would leave a lane at either end too short for its
-    end zones: lanes leaving a node closer together widen its zone."""
+    end zones, or would close the angle between lanes at either end below
+    `MIN_PULLED_ANGLE`: lanes leaving a node closer together widen its zone."""
     space = free.buffer(-(agv.width_m / 2 + MARGIN_M + ARC_SLACK_M))
     parked = [Point(draft.pos[s]).buffer(2 * minimum_radius(agv)) for s in draft.stations]
     if parked:
@@ -142,35 +171,55 @@ def _pull_roads(draft: Draft, free: BaseGeometry, radii: _Radii, agv: AgvSpec) -
         if {a, b} & draft.stations.keys():
             continue
         fitting = _fitting_lanes(draft, (a, b), radii, agv)
+        angles = _angles(draft, (a, b))
         draft.edges[edge] = (a, b, pull_taut(line, space))
-        if not fitting <= _fitting_lanes(draft, (a, b), radii, agv):
+        narrower = [
+            after < min(before, MIN_PULLED_ANGLE)
+            for before, after in zip(angles, _angles(draft, (a, b)), strict=True)
+        ]
+        if any(narrower) or not fitting <= _fitting_lanes(draft, (a, b), radii, agv):
             draft.edges[edge] = (a, b, line)
 
 
-def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: _Radii, agv: AgvSpec) -> set[int]:
+def _angles(draft: Draft, nodes: tuple[str, str]) -> list[float]:
+    """The smallest angle between the lanes leaving each of `nodes`."""
+    return [
+        smallest_angle([lane_direction(draft.path_from(e, key)) for e in draft.incident(key)])
+        for key in nodes
+    ]
+
+
+def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: Radii, agv: AgvSpec) -> set[int]:
     """The lanes at `nodes` long enough to hold one AGV clear of both end zones."""
     return {
         e
         for node in nodes
         for e in draft.incident(node)
-        if draft.edges[e][2].length
-        >= radii.at(draft, draft.edges[e][0]) + radii.at(draft, draft.edges[e][1]) + agv.slot_m
+        if _room(
+            draft, e, radii.at(draft, draft.edges[e][0]), radii.at(draft, draft.edges[e][1]), agv
+        )
+        >= 0
     }
 
 
+def _room(draft: Draft, edge: int, radius_a: float, radius_b: float, agv: AgvSpec) -> float:
+    """Spare length of `edge` beyond what one AGV needs between its end zones (< 0: short)."""
+    coords = tuple((float(x), float(y)) for x, y in draft.edges[edge][2].coords)
+    return lane_room_m(coords, radius_a, radius_b, agv.length_m) - ROOM_SLACK_M
+
+
 # --- making the graph simple, every lane long enough and every lane clear of the others ----
-def _settle(draft: Draft, clear: BaseGeometry, radii: _Radii, where: str) -> dict[str, _Move]:
-    """Contract short junction lanes and repair separation conflicts; return the stations
+def _settle(draft: Draft, clear: BaseGeometry, radii: Radii, where: str) -> dict[str, _Move]:
+    """Drop or contract short junction lanes and repair separation conflicts; return the stations
     whose access lane is too short or too close to another lane (to be attached anew)."""
     agv = radii.agv
     for _ in range(4 * len(draft.edges) + 10):
         _make_simple(draft, agv, radii)
         radius = radii.of(draft)
-        short = sorted(
-            (line.length - (radius[a] + radius[b] + agv.slot_m), edge)
-            for edge, (a, b, line) in draft.edges.items()
-            if line.length < radius[a] + radius[b] + agv.slot_m
-        )
+        rooms = {
+            e: _room(draft, e, radius[a], radius[b], agv) for e, (a, b, _) in draft.edges.items()
+        }
+        short = sorted((room, edge) for edge, room in rooms.items() if room < 0)
         junction_lanes = [
             edge
             for _, edge in short
@@ -180,13 +229,18 @@ def _settle(draft: Draft, clear: BaseGeometry, radii: _Radii, where: str) -> dic
             edge = junction_lanes[0]
             a, b, _ = draft.edges[edge]
             keep = a if len(draft.incident(a)) >= len(draft.incident(b)) else b
-            draft.contract(edge, keep, clear)
+            merged = draft.copy()
+            merged.contract(edge, keep, clear)
+            if radii.at(merged, keep) > CROWDED_RADIUS_M and _droppable(draft, edge):
+                del draft.edges[edge]  # contracting would pile the lanes onto one crowded node
+            else:
+                draft.__dict__.update(merged.__dict__)
             continue
         result: dict[str, _Move] = {}
-        for _, edge in short:
-            a, b, _ = draft.edges[edge]
+        for room, edge in short:
+            a, b, line = draft.edges[edge]
             station = a if a in draft.stations else b
-            needed = radius[a] + radius[b] + agv.slot_m
+            needed = line.length - room
             result[station] = _Move(
                 needed, f"is too close to the corridor: its access lane needs {needed:.2f} m"
             )
@@ -308,7 +362,7 @@ def _xy(point: tuple[float, float]) -> str:
     return f"{point[0]:.2f}, {point[1]:.2f}"
 
 
-def _make_simple(draft: Draft, agv: AgvSpec, radii: _Radii) -> None:
+def _make_simple(draft: Draft, agv: AgvSpec, radii: Radii) -> None:
     """Split loops and parallel lanes with intermediate nodes so two nodes share one lane;
     where the pieces would be too short to hold an AGV, drop the longer duplicate instead."""
     radius = radii.of(draft)
@@ -330,27 +384,8 @@ def _make_simple(draft: Draft, agv: AgvSpec, radii: _Radii) -> None:
             draft.split(tail, draft.edges[tail][2].length / 2)
 
 
-class _Radii:
-    """Clear-zone radii of a draft's nodes, cached by the node's position and lane heads
-    (most nodes do not change between two repair steps)."""
-
-    def __init__(self, agv: AgvSpec) -> None:
-        self.agv = agv
-        self.cache: dict[tuple[object, ...], float] = {}
-
-    def of(self, draft: Draft) -> dict[str, float]:
-        return {key: self.at(draft, key) for key in draft.pos}
-
-    def at(self, draft: Draft, key: str) -> float:
-        paths = sorted(tuple(draft.path_from(e, key)) for e in draft.incident(key))
-        cache_key = (draft.pos[key], *paths)
-        if cache_key not in self.cache:
-            self.cache[cache_key] = zone_radius(draft.pos[key], paths, self.agv)
-        return self.cache[cache_key]
-
-
 # --- freezing -------------------------------------------------------------------------------
-def _freeze(draft: Draft, floorplan: Floorplan, radii: _Radii) -> Warehouse:
+def _freeze(draft: Draft, floorplan: Floorplan, radii: Radii) -> Warehouse:
     radius = {k: math.ceil(r * 1000) / 1000 for k, r in radii.of(draft).items()}
     used = {k for a, b, _ in draft.edges.values() for k in (a, b)}
     junctions = sorted(
@@ -384,9 +419,16 @@ def _freeze(draft: Draft, floorplan: Floorplan, radii: _Radii) -> Warehouse:
             a=ids[a],
             b=ids[b],
             geometry=geometry,
-            capacity=lane_capacity(line.length, radius[a], radius[b], radii.agv.slot_m),
+            capacity=_capacity(geometry, radius[a], radius[b], radii.agv),
         )
     return Warehouse(nodes=nodes, lanes=lanes, name=_name(floorplan.source))
+
+
+def _capacity(geometry: tuple[XY, ...], radius_a: float, radius_b: float, agv: AgvSpec) -> int:
+    """Slots between the end zones; one where a sharp bend brings a follower too close."""
+    if not followers_fit(geometry, agv.slot_m, 2 * agv.half_diagonal_m):
+        return 1
+    return lane_capacity(LineString(geometry).length, radius_a, radius_b, agv.slot_m)
 
 
 def _name(source: str) -> str:

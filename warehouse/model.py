@@ -21,6 +21,9 @@ from enum import StrEnum
 from typing import Any
 
 import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import LineString
 
 Point = tuple[float, float]
 
@@ -315,6 +318,46 @@ class Warehouse:
                     oneway=bool(props.get("oneway", False)),
                 )
         return cls(nodes=nodes, lanes=lanes, name=str(data.get("name", "warehouse")))
+
+
+ROOM_SLACK_M = 0.02
+"""Spare length a lane keeps beyond one AGV between its clear point and its stop point."""
+
+
+def lane_room_m(
+    geometry: tuple[Point, ...], radius_a: float, radius_b: float, vehicle_length_m: float
+) -> float:
+    """Along-lane length left between the point where a vehicle has cleared one end's zone and
+    the point where it stops in front of the other end's zone (the same both ways). A lane
+    must leave `ROOM_SLACK_M` or more: the simulators report `Cleared(via)` before
+    `InFront(to)`, so a vehicle clears the node behind it before it stops for the next one.
+    One AGV length is enough; the follow gap is only needed between two vehicles on a lane."""
+    half = vehicle_length_m / 2
+    return (
+        polyline_length(geometry)
+        - _leave_distance(geometry, radius_a + half)
+        - _leave_distance(tuple(reversed(geometry)), radius_b + half)
+    )
+
+
+FOLLOW_SAMPLE_M = 0.05
+FOLLOW_MARGIN_M = 0.01
+"""Sampling every `FOLLOW_SAMPLE_M` can miss the closest pair by a few millimetres."""
+
+
+def followers_fit(geometry: tuple[Point, ...], slot_m: float, apart_m: float) -> bool:
+    """Whether two vehicles one slot apart along the lane (a follower stops a slot behind the
+    vehicle ahead, measured along the lane) are always at least `apart_m` apart in a straight
+    line. Round a sharp bend they are not: the leader turning on the spot at the corner and the
+    follower a slot behind it would touch, so such a lane holds one vehicle."""
+    total = polyline_length(geometry)
+    if total <= slot_m:
+        return True
+    line = LineString(geometry)
+    along = np.arange(0.0, total - slot_m + 1e-9, FOLLOW_SAMPLE_M)
+    first = shapely.get_coordinates(shapely.line_interpolate_point(line, along))
+    second = shapely.get_coordinates(shapely.line_interpolate_point(line, along + slot_m))
+    return bool(np.all(np.hypot(*(second - first).T) >= apart_m + FOLLOW_MARGIN_M))
 
 
 def lane_capacity(length_m: float, radius_a: float, radius_b: float, slot_m: float) -> int:
