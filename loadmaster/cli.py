@@ -56,6 +56,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
+    p.add_argument("--stream", type=float, help="lifelong: random orders, ORDERS_PER_HOUR")
+    p.add_argument("--arrivals", type=Path, help="lifelong: JSON list of {at, order}")
+    p.add_argument("--horizon", type=float, help="lifelong: simulated SECONDS to run")
+    p.add_argument("--warmup", type=float, default=0.0, help="lifelong: SECONDS not measured")
 
     p = sub.add_parser("serve", help="run the supervisor service (REST + TCP)")
     p.add_argument("--map", type=Path, default=DEFAULT_MAP)

@@ -1,5 +1,7 @@
 """`loadmaster sim`: one WAREHOUSim run, printed as a Table III row or as JSON.
 
+With `--stream RATE` or `--arrivals FILE` and `--horizon S` it runs lifelong (orders over
+time, trucks coming and going) and reports throughput and lead times after `--warmup`.
 Exit status 1 when the run deadlocked, collided or broke the loading order; 2 for bad input.
 """
 
@@ -13,10 +15,13 @@ from pathlib import Path
 
 from warehouse.errors import InputError
 from warehousim import table
+from warehousim.lifelong_run import is_clean_lifelong, run_lifelong
 from warehousim.runner import is_clean, run_simulation, scenario_files
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.stream is not None or args.arrivals is not None:
+        return _run_lifelong(args)
     map_path: Path | None = args.map
     order_paths: list[Path] | None = args.orders
     if args.scenario:
@@ -56,3 +61,36 @@ def run(args: argparse.Namespace) -> int:
                 f"violation at {violation['time']:.1f}s: {violation['kind']}: {violation['detail']}"
             )
     return 0 if is_clean(result) else 1
+
+
+def _run_lifelong(args: argparse.Namespace) -> int:
+    if args.map is None or args.horizon is None:
+        raise InputError("loadmaster sim", "a lifelong run needs --map and --horizon")
+    with contextlib.ExitStack() as stack:
+        log = stack.enter_context(open(args.log, "w", encoding="utf-8")) if args.log else None
+        result = run_lifelong(
+            args.map,
+            args.horizon,
+            stream=args.stream,
+            arrivals_path=args.arrivals,
+            warmup_s=args.warmup,
+            vehicles=args.vehicles,
+            planner=args.planner,
+            policy=args.policy,
+            seed=args.seed,
+            log=log,
+        )
+    if args.json:
+        json.dump(result, sys.stdout, indent=2)
+        print()
+    else:
+        print(
+            f"{result['throughput_pallets_per_hour']} pallets/h, lead time p50 "
+            f"{result['lead_time_p50_s']} s p95 {result['lead_time_p95_s']} s, utilisation "
+            f"{result['utilisation_pct']}%, waiting {result['waiting_pct']}%; "
+            f"{result['orders_loaded']}/{result['orders_released']} orders loaded, "
+            f"{result['collisions']} collisions, deadlock {result['deadlock']}"
+        )
+        if result["deadlock_detail"]:
+            print(f"deadlock: {result['deadlock_detail']}")
+    return 0 if is_clean_lifelong(result) else 1

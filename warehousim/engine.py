@@ -11,9 +11,10 @@ from __future__ import annotations
 import heapq
 import math
 import time as wallclock
-from collections.abc import Callable
+from collections import deque
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from server.core import commands as cmd
 from server.core import events as ev
@@ -24,8 +25,12 @@ from warehouse.agv import AGV, AgvSpec
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.checkers import FootprintChecker, LaneOccupancy, LoadingOrderChecker, Violation
+from warehousim.lifelong import FleetTotals, TruckLine
 from warehousim.track import Track
 from warehousim.vehicle import SimTiming, SimVehicle
+
+if TYPE_CHECKING:
+    from warehousim.arrivals import Arrival
 
 LogSink = Callable[[dict[str, Any]], None]
 
@@ -61,6 +66,11 @@ class TruckOrder:
 
 
 class Engine:
+    """Runs `orders` (all known at t = 0) until every vehicle is parked, or, lifelong, the
+    `arrivals` (orders released over time, see `warehousim.arrivals`) until `horizon_s`:
+    then trucks leave when loaded, the next order for a station waits for it to be free, and
+    `window_start` holds the fleet totals at `warmup_s` for steady-state figures."""
+
     def __init__(
         self,
         warehouse: Warehouse,
@@ -68,6 +78,9 @@ class Engine:
         docks: list[str],
         config: SimConfig | None = None,
         log: LogSink | None = None,
+        arrivals: Sequence[Arrival] = (),
+        horizon_s: float | None = None,
+        warmup_s: float = 0.0,
     ) -> None:
         self.warehouse = warehouse
         self.config = config or SimConfig()
@@ -88,6 +101,13 @@ class Engine:
         self._last_progress = 0.0
         self._next_sample = 0.0
         self._next_pose_log = 0.0
+        self.horizon_s = horizon_s
+        self.warmup_s = warmup_s
+        self._arrivals = deque(sorted(arrivals, key=lambda a: a.at))
+        self._pulling_in: list[Arrival] = []  # trucks whose station came free, to release
+        self.line = TruckLine()
+        self.delivery_times: list[float] = []
+        self.window_start: FleetTotals | None = None
         for index, dock in enumerate(docks, start=1):
             self.vehicles[f"agv-{index}"] = self._make_vehicle(f"agv-{index}", dock)
 
@@ -104,19 +124,22 @@ class Engine:
         for order in self.orders:
             self.loading.add_order(order.order_id, order.groups)
             self._feed(ev.OrderAdded(0.0, order.order_id, order.groups))
+        self._schedule_lifelong()
         self._reschedule()
         deadlock, detail = False, ""
-        while not self._finished():
+        while not self._finished() or self._arrivals or self._heap and self.horizon_s:
             if not self._heap:
                 deadlock, detail = True, self._describe_stuck("no vehicle can move")
                 break
             at, _, subject = heapq.heappop(self._heap)
             if self._scheduled.get(subject) != at:
                 continue
+            if self.horizon_s is not None and at > self.horizon_s:
+                break
             if at > self.config.max_time_s:
                 deadlock, detail = True, self._describe_stuck("time limit reached")
                 break
-            if at - self._last_progress > self.config.stall_s:
+            if at - self._last_progress > self.config.stall_s and not self._finished():
                 deadlock, detail = True, self._describe_stuck("no progress")
                 break
             self._sample_until(at)
@@ -124,9 +147,18 @@ class Engine:
             self._scheduled.pop(subject, None)
             if subject == "tick":
                 self._feed(ev.Tick(at))
+            elif subject == "arrival":
+                self._arrive(at)
+            elif subject == "warmup":
+                self._feed(ev.Tick(at))
+                self.window_start = FleetTotals.of(self.supervisor.metrics, at)
             else:
                 self._wake(self.vehicles[subject])
             self._reschedule()
+        if self.horizon_s is not None and not deadlock:
+            self._sample_until(self.horizon_s)
+            self.now = self.horizon_s
+            self._feed(ev.Tick(self.now))
         metrics = self.supervisor.metrics
         violations = (
             self.occupancy.violations + self.footprints.violations + self.loading.violations
@@ -141,6 +173,38 @@ class Engine:
             min_center_distance_m=self.footprints.min_gap_m,
             wall_s=wallclock.perf_counter() - started,
         )
+
+    # --- lifelong ------------------------------------------------------------------------
+    def _schedule_lifelong(self) -> None:
+        self._next_arrival()
+        if self.horizon_s is None:
+            return
+        if self.warmup_s > 0:
+            self._at(self.warmup_s, "warmup")
+        else:
+            self.window_start = FleetTotals.of(self.supervisor.metrics, 0.0)
+
+    def _next_arrival(self) -> None:
+        if self._arrivals:
+            self._at(self._arrivals[0].at, "arrival")
+
+    def _arrive(self, now: float) -> None:
+        """Release every order due now: those whose station is free go to the core together."""
+        while self._arrivals and self._arrivals[0].at <= now:
+            arrival = self._arrivals.popleft()
+            if self.line.arrive(arrival):
+                self._release(arrival)
+        self._next_arrival()
+
+    def _release(self, arrival: Arrival) -> None:
+        order = arrival.order
+        self._last_progress = self.now
+        self.loading.add_order(order.order_id, order.groups)
+        self._feed(ev.OrderAdded(self.now, order.order_id, order.groups))
+
+    def _at(self, time: float, subject: str) -> None:
+        self._scheduled[subject] = time
+        self._push(time, subject)
 
     def _finished(self) -> bool:
         book = self.supervisor.book
@@ -227,6 +291,8 @@ class Engine:
         if deadline is not None and deadline > self.now and self._scheduled.get("tick") != deadline:
             self._scheduled["tick"] = deadline
             self._push(deadline, "tick")
+        while self._pulling_in:  # the next truck takes the station the last one left
+            self._release(self._pulling_in.pop(0))
 
     def _execute(self, output: cmd.Output) -> None:
         match output:
@@ -238,7 +304,12 @@ class Engine:
                 self.vehicles[output.vehicle].start_action(self.now, "drop")
             case cmd.Delivered():
                 self._last_progress = self.now
+                self.delivery_times.append(self.now)
                 self.loading.delivered(self.now, output.order_id, output.pallet)
+            case cmd.OrderCompleted():
+                following = self.line.complete(output.order_id, self.now)
+                if following is not None:
+                    self._pulling_in.append(following)
             case _:
                 pass
 

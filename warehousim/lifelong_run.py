@@ -1,0 +1,134 @@
+"""Run WAREHOUSim lifelong: orders arrive over time (a random stream or a file of release
+times), trucks come and go, the run stops at a horizon and reports steady-state figures.
+
+What `loadmaster sim --stream RATE --horizon S` and `--arrivals FILE` call. The result keeps
+the usual safety keys (collisions, deadlock, order violations) and adds the window's
+throughput, lead times, utilisation and waiting (see `warehousim.lifelong.WindowStats`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import IO, Any
+
+from server.core.planning import PLANNER_NAMES
+from server.core.scheduling.policies import POLICY_NAMES
+from warehouse.errors import InputError
+from warehouse.mapfile import load_map
+from warehouse.model import Warehouse
+from warehousim.arrivals import Arrival, StreamMix, random_stream, read_arrivals
+from warehousim.engine import Engine, SimConfig
+from warehousim.lifelong import FleetTotals, WindowStats
+from warehousim.runner import _jsonable, _line_writer
+
+
+def _check_names(planner: str, policy: str) -> None:
+    if planner not in PLANNER_NAMES:
+        raise InputError("--planner", f"unknown planner {planner!r}")
+    if policy not in POLICY_NAMES:
+        raise InputError("--policy", f"unknown policy {policy!r}")
+
+
+def _arrivals(
+    warehouse: Warehouse,
+    stream: float | None,
+    arrivals_path: Path | None,
+    horizon_s: float,
+    seed: int,
+) -> tuple[list[Arrival], dict[str, Any]]:
+    if (stream is None) == (arrivals_path is None):
+        raise InputError("loadmaster sim", "give one of --stream or --arrivals")
+    if arrivals_path is not None:
+        return read_arrivals(arrivals_path, warehouse), {"file": str(arrivals_path)}
+    assert stream is not None
+    mix = StreamMix()
+    source = {"orders_per_hour": stream, "seed": seed, **asdict(mix)}
+    return random_stream(warehouse, stream, horizon_s, seed, mix), source
+
+
+def run_lifelong(
+    map_path: Path,
+    horizon_s: float,
+    *,
+    stream: float | None = None,
+    arrivals_path: Path | None = None,
+    warmup_s: float = 0.0,
+    vehicles: int | None = None,
+    planner: str = "munkres_sa",
+    policy: str = "modified_bankers",
+    seed: int = 0,
+    log: IO[str] | None = None,
+    config: SimConfig | None = None,
+) -> dict[str, Any]:
+    """One lifelong run to `horizon_s`, figures over [`warmup_s`, `horizon_s`]."""
+    _check_names(planner, policy)
+    if not 0 <= warmup_s < horizon_s:
+        raise InputError("--warmup", f"need 0 <= warm-up < horizon, got {warmup_s}, {horizon_s}")
+    warehouse = load_map(map_path).warehouse
+    arrivals, source = _arrivals(warehouse, stream, arrivals_path, horizon_s, seed)
+    docks = [d.id for d in warehouse.docks]
+    count = len(docks) if vehicles is None else vehicles
+    if not 1 <= count <= len(docks):
+        raise InputError(str(map_path), f"{count} vehicles asked for, the map has {len(docks)}")
+    config = config or SimConfig()
+    config = replace(
+        config,
+        supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
+        max_time_s=max(config.max_time_s, horizon_s),
+    )
+    writer = _line_writer(log) if log else None
+    if writer:
+        writer(
+            {
+                "header": "loadmaster-run",
+                "source": "warehousim",
+                "map": str(map_path),
+                "arrivals": source,
+                "vehicles": count,
+                "config": _jsonable(asdict(config)),
+            }
+        )
+    engine = Engine(warehouse, [], docks[:count], config, writer, arrivals, horizon_s, warmup_s)
+    outcome = engine.run()
+    metrics = engine.supervisor.metrics
+    start = engine.window_start or FleetTotals.of(metrics, warmup_s)
+    window = WindowStats(
+        start, FleetTotals.of(metrics, engine.now), count, engine.delivery_times, engine.line
+    )
+    collisions = [v for v in outcome.violations if v.kind == "collision"]
+    result: dict[str, Any] = {
+        "map": str(map_path),
+        "arrivals": source,
+        "vehicles": count,
+        "planner": planner,
+        "policy": policy,
+        "seed": seed,
+        **window.as_dict(),
+        "pallets_delivered": metrics.pallets_delivered,
+        "collisions": len(collisions),
+        "deadlock": outcome.deadlock,
+        "deadlock_detail": outcome.deadlock_detail,
+        "order_violations": metrics.order_violations
+        + sum(1 for v in outcome.violations if v.kind == "loading-order"),
+        "safety_violations": [asdict(v) for v in outcome.violations],
+        "decisions": metrics.decisions,
+        "moves_held": metrics.moves_held,
+        "min_center_distance_m": round(outcome.min_center_distance_m, 3),
+        "simulated_end_s": round(outcome.end_s, 2),
+        "wall_s": round(outcome.wall_s, 4),
+        "parameters": engine.supervisor.parameters,
+        "timing": asdict(config.timing),
+    }
+    if writer:
+        writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
+    return result
+
+
+def is_clean_lifelong(result: dict[str, Any]) -> bool:
+    """No collision, deadlock or loading-order violation (open orders at the horizon are fine)."""
+    return (
+        not result["deadlock"]
+        and not result["safety_violations"]
+        and result["order_violations"] == 0
+    )
