@@ -1,0 +1,83 @@
+"""`python -m bench.lorr PROBLEM.json --steps N`: one LoRR run, printed as JSON.
+
+`tasks_per_step` is the LoRR throughput (tasks finished / timesteps); `valid` is the referee's
+verdict over every step; `start_kit_reference_tasks_per_step` is the start kit's own planner
+on warehouse_small_200 measured on a 2-core machine (NOTES.md: 5.73 +- 0.11 over 1000 steps,
+`-t 100`). The kit gives its planner 100 ms per step and makes agents wait when it runs over;
+this shell is not time-bounded, so `steps_over_kit_time_limit` says how often it would have
+run over, and those steps are not charged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from bench.lorr.problem import read_problem
+from bench.lorr.shell import LorrShell
+
+START_KIT_TASKS_PER_STEP = 5.73  # warehouse_small_200, 1000 steps, start kit v2.1.2 (NOTES.md)
+KIT_TIME_LIMIT_S = 0.1
+
+
+def run(path: Path, steps: int, planner: str, policy: str, seed: int) -> dict[str, Any]:
+    started = time.perf_counter()
+    problem = read_problem(path)
+    shell = LorrShell(problem, planner=planner, policy=policy, seed=seed)
+    setup_s = time.perf_counter() - started
+    shell.run(steps)
+    referee, stats = shell.referee, shell.stats
+    valid = referee.valid and referee.finished == shell.finished
+    per_step = referee.finished / steps if steps else 0.0
+    return {
+        "problem": str(path),
+        "agents": len(problem.starts),
+        "steps": steps,
+        "rules": "LoRR v2.1.2: F/R/C/W, vertex and edge conflicts; delays not modelled",
+        "planner": planner,
+        "policy": policy,
+        "seed": seed,
+        "tasks_finished": referee.finished,
+        "tasks_per_step": round(per_step, 3),
+        "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
+        "ratio_to_start_kit": round(per_step / START_KIT_TASKS_PER_STEP, 3),
+        "valid": valid,
+        "validator_errors": referee.errors[:10],
+        "shell_tasks_finished": shell.finished,
+        "planning_s_per_step": round(statistics.fmean(stats.planning_s), 4) if steps else 0.0,
+        "planning_s_max": round(max(stats.planning_s), 4) if steps else 0.0,
+        "assignment_s_per_step": round(stats.assignment_s / steps, 4) if steps else 0.0,
+        "steps_over_kit_time_limit": sum(1 for s in stats.planning_s if s > KIT_TIME_LIMIT_S),
+        "initial_state_safe": shell.initial_state_safe,
+        "moves": stats.moves,
+        "turns": stats.turns,
+        "holds": stats.holds,
+        "blocked": stats.blocked,
+        "routes_refused": stats.routes_refused,
+        "agents_out_of_dock_at_end": len(shell.state.positions),
+        "setup_s": round(setup_s, 3),
+        "wall_s": round(time.perf_counter() - started, 3),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.lorr", description=__doc__)
+    parser.add_argument("problem", type=Path)
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--planner", default="munkres_sa")
+    parser.add_argument("--policy", default="modified_bankers")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    result = run(args.problem, args.steps, args.planner, args.policy, args.seed)
+    json.dump(result, sys.stdout, indent=2)
+    print()
+    return 0 if result["valid"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

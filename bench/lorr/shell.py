@@ -1,0 +1,244 @@
+"""A discrete shell that runs Loadmaster's assignment and safety scheduling under LoRR's rules.
+
+Each timestep, as the start kit's entry would:
+1. assignment: idle agents get revealed tasks from the core's planner (`make_planner`, the
+   paper's Munkres + annealing by default), with busy agents taking part from the end of
+   their task, as the supervisor does; a task is one mission (first errand as its loading
+   station, last as its truck);
+2. routing: an agent with a new task claims current cell -> its errands -> its own dock if the
+   core's policy admits the fleet state with that claim (`admits_state`), the shortest route
+   first, then one around the agents standing in the way; otherwise it keeps its old claim;
+3. scheduling: an agent facing the next cell of its claim moves if the policy admits the state
+   after the move (the core's move, leave the cell onto the lane and enter the next cell, made
+   whole within the timestep); one not facing it turns; an agent on its next errand waits so
+   the errand counts. Agents decide one after another, longest-waiting first, each against
+   the state the earlier ones left, which is why a follower may move into a cell vacated in
+   the same step but never into an occupied one, and two agents never swap.
+The referee (`bench.lorr.rules`) checks the joint action and counts the finished tasks.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+from bench.lorr.lanes import Routes, cell_id, cell_of, choose_docks, grid_warehouse
+from bench.lorr.problem import LorrProblem
+from bench.lorr.rules import Action, Pose, Referee, step
+from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
+from server.core.scheduling.bankers import is_safe
+from server.core.scheduling.fleet_state import AtStation, FleetState
+from server.core.scheduling.policies import make_policy
+
+__all__ = ["LorrShell", "StepStats"]
+
+
+@dataclass
+class _Agent:
+    index: int
+    dock: int
+    pose: Pose
+    task: int | None = None
+    errands: tuple[int, ...] = ()  # the task's errands not yet done
+    needs_route: bool = False
+    waiting_since: int = 0
+
+    @property
+    def id(self) -> str:
+        return f"a{self.index:04d}"
+
+
+@dataclass
+class StepStats:
+    """Counters over a run: what the scheduler did and how long it thought."""
+
+    planning_s: list[float] = field(default_factory=list)
+    assignment_s: float = 0.0
+    moves: int = 0
+    turns: int = 0
+    holds: int = 0  # moves the policy refused (the cell ahead was free)
+    blocked: int = 0  # moves impossible: the cell ahead taken
+    routes_refused: int = 0
+
+
+class LorrShell:
+    def __init__(
+        self,
+        problem: LorrProblem,
+        planner: str = "munkres_sa",
+        policy: str = "modified_bankers",
+        seed: int = 0,
+    ) -> None:
+        self.problem = problem
+        self.docks = choose_docks(problem)
+        self.warehouse = grid_warehouse(problem, self.docks)
+        self.routes = Routes(problem.grid, self.docks)
+        self.planner = make_planner(planner, seed=seed)
+        self.policy = make_policy(policy)
+        self.referee = Referee(problem)
+        self.agents = [
+            _Agent(i, dock, Pose(start, 0))
+            for i, (start, dock) in enumerate(zip(problem.starts, self.docks, strict=True))
+        ]
+        self.stats = StepStats()
+        self.timestep = 0
+        self.finished = 0
+        self.state = self._initial_state()
+        self.initial_state_safe = is_safe(self.state)
+        self._distance = lru_cache(maxsize=1_000_000)(self._node_distance)
+
+    # --- setup ---------------------------------------------------------------------------
+    def _initial_state(self) -> FleetState:
+        """Agents out of their docks claim a way home, around the others where there is one."""
+        standing = frozenset(a.pose.location for a in self.agents)
+        positions, paths = {}, {}
+        for agent in self.agents:
+            here = agent.pose.location
+            if here == agent.dock:
+                continue
+            path = self.routes.path(here, agent.dock, standing) or self.routes.path(
+                here, agent.dock
+            )
+            if path is None:
+                raise ValueError(f"agent {agent.index} cannot reach its dock")
+            positions[agent.id] = AtStation(cell_id(here))
+            paths[agent.id] = tuple(cell_id(c) for c in path)
+        return FleetState.build(self.warehouse, positions, paths)
+
+    # --- one timestep ---------------------------------------------------------------------
+    def run(self, steps: int) -> None:
+        for _ in range(steps):
+            self.step()
+
+    def step(self) -> None:
+        started = time.perf_counter()
+        self._assign()
+        assigned = time.perf_counter()
+        self._route()
+        actions = self._decide()
+        self.stats.planning_s.append(time.perf_counter() - started)
+        self.stats.assignment_s += assigned - started
+        assignment = [a.task if a.task is not None else -1 for a in self.agents]
+        self.referee.play(actions, assignment)
+        self.timestep += 1
+        self._after_moves(actions)
+
+    def _assign(self) -> None:
+        if not any(a.task is None for a in self.agents):
+            return
+        taken = {a.task for a in self.agents if a.task is not None}
+        revealed = self.referee.revealed()
+        open_tasks = {t: locs for t, locs in revealed.items() if t not in taken}
+        if not open_tasks:
+            return
+        vehicles = tuple(
+            VehicleSlot(
+                a.id, cell_id(a.errands[-1] if a.errands else a.pose.location), a.task is None
+            )
+            for a in self.agents
+        )
+        missions = tuple(
+            MissionSlot(str(t), cell_id(locs[0]), cell_id(locs[-1]))
+            for t, locs in sorted(open_tasks.items())
+        )
+        problem = AssignmentProblem(vehicles, missions, self._distance, self._node_path)
+        by_id = {a.id: a for a in self.agents}
+        for vehicle, mission in sorted(self.planner.assign(problem).items()):
+            agent = by_id[vehicle]
+            agent.task = int(mission)
+            agent.errands = open_tasks[agent.task]
+            agent.needs_route = True
+
+    def _node_distance(self, u: str, v: str) -> float:
+        return self.routes.distance(cell_of(u), cell_of(v))
+
+    def _node_path(self, u: str, v: str) -> tuple[str, ...]:
+        path = self.routes.path(cell_of(u), cell_of(v))
+        assert path is not None
+        return tuple(cell_id(c) for c in path)
+
+    def _claim(self, agent: _Agent, avoid: frozenset[int]) -> tuple[str, ...] | None:
+        stops = (agent.pose.location, *agent.errands, agent.dock)
+        cells: list[int] = [stops[0]]
+        for u, v in zip(stops, stops[1:], strict=False):
+            leg = self.routes.path(u, v, avoid)
+            if leg is None:
+                return None
+            cells.extend(leg[1:])
+        return tuple(cell_id(c) for c in cells)
+
+    def _route(self) -> None:
+        standing = frozenset(a.pose.location for a in self.agents)
+        for agent in self.agents:
+            if not agent.needs_route:
+                continue
+            position = AtStation(cell_id(agent.pose.location))
+            tried: set[tuple[str, ...]] = set()
+            for avoid in (frozenset(), standing - {agent.pose.location}):
+                claim = self._claim(agent, avoid)
+                if claim is None or claim in tried:
+                    continue
+                tried.add(claim)
+                candidate = self.state.with_path(agent.id, claim, position)
+                if self.policy.admits_state(candidate, agent.id).allowed:
+                    self.state = candidate
+                    agent.needs_route = False
+                    break
+            else:
+                self.stats.routes_refused += 1
+
+    def _decide(self) -> list[Action]:
+        actions = [Action.W] * len(self.agents)
+        waiting = [a for a in self.agents if a.id in self.state.positions]
+        for agent in sorted(waiting, key=lambda a: (a.waiting_since, a.index)):
+            actions[agent.index] = self._action(agent)
+        return actions
+
+    def _action(self, agent: _Agent) -> Action:
+        path = self.state.paths[agent.id]
+        here = agent.pose.location
+        if len(path) < 2 or (agent.errands and here == agent.errands[0]):
+            return Action.W
+        ahead = cell_of(path[1])
+        facing = self._facing(here, ahead)
+        if facing != agent.pose.orientation:
+            self.stats.turns += 1
+            return Action.CCR if (agent.pose.orientation - facing) % 4 == 1 else Action.CR
+        if not self.state.step_is_possible(agent.id):
+            self.stats.blocked += 1
+            return Action.W
+        on_lane = self.state.advanced(agent.id)
+        if not on_lane.step_is_possible(agent.id):
+            self.stats.blocked += 1
+            return Action.W
+        moved = on_lane.advanced(agent.id)
+        if not self.policy.admits_state(moved, agent.id).allowed:
+            self.stats.holds += 1
+            return Action.W
+        self.state = moved
+        self.stats.moves += 1
+        return Action.FW
+
+    def _facing(self, here: int, ahead: int) -> int:
+        cols = self.problem.grid.cols
+        return {1: 0, cols: 1, -1: 2, -cols: 3}[ahead - here]
+
+    def _after_moves(self, actions: Sequence[Action]) -> None:
+        grid = self.problem.grid
+        for agent, action in zip(self.agents, actions, strict=True):
+            agent.pose = step(grid, agent.pose, action)
+            if action is Action.FW:
+                agent.waiting_since = self.timestep
+            here = agent.pose.location
+            if agent.errands and here == agent.errands[0]:
+                agent.errands = agent.errands[1:]
+                if not agent.errands:
+                    agent.task = None
+                    self.finished += 1
+            out = agent.id in self.state.positions
+            if out and agent.task is None and self.state.is_finished(agent.id):
+                self.state = self.state.without(agent.id)  # parked in its dock, in nobody's way
+        if [a.pose for a in self.agents] != self.referee.poses:
+            self.referee.errors.append(f"t={self.timestep}: shell and referee disagree on poses")

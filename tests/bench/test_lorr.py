@@ -1,0 +1,160 @@
+"""LoRR side by side: problem files, the v2.1.2 rules, the referee, the Loadmaster shell."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from bench.lorr.__main__ import run
+from bench.lorr.lanes import Routes, choose_docks, grid_warehouse
+from bench.lorr.problem import read_problem
+from bench.lorr.rules import Action, Pose, Referee, joint_action_errors, step
+from bench.lorr.shell import LorrShell
+from server.core.scheduling.bankers import is_safe
+
+MAP = """type octile
+height 5
+width 7
+map
+E.....S
+.@@.@@.
+.......
+.@@.@@.
+S.....E
+"""
+KIT_PROBLEM = Path("/work/shared/data/lorr-start-kit/warehouse_small_200.json")
+
+
+def write_problem(folder: Path, tasks: list[str], version: str = "") -> Path:
+    (folder / "maps").mkdir()
+    (folder / "maps" / "tiny.map").write_text(MAP)
+    (folder / "tiny.agents").write_text("4\n7\n10\n24\n27\n")
+    header = f"{version}\n" if version else ""
+    (folder / "tiny.tasks").write_text(header + f"{len(tasks)}\n" + "\n".join(tasks) + "\n")
+    problem = {
+        "mapFile": "maps/tiny.map",
+        "agentFile": "tiny.agents",
+        "taskFile": "tiny.tasks",
+        "teamSize": 4,
+        "numTasksReveal": 1.5,
+    }
+    path = folder / "tiny.json"
+    path.write_text(json.dumps(problem))
+    return path
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    return read_problem(write_problem(tmp_path, ["0", "6", "28", "34", "3", "31"]))
+
+
+def test_problem_files_are_read_as_the_kit_reads_them(tiny):
+    assert (tiny.grid.rows, tiny.grid.cols) == (5, 7)
+    assert 8 not in tiny.grid.free and 7 in tiny.grid.free
+    assert tiny.starts == (7, 10, 24, 27)
+    assert tiny.tasks[0] == (0,) and tiny.tasks_revealed == 6
+
+
+def test_tasks_with_several_errands_and_a_version_line(tmp_path):
+    path = write_problem(tmp_path, ["0,34", "6,28,3"], version="# version for LoRR 2024")
+    assert read_problem(path).tasks == ((0, 34), (6, 28, 3))
+
+
+def test_forward_follows_the_orientation_and_turns_wrap(tiny):
+    grid = tiny.grid
+    assert step(grid, Pose(14, 0), Action.FW) == Pose(15, 0)  # east
+    assert step(grid, Pose(14, 1), Action.FW) == Pose(21, 1)  # south
+    assert step(grid, Pose(14, 0), Action.CCR) == Pose(14, 3)
+    assert step(grid, Pose(14, 3), Action.CR) == Pose(14, 0)
+
+
+def test_referee_sees_vertex_and_edge_conflicts_and_walls(tiny):
+    grid = tiny.grid
+    same_cell = joint_action_errors(grid, [Pose(14, 0), Pose(16, 2)], [Action.FW, Action.FW])
+    assert any("vertex conflict" in e for e in same_cell)
+    swap = joint_action_errors(grid, [Pose(14, 0), Pose(15, 2)], [Action.FW, Action.FW])
+    assert any("edge conflict" in e for e in swap)
+    wall = joint_action_errors(grid, [Pose(7, 0)], [Action.FW])
+    assert any("unallowed move" in e for e in wall)
+    off_the_edge = joint_action_errors(grid, [Pose(6, 0)], [Action.FW])
+    assert off_the_edge
+
+
+def test_following_into_a_vacated_cell_is_allowed(tiny):
+    train = [Pose(14, 0), Pose(15, 0), Pose(16, 0)]
+    assert joint_action_errors(tiny.grid, train, [Action.FW] * 3) == []
+
+
+def test_referee_reveals_finishes_and_refuses_double_assignment(tiny):
+    referee = Referee(tiny)
+    assert sorted(referee.revealed()) == [0, 1, 2, 3, 4, 5]
+    waits = [Action.W] * 4
+    referee.play(waits, [1, 1, -1, -1])
+    assert any("two agents" in e for e in referee.errors)
+
+
+def test_a_task_finishes_when_its_agent_stands_on_it_after_the_step(tmp_path):
+    referee = Referee(read_problem(write_problem(tmp_path, ["7", "34"])))
+    assert referee.revealed()[0] == (7,)  # agent 0 starts on 7
+    done = referee.play([Action.W] * 4, [0, 1, -1, -1])
+    assert done == [0] and referee.finished == 1
+    assert 6 in referee.revealed()  # a new task replaces it, from line 6 mod 2
+    assert referee.valid
+
+
+def test_unknown_cells_in_tasks_are_refused(tmp_path):
+    from warehouse.errors import InputError
+
+    with pytest.raises(InputError):
+        read_problem(write_problem(tmp_path, ["8"]))
+
+
+def test_docks_keep_the_free_cells_connected_and_avoid_errands(tiny):
+    docks = choose_docks(tiny)
+    assert len(set(docks)) == 4
+    errands = {c for t in tiny.tasks for c in t}
+    assert not set(docks) & errands
+    routes = Routes(tiny.grid, docks)
+    for agent, start in enumerate(tiny.starts):
+        for errand in errands:
+            path = routes.path(start, errand)
+            assert path is not None
+            assert not set(path[1:]) & set(docks)  # nobody drives through a dock
+        assert routes.path(start, docks[agent]) is not None
+
+
+def test_every_cell_is_a_station_with_unit_lanes(tiny):
+    warehouse = grid_warehouse(tiny, choose_docks(tiny))
+    assert len(warehouse.nodes) == len(tiny.grid.free)
+    assert all(n.is_station for n in warehouse.nodes.values())
+    assert {lane.capacity for lane in warehouse.lanes.values()} == {1}
+
+
+@pytest.mark.parametrize("policy", ["modified_bankers", "bankers"])
+def test_shell_finishes_tasks_and_the_referee_finds_every_step_valid(tiny, policy):
+    shell = LorrShell(tiny, policy=policy)
+    assert shell.initial_state_safe and is_safe(shell.state)
+    shell.run(80)
+    assert shell.referee.valid, shell.referee.errors[:3]
+    assert shell.referee.finished == shell.finished > 0
+
+
+def test_same_seed_gives_the_same_run(tmp_path):
+    path = write_problem(tmp_path, ["0", "6", "28", "34", "3", "31", "0,34"])
+    first = run(path, 40, "munkres_sa", "modified_bankers", 3)
+    again = run(path, 40, "munkres_sa", "modified_bankers", 3)
+    for result in (first, again):
+        for key in ("planning_s_per_step", "planning_s_max", "assignment_s_per_step"):
+            result.pop(key)  # wall-clock figures
+        for key in ("setup_s", "wall_s", "steps_over_kit_time_limit"):
+            result.pop(key)
+    assert first == again
+    assert first["valid"] and first["tasks_finished"] > 0
+    assert first["start_kit_reference_tasks_per_step"] == 5.73
+
+
+@pytest.mark.skipif(not KIT_PROBLEM.exists(), reason="start-kit data not on this machine")
+def test_the_kit_problem_loads_and_its_first_steps_are_valid():
+    shell = LorrShell(read_problem(KIT_PROBLEM), planner="munkres")
+    shell.run(2)
+    assert shell.referee.valid and len(shell.agents) == 200
