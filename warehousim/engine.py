@@ -127,7 +127,8 @@ class Engine:
         self._schedule_lifelong()
         self._reschedule()
         deadlock, detail = False, ""
-        while not self._finished() or self._arrivals or self._heap and self.horizon_s:
+        lifelong = self.horizon_s is not None
+        while not self._finished() or self._arrivals or (lifelong and self._heap):
             if not self._heap:
                 deadlock, detail = True, self._describe_stuck("no vehicle can move")
                 break
@@ -189,7 +190,9 @@ class Engine:
             self._at(self._arrivals[0].at, "arrival")
 
     def _arrive(self, now: float) -> None:
-        """Release every order due now: those whose station is free go to the core together."""
+        """Release every order due now. Those whose station is free reach the core at this one
+        timestamp, one `OrderAdded` after another; the core plans after each event, so the
+        first order's missions are assigned before the core has seen the second."""
         while self._arrivals and self._arrivals[0].at <= now:
             arrival = self._arrivals.popleft()
             if self.line.arrive(arrival):

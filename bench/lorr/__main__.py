@@ -25,6 +25,15 @@ START_KIT_TASKS_PER_STEP = 5.73  # warehouse_small_200, 1000 steps, start kit v2
 KIT_TIME_LIMIT_S = 0.1
 
 
+def _by_hundred(finished_at: list[int], steps: int) -> list[float]:
+    """Throughput in each block of 100 timesteps (the kit's first 100 are a burst)."""
+    blocks = [0] * ((steps + 99) // 100)
+    for timestep in finished_at:
+        blocks[(timestep - 1) // 100] += 1
+    sizes = [min(100, steps - 100 * k) for k in range(len(blocks))]
+    return [round(n / size, 2) for n, size in zip(blocks, sizes, strict=True)]
+
+
 def run(path: Path, steps: int, planner: str, policy: str, seed: int) -> dict[str, Any]:
     started = time.perf_counter()
     problem = read_problem(path)
@@ -49,6 +58,8 @@ def run(path: Path, steps: int, planner: str, policy: str, seed: int) -> dict[st
         "valid": valid,
         "validator_errors": referee.errors[:10],
         "shell_tasks_finished": shell.finished,
+        "tasks_finished_in_place": stats.finished_in_place,
+        "tasks_per_step_by_100_steps": _by_hundred(stats.finished_at, steps),
         "planning_s_per_step": round(statistics.fmean(stats.planning_s), 4) if steps else 0.0,
         "planning_s_max": round(max(stats.planning_s), 4) if steps else 0.0,
         "assignment_s_per_step": round(stats.assignment_s / steps, 4) if steps else 0.0,

@@ -44,6 +44,7 @@ class _Agent:
     errands: tuple[int, ...] = ()  # the task's errands not yet done
     needs_route: bool = False
     waiting_since: int = 0
+    in_place: bool = False  # its task's errands are all where it stood when it got it
 
     @property
     def id(self) -> str:
@@ -61,6 +62,8 @@ class StepStats:
     holds: int = 0  # moves the policy refused (the cell ahead was free)
     blocked: int = 0  # moves impossible: the cell ahead taken
     routes_refused: int = 0
+    finished_in_place: int = 0  # tasks whose errands were all where their agent stood
+    finished_at: list[int] = field(default_factory=list)  # timestep of each finished task
 
 
 class LorrShell:
@@ -149,6 +152,7 @@ class LorrShell:
             agent = by_id[vehicle]
             agent.task = int(mission)
             agent.errands = open_tasks[agent.task]
+            agent.in_place = set(agent.errands) == {agent.pose.location}
             agent.needs_route = True
 
     def _node_distance(self, u: str, v: str) -> float:
@@ -237,6 +241,8 @@ class LorrShell:
                 if not agent.errands:
                     agent.task = None
                     self.finished += 1
+                    self.stats.finished_at.append(self.timestep)
+                    self.stats.finished_in_place += agent.in_place
             out = agent.id in self.state.positions
             if out and agent.task is None and self.state.is_finished(agent.id):
                 self.state = self.state.without(agent.id)  # parked in its dock, in nobody's way
