@@ -34,10 +34,18 @@ def _by_hundred(finished_at: list[int], steps: int) -> list[float]:
     return [round(n / size, 2) for n, size in zip(blocks, sizes, strict=True)]
 
 
-def run(path: Path, steps: int, planner: str, policy: str, seed: int) -> dict[str, Any]:
+def run(
+    path: Path,
+    steps: int,
+    planner: str,
+    policy: str,
+    seed: int,
+    busy_take_part: bool = True,
+    reroute_held: int = 0,
+) -> dict[str, Any]:
     started = time.perf_counter()
     problem = read_problem(path)
-    shell = LorrShell(problem, planner=planner, policy=policy, seed=seed)
+    shell = LorrShell(problem, planner, policy, seed, busy_take_part, reroute_held)
     setup_s = time.perf_counter() - started
     shell.run(steps)
     referee, stats = shell.referee, shell.stats
@@ -51,6 +59,8 @@ def run(path: Path, steps: int, planner: str, policy: str, seed: int) -> dict[st
         "planner": planner,
         "policy": policy,
         "seed": seed,
+        "busy_agents_in_assignment": busy_take_part,
+        "reroute_held_after": reroute_held,
         "tasks_finished": referee.finished,
         "tasks_per_step": round(per_step, 3),
         "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
@@ -83,8 +93,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--planner", default="munkres_sa")
     parser.add_argument("--policy", default="modified_bankers")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--idle-only",
+        action="store_true",
+        help="assign among idle agents only (the supervisor also lets busy ones take part)",
+    )
+    parser.add_argument(
+        "--reroute-held",
+        type=int,
+        default=0,
+        metavar="K",
+        help="an agent held K times in a row claims a route around standing agents (0: never)",
+    )
     args = parser.parse_args(argv)
-    result = run(args.problem, args.steps, args.planner, args.policy, args.seed)
+    result = run(
+        args.problem,
+        args.steps,
+        args.planner,
+        args.policy,
+        args.seed,
+        not args.idle_only,
+        args.reroute_held,
+    )
     json.dump(result, sys.stdout, indent=2)
     print()
     return 0 if result["valid"] else 1

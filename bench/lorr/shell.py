@@ -3,8 +3,9 @@
 Each timestep, as the start kit's entry would:
 1. assignment: idle agents get revealed tasks from the core's planner (`make_planner`, the
    paper's Munkres + annealing by default), with busy agents taking part from the end of
-   their task, as the supervisor does; a task is one mission (first errand as its loading
-   station, last as its truck);
+   their task, as the supervisor does (`busy_take_part`; with more agents than open tasks
+   that keeps tasks back for busy agents while idle ones wait); a task is one mission (first
+   errand as its loading station, last as its truck);
 2. routing: an agent with a new task claims current cell -> its errands -> its own dock if the
    core's policy admits the fleet state with that claim (`admits_state`), the shortest route
    first, then one around the agents standing in the way; otherwise it keeps its old claim;
@@ -14,6 +15,9 @@ Each timestep, as the start kit's entry would:
    the errand counts. Agents decide one after another, longest-waiting first, each against
    the state the earlier ones left, which is why a follower may move into a cell vacated in
    the same step but never into an occupied one, and two agents never swap.
+   With `reroute_held` = k > 0 (not the supervisor's behaviour, which reroutes only for a new
+   mission) an agent the policy held k times in a row claims a route around the agents
+   standing in its way, if the policy admits it: it then waits for nobody.
 The referee (`bench.lorr.rules`) checks the joint action and counts the finished tasks.
 """
 
@@ -43,6 +47,8 @@ class _Agent:
     task: int | None = None
     errands: tuple[int, ...] = ()  # the task's errands not yet done
     needs_route: bool = False
+    detour: bool = False  # held too long: try the route around standing agents first
+    held_steps: int = 0
     waiting_since: int = 0
     in_place: bool = False  # its task's errands are all where it stood when it got it
 
@@ -73,8 +79,12 @@ class LorrShell:
         planner: str = "munkres_sa",
         policy: str = "modified_bankers",
         seed: int = 0,
+        busy_take_part: bool = True,
+        reroute_held: int = 0,
     ) -> None:
         self.problem = problem
+        self.busy_take_part = busy_take_part
+        self.reroute_held = reroute_held
         self.docks = choose_docks(problem)
         self.warehouse = grid_warehouse(problem, self.docks)
         self.routes = Routes(problem.grid, self.docks)
@@ -141,6 +151,7 @@ class LorrShell:
                 a.id, cell_id(a.errands[-1] if a.errands else a.pose.location), a.task is None
             )
             for a in self.agents
+            if a.task is None or self.busy_take_part
         )
         missions = tuple(
             MissionSlot(str(t), cell_id(locs[0]), cell_id(locs[-1]))
@@ -180,7 +191,8 @@ class LorrShell:
                 continue
             position = AtStation(cell_id(agent.pose.location))
             tried: set[tuple[str, ...]] = set()
-            for avoid in (frozenset(), standing - {agent.pose.location}):
+            around = standing - {agent.pose.location}
+            for avoid in (around, frozenset()) if agent.detour else (frozenset(), around):
                 claim = self._claim(agent, avoid)
                 if claim is None or claim in tried:
                     continue
@@ -188,7 +200,7 @@ class LorrShell:
                 candidate = self.state.with_path(agent.id, claim, position)
                 if self.policy.admits_state(candidate, agent.id).allowed:
                     self.state = candidate
-                    agent.needs_route = False
+                    agent.needs_route = agent.detour = False
                     break
             else:
                 self.stats.routes_refused += 1
@@ -220,6 +232,10 @@ class LorrShell:
         moved = on_lane.advanced(agent.id)
         if not self.policy.admits_state(moved, agent.id).allowed:
             self.stats.holds += 1
+            agent.held_steps += 1
+            if self.reroute_held and agent.held_steps >= self.reroute_held:
+                agent.needs_route = agent.detour = True
+                agent.held_steps = 0
             return Action.W
         self.state = moved
         self.stats.moves += 1
@@ -235,6 +251,7 @@ class LorrShell:
             agent.pose = step(grid, agent.pose, action)
             if action is Action.FW:
                 agent.waiting_since = self.timestep
+                agent.held_steps = 0
             here = agent.pose.location
             if agent.errands and here == agent.errands[0]:
                 agent.errands = agent.errands[1:]

@@ -130,9 +130,12 @@ def test_every_cell_is_a_station_with_unit_lanes(tiny):
     assert {lane.capacity for lane in warehouse.lanes.values()} == {1}
 
 
-@pytest.mark.parametrize("policy", ["modified_bankers", "bankers"])
-def test_shell_finishes_tasks_and_the_referee_finds_every_step_valid(tiny, policy):
-    shell = LorrShell(tiny, policy=policy)
+@pytest.mark.parametrize(
+    ("policy", "busy", "reroute"),
+    [("modified_bankers", True, 0), ("bankers", True, 0), ("modified_bankers", False, 2)],
+)
+def test_shell_finishes_tasks_and_the_referee_finds_every_step_valid(tiny, policy, busy, reroute):
+    shell = LorrShell(tiny, policy=policy, busy_take_part=busy, reroute_held=reroute)
     assert shell.initial_state_safe and is_safe(shell.state)
     shell.run(80)
     assert shell.referee.valid, shell.referee.errors[:3]
