@@ -73,6 +73,9 @@ class StepStats:
 
 
 class LorrShell:
+    """One LoRR run: the agents, the core's planner and policy, the fleet state they reason
+    about (every agent out of its dock, at its cell, claiming its route) and the referee."""
+
     def __init__(
         self,
         problem: LorrProblem,
