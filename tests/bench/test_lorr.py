@@ -161,3 +161,16 @@ def test_the_kit_problem_loads_and_its_first_steps_are_valid():
     shell = LorrShell(read_problem(KIT_PROBLEM), planner="munkres")
     shell.run(2)
     assert shell.referee.valid and len(shell.agents) == 200
+
+
+def test_command_prints_the_side_by_side_json(tmp_path, capsys):
+    from bench.lorr.__main__ import main
+
+    path = write_problem(tmp_path, ["0", "6", "28", "34"])
+    assert main([str(path), "--steps", "30", "--planner", "munkres"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    for key in ("tasks_finished", "tasks_per_step", "planning_s_per_step", "valid"):
+        assert key in result
+    assert result["valid"] is True
+    expected = round(result["tasks_per_step"] / 5.73, 3)
+    assert result["ratio_to_start_kit"] == expected
