@@ -42,10 +42,11 @@ def run(
     seed: int,
     busy_take_part: bool = True,
     reroute_held: int = 0,
+    max_active: int = 0,
 ) -> dict[str, Any]:
     started = time.perf_counter()
     problem = read_problem(path)
-    shell = LorrShell(problem, planner, policy, seed, busy_take_part, reroute_held)
+    shell = LorrShell(problem, planner, policy, seed, busy_take_part, reroute_held, max_active)
     setup_s = time.perf_counter() - started
     shell.run(steps)
     referee, stats = shell.referee, shell.stats
@@ -61,6 +62,7 @@ def run(
         "seed": seed,
         "busy_agents_in_assignment": busy_take_part,
         "reroute_held_after": reroute_held,
+        "max_active": max_active,
         "tasks_finished": referee.finished,
         "tasks_per_step": round(per_step, 3),
         "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
@@ -105,6 +107,13 @@ def main(argv: list[str] | None = None) -> int:
         metavar="K",
         help="an agent held K times in a row claims a route around standing agents (0: never)",
     )
+    parser.add_argument(
+        "--max-active",
+        type=int,
+        default=0,
+        metavar="N",
+        help="at most N agents out of their docks or busy at once (0: no cap)",
+    )
     args = parser.parse_args(argv)
     result = run(
         args.problem,
@@ -114,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         args.seed,
         not args.idle_only,
         args.reroute_held,
+        args.max_active,
     )
     json.dump(result, sys.stdout, indent=2)
     print()

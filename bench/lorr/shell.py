@@ -18,6 +18,8 @@ Each timestep, as the start kit's entry would:
    With `reroute_held` = k > 0 (not the supervisor's behaviour, which reroutes only for a new
    mission) an agent the policy held k times in a row claims a route around the agents
    standing in its way, if the policy admits it: it then waits for nobody.
+With `max_active` = n > 0 at most n agents are out of their docks or have a task at once; the
+others wait in their docks, where they are in nobody's way (fewer vehicles, less congestion).
 The referee (`bench.lorr.rules`) checks the joint action and counts the finished tasks.
 """
 
@@ -84,8 +86,10 @@ class LorrShell:
         seed: int = 0,
         busy_take_part: bool = True,
         reroute_held: int = 0,
+        max_active: int = 0,
     ) -> None:
         self.problem = problem
+        self.max_active = max_active
         self.busy_take_part = busy_take_part
         self.reroute_held = reroute_held
         self.docks = choose_docks(problem)
@@ -149,12 +153,13 @@ class LorrShell:
         open_tasks = {t: locs for t, locs in revealed.items() if t not in taken}
         if not open_tasks:
             return
+        room = self._room()
         vehicles = tuple(
             VehicleSlot(
                 a.id, cell_id(a.errands[-1] if a.errands else a.pose.location), a.task is None
             )
             for a in self.agents
-            if a.task is None or self.busy_take_part
+            if (a.task is None or self.busy_take_part) and (room > 0 or self._active(a))
         )
         missions = tuple(
             MissionSlot(str(t), cell_id(locs[0]), cell_id(locs[-1]))
@@ -164,10 +169,24 @@ class LorrShell:
         by_id = {a.id: a for a in self.agents}
         for vehicle, mission in sorted(self.planner.assign(problem).items()):
             agent = by_id[vehicle]
+            if not self._active(agent):
+                if room <= 0:
+                    continue  # the task stays open; the agent stays in its dock
+                room -= 1
             agent.task = int(mission)
             agent.errands = open_tasks[agent.task]
             agent.in_place = set(agent.errands) == {agent.pose.location}
             agent.needs_route = True
+
+    def _active(self, agent: _Agent) -> bool:
+        """Out of its dock, or given a task it is about to leave the dock for."""
+        return agent.task is not None or agent.id in self.state.positions
+
+    def _room(self) -> int:
+        """How many more agents may become active (`max_active` caps them; 0: no cap)."""
+        if not self.max_active:
+            return len(self.agents)
+        return self.max_active - sum(1 for a in self.agents if self._active(a))
 
     def _node_distance(self, u: str, v: str) -> float:
         return self.routes.distance(cell_of(u), cell_of(v))

@@ -174,3 +174,12 @@ def test_command_prints_the_side_by_side_json(tmp_path, capsys):
     assert result["valid"] is True
     expected = round(result["tasks_per_step"] / 5.73, 3)
     assert result["ratio_to_start_kit"] == expected
+
+
+def test_a_cap_keeps_the_other_agents_waiting_in_their_docks(tiny):
+    shell = LorrShell(tiny, max_active=2)
+    for _ in range(60):
+        shell.step()
+        active = [a for a in shell.agents if a.task is not None or a.id in shell.state.positions]
+        assert len(active) <= 2  # here every agent starts in its dock
+    assert shell.referee.valid and shell.finished > 0
