@@ -43,13 +43,10 @@ def run(
     busy_take_part: bool = True,
     reroute_held: int = 0,
     max_active: int = 0,
-    open_docks: bool = False,
 ) -> dict[str, Any]:
     started = time.perf_counter()
     problem = read_problem(path)
-    shell = LorrShell(
-        problem, planner, policy, seed, busy_take_part, reroute_held, max_active, open_docks
-    )
+    shell = LorrShell(problem, planner, policy, seed, busy_take_part, reroute_held, max_active)
     setup_s = time.perf_counter() - started
     shell.run(steps)
     referee, stats = shell.referee, shell.stats
@@ -66,7 +63,6 @@ def run(
         "busy_agents_in_assignment": busy_take_part,
         "reroute_held_after": reroute_held,
         "max_active": max_active,
-        "docks": "open floor" if open_docks else "start cells",
         "tasks_finished": referee.finished,
         "tasks_per_step": round(per_step, 3),
         "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
@@ -118,12 +114,6 @@ def main(argv: list[str] | None = None) -> int:
         metavar="N",
         help="at most N agents out of their docks or busy at once (0: no cap)",
     )
-    parser.add_argument(
-        "--docks",
-        choices=["start", "open"],
-        default="start",
-        help="each agent's dock: its start cell where possible, or the nearest open floor",
-    )
     args = parser.parse_args(argv)
     result = run(
         args.problem,
@@ -134,7 +124,6 @@ def main(argv: list[str] | None = None) -> int:
         not args.idle_only,
         args.reroute_held,
         args.max_active,
-        args.docks == "open",
     )
     json.dump(result, sys.stdout, indent=2)
     print()

@@ -99,25 +99,9 @@ def _stays_connected(grid: Grid, passable: set[int], removed: int) -> bool:
     return not wanted
 
 
-def _ring(grid: Grid, cell: int) -> list[int | None]:
-    """The 8 cells around `cell` (None off the map)."""
-    row, col = divmod(cell, grid.cols)
-    out: list[int | None] = []
-    for dr in (-1, 0, 1):
-        for dc in (-1, 0, 1):
-            if dr or dc:
-                r, c = row + dr, col + dc
-                inside = 0 <= r < grid.rows and 0 <= c < grid.cols
-                out.append(r * grid.cols + c if inside else None)
-    return out
-
-
-def choose_docks(problem: LorrProblem, out_of_the_way: bool = False) -> tuple[int, ...]:
+def choose_docks(problem: LorrProblem) -> tuple[int, ...]:
     """A dock per agent: a cell that is no errand location, no other agent's start if it can
-    be helped, and whose removal leaves the other free cells connected. By default an agent's
-    start cell where it can be, else the nearest such cell; `out_of_the_way` takes the
-    nearest cell in open floor instead (all 8 around it free, none a dock), so docks narrow no
-    aisle. Deterministic."""
+    be helped, and whose removal leaves the other free cells connected. Deterministic."""
     grid = problem.grid
     errands = {c for task in problem.tasks for c in task}
     starts = set(problem.starts)
@@ -141,29 +125,21 @@ def choose_docks(problem: LorrProblem, out_of_the_way: bool = False) -> tuple[in
         docks[agent] = cell
         return True
 
-    def in_the_open(cell: int) -> bool:
-        return all(c is not None and c in passable for c in _ring(grid, cell))
-
-    def nearest(agent: int, start: int, open_only: bool) -> bool:
+    for agent, start in enumerate(problem.starts):
+        take(agent, start)
+    for agent, start in enumerate(problem.starts):
+        if agent in docks:
+            continue
         seen, queue = {start}, deque([start])
         while queue:
             cell = queue.popleft()
-            fits = cell not in starts and (not open_only or in_the_open(cell))
-            if fits and take(agent, cell):
-                return True
+            if cell not in starts and take(agent, cell):
+                break
             for n in grid.neighbours(cell):
                 if n not in seen:
                     seen.add(n)
                     queue.append(n)
-        return False
-
-    if not out_of_the_way:
-        for agent, start in enumerate(problem.starts):
-            take(agent, start)
-    for agent, start in enumerate(problem.starts):
-        if agent in docks:
-            continue
-        if not (nearest(agent, start, out_of_the_way) or nearest(agent, start, False)):
+        else:
             raise ValueError(f"no cell left for agent {agent}'s dock")
     return tuple(docks[a] for a in range(len(problem.starts)))
 

@@ -87,13 +87,12 @@ class LorrShell:
         busy_take_part: bool = True,
         reroute_held: int = 0,
         max_active: int = 0,
-        open_docks: bool = False,
     ) -> None:
         self.problem = problem
         self.max_active = max_active
         self.busy_take_part = busy_take_part
         self.reroute_held = reroute_held
-        self.docks = choose_docks(problem, out_of_the_way=open_docks)
+        self.docks = choose_docks(problem)
         self.warehouse = grid_warehouse(problem, self.docks)
         self.routes = Routes(problem.grid, self.docks)
         self.planner = make_planner(planner, seed=seed)

@@ -109,9 +109,8 @@ def test_unknown_cells_in_tasks_are_refused(tmp_path):
         read_problem(write_problem(tmp_path, ["8"]))
 
 
-@pytest.mark.parametrize("out_of_the_way", [False, True])
-def test_docks_keep_the_free_cells_connected_and_avoid_errands(tiny, out_of_the_way):
-    docks = choose_docks(tiny, out_of_the_way)
+def test_docks_keep_the_free_cells_connected_and_avoid_errands(tiny):
+    docks = choose_docks(tiny)
     assert len(set(docks)) == 4
     errands = {c for t in tiny.tasks for c in t}
     assert not set(docks) & errands
@@ -184,15 +183,3 @@ def test_a_cap_keeps_the_other_agents_waiting_in_their_docks(tiny):
         active = [a for a in shell.agents if a.task is not None or a.id in shell.state.positions]
         assert len(active) <= 2  # here every agent starts in its dock
     assert shell.referee.valid and shell.finished > 0
-
-
-def test_open_floor_docks_sit_in_open_floor_where_there_is_some(tmp_path):
-    folder = tmp_path
-    (folder / "open.map").write_text("type octile\nheight 5\nwidth 5\nmap\n" + ".....\n" * 5)
-    (folder / "a.agents").write_text("1\n0\n")
-    (folder / "t.tasks").write_text("1\n24\n")
-    problem = {"mapFile": "open.map", "agentFile": "a.agents", "taskFile": "t.tasks"}
-    (folder / "p.json").write_text(json.dumps({**problem, "teamSize": 1}))
-    (dock,) = choose_docks(read_problem(folder / "p.json"), out_of_the_way=True)
-    row, col = divmod(dock, 5)
-    assert 1 <= row <= 3 and 1 <= col <= 3  # all 8 cells around it free
