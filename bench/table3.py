@@ -2,7 +2,10 @@
 
 `python -m bench.table3` prints JSON. The paper's WAREHOUSim numbers come from its own layout
 (VMAC 2011, Fig. 1), which was never published; maps/vmac2011.mif is modelled on its description,
-so distances and times are comparable in size, not equal. Ratios are ours / paper's.
+so distances and times are comparable in size, not equal. Ratios are ours / paper's. Beside
+the paper, each scenario shows our lower bounds (warehousim/bounds.py: interference-free makespan,
+least distance) and the gaps to them, and the makespan over seeds 0-4 (the planner's seed), so a
+change of strategy is judged on more than one draw.
 """
 
 from __future__ import annotations
@@ -19,6 +22,14 @@ PAPER_WHSIM = {
     "s3": {"distance_m": 814, "makespan_s": 7 * 60 + 33, "idle_pct": 3.43, "waiting_pct": 15.33},
 }
 KEYS = ("distance_m", "makespan_s", "idle_pct", "waiting_pct")
+BOUND_KEYS = (
+    "lower_bound_s",
+    "gap_to_lower_bound_pct",
+    "distance_bound_m",
+    "gap_to_distance_bound_pct",
+    "bounds",
+)
+SEEDS = range(5)
 
 
 def s1_wall_seconds(repeats: int = 5) -> dict[str, float]:
@@ -32,14 +43,26 @@ def s1_wall_seconds(repeats: int = 5) -> dict[str, float]:
     return {"median_s": round(statistics.median(samples), 4), "max_s": round(max(samples), 4)}
 
 
+def over_seeds(scenario: str) -> dict[str, float | list[float]]:
+    """Makespan of the default strategies for each seed in `SEEDS`, with mean and spread."""
+    spans = [run_scenario(scenario, seed=seed)["makespan_s"] for seed in SEEDS]
+    return {
+        "seeds": len(spans),
+        "mean_s": round(statistics.fmean(spans), 2),
+        "stdev_s": round(statistics.pstdev(spans), 2),
+        "min_s": min(spans),
+        "max_s": max(spans),
+        "each_s": spans,
+    }
+
+
 def main() -> None:
     rows = {}
     for name, paper in PAPER_WHSIM.items():
         ours = run_scenario(name)
         rows[name] = {
-            "ours": {
-                k: ours[k] for k in (*KEYS, "pallets_delivered", "lower_bound_s", "moves_held")
-            },
+            "ours": {k: ours[k] for k in (*KEYS, "pallets_delivered", *BOUND_KEYS, "moves_held")},
+            "makespan_over_seeds": over_seeds(name),
             "paper": paper,
             "ratio": {k: round(ours[k] / paper[k], 3) if paper[k] else None for k in KEYS},
             "clean": is_clean(ours),

@@ -19,8 +19,9 @@ from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.orders import plan_missions, read_order_file
-from warehousim.bounds import makespan_lower_bound
+from warehousim.bounds import distance_bound, makespan_bound
 from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
+from warehousim.leg_times import LegTimes
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("s1", "s2", "s3")
@@ -98,14 +99,10 @@ def run_simulation(
     supervisor = engine.supervisor
     metrics = supervisor.metrics
     row = metrics.table_row(outcome.makespan_s, at_last_delivery=True)
-    lower = makespan_lower_bound(
-        [o.groups for o in orders],
-        docks[:count],
-        supervisor.router.distance,
-        config.agv.max_speed_m_s,
-        config.timing.lift_s,
-        config.timing.drop_s,
-    )
+    groups = [o.groups for o in orders]
+    legs = LegTimes(warehouse, config.agv, config.timing.turn_rate_rad_s)
+    lower = makespan_bound(groups, docks[:count], legs, config.timing.lift_s, config.timing.drop_s)
+    least_m = distance_bound(groups, docks[:count], supervisor.router.distance)
     collisions = [v for v in outcome.violations if v.kind == "collision"]
     result: dict[str, Any] = {
         "map": str(map_path),
@@ -123,10 +120,15 @@ def run_simulation(
         "order_violations": metrics.order_violations
         + sum(1 for v in outcome.violations if v.kind == "loading-order"),
         "safety_violations": [asdict(v) for v in outcome.violations],
-        "lower_bound_s": round(lower, 2),
-        "gap_to_lower_bound_pct": round(100 * (outcome.makespan_s / lower - 1), 2)
-        if lower
-        else None,
+        "lower_bound_s": round(lower.seconds, 2),
+        "gap_to_lower_bound_pct": _gap_pct(outcome.makespan_s, lower.seconds),
+        "distance_bound_m": round(least_m, 2),
+        "gap_to_distance_bound_pct": _gap_pct(metrics.distance_m, least_m),
+        "bounds": {
+            "work_s": round(lower.work_s, 2),
+            "chain_s": round(lower.chain_s, 2),
+            "longest_mission_s": round(lower.longest_mission_s, 2),
+        },
         "decisions": metrics.decisions,
         "missions_handed_over": metrics.missions_handed_over,
         "pallets_lost": metrics.pallets_lost,
@@ -157,6 +159,11 @@ def is_clean(result: dict[str, Any]) -> bool:
         and result["order_violations"] == 0
         and result["pallets_delivered"] == result["pallets_ordered"]
     )
+
+
+def _gap_pct(observed: float, bound: float) -> float | None:
+    """How far above its lower bound a figure is, in percent (None without a bound)."""
+    return round(100 * (observed / bound - 1), 2) if bound > 0 and observed else None
 
 
 def _line_writer(stream: IO[str]) -> LogSink:

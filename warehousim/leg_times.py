@@ -1,0 +1,143 @@
+"""The least time any WAREHOUSim vehicle can take to drive from one station to another.
+
+A lower bound, not a simulation: whatever walk over the lanes the scheduler makes a vehicle
+take, and wherever it is held, the leg takes at least `LegTimes.seconds(a, b)`. The argument,
+for WAREHOUSim's kinematics (top speed v, acceleration a, spot turns at track vertices that bend
+by more than 45 degrees, at `turn_rate_rad_s`):
+
+- A vehicle stops at least at every spot turn and at the end. Between two stops it drives a
+  run of length L in at least t(L) = L / v + o(L): the stop-to-stop profile, where the
+  overhead o(L) = v / a for L >= v^2 / a and 2 sqrt(L / a) - L / v below, grows with L. Being
+  held only adds stops, and t is subadditive, so extra stops never make a run shorter.
+- So a walk takes at least its length / v, plus its spot turns' rotation times, plus o(L) once
+  per run. Each run ends at a forced stop and contains at least the polyline piece just before
+  that stop (back to the previous spot-turn vertex or the start of the lane), so o(piece)
+  charged at every forced stop undercounts nothing.
+- That cost is additive over lanes and the turns between them, so Dijkstra over states
+  (node, lane arrived by) finds the least of it over all walks, U-turns at junctions included.
+
+A leg starts standing at a station with the heading the vehicle arrived with (a dock at time 0:
+facing out along its access lane), so turning round after a lift or drop is counted, while the
+run that brought it there was charged to the leg before.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field
+
+from warehouse.agv import AgvSpec
+from warehouse.model import Lane, Point, Warehouse
+from warehousim.track import SPOT_TURN, heading_of, turn_between
+
+_State = tuple[str, str]  # (node, lane arrived by); "" for a vehicle standing at a start
+
+
+@dataclass(frozen=True)
+class _DirectedLane:
+    """A lane driven away from one end: what it costs inside, and how it starts and ends."""
+
+    lane: Lane
+    to: str
+    first_heading: float
+    last_heading: float
+    inner_s: float  # length / v plus the spot turns inside the lane, each with its overhead
+    tail_m: float  # polyline piece after the last spot turn inside the lane
+
+
+@dataclass
+class LegTimes:
+    """Least driving times between nodes, in seconds; lifts and drops are not included."""
+
+    warehouse: Warehouse
+    agv: AgvSpec
+    turn_rate_rad_s: float
+    _out: dict[str, list[_DirectedLane]] = field(default_factory=dict, init=False, repr=False)
+    _from: dict[tuple[str, float], dict[str, float]] = field(
+        default_factory=dict, init=False, repr=False
+    )
+
+    def __post_init__(self) -> None:
+        for lane in self.warehouse.lanes.values():
+            for start in (lane.a, lane.b):
+                self._out.setdefault(start, []).append(self._directed(lane, start))
+
+    def overhead_s(self, run_m: float) -> float:
+        """Time a stop-to-stop run of `run_m` takes beyond run_m / v (0 for no run)."""
+        v, a = self.agv.max_speed_m_s, self.agv.max_accel_m_s2
+        if run_m >= v * v / a:
+            return v / a
+        return 2.0 * math.sqrt(max(0.0, run_m) / a) - run_m / v
+
+    def arrival_heading(self, station: str) -> float:
+        """Heading of a vehicle that has just driven into `station` along its access lane."""
+        path = _distinct(self.warehouse.access_lane(station).path_from(station))
+        return heading_of(path[1], path[0])
+
+    def turn_round_s(self, station: str) -> float:
+        """Spot turn a vehicle makes at `station` before it can leave the way it came in."""
+        path = _distinct(self.warehouse.access_lane(station).path_from(station))
+        return self._turn_s(self.arrival_heading(station), heading_of(path[0], path[1]))
+
+    def seconds(self, source: str, target: str, heading: float | None = None) -> float:
+        """Least time from standing at `source` (facing `heading`; by default as if it had just
+        arrived there) to standing at `target`; `math.inf` if unreachable."""
+        if source == target:
+            return 0.0
+        if heading is None:
+            heading = self.arrival_heading(source)
+        key = (source, heading)
+        if key not in self._from:
+            self._from[key] = self._dijkstra(source, heading)
+        return self._from[key].get(target, math.inf)
+
+    def _turn_s(self, incoming: float, outgoing: float) -> float:
+        angle = abs(turn_between(incoming, outgoing))
+        return angle / self.turn_rate_rad_s if angle > SPOT_TURN else 0.0
+
+    def _dijkstra(self, source: str, heading: float) -> dict[str, float]:
+        best: dict[_State, float] = {(source, ""): 0.0}
+        arrival: dict[str, float] = {}
+        lanes_in: dict[_State, _DirectedLane] = {}
+        heap: list[tuple[float, _State]] = [(0.0, (source, ""))]
+        while heap:
+            cost, state = heapq.heappop(heap)
+            if cost > best[state]:
+                continue
+            node, _ = state
+            came = lanes_in.get(state)
+            stop = 0.0 if came is None else self.overhead_s(came.tail_m)
+            arrival[node] = min(arrival.get(node, math.inf), cost + stop)
+            incoming = heading if came is None else came.last_heading
+            for lane in self._out.get(node, ()):
+                turn = self._turn_s(incoming, lane.first_heading)
+                step = lane.inner_s + (turn + stop if turn else 0.0)
+                nxt = (lane.to, lane.lane.id)
+                if cost + step < best.get(nxt, math.inf):
+                    best[nxt] = cost + step
+                    lanes_in[nxt] = lane
+                    heapq.heappush(heap, (cost + step, nxt))
+        return arrival
+
+    def _directed(self, lane: Lane, start: str) -> _DirectedLane:
+        path = _distinct(lane.path_from(start))
+        headings = [heading_of(p, q) for p, q in zip(path, path[1:], strict=False)]
+        inner = lane.length_m / self.agv.max_speed_m_s
+        piece = math.dist(path[0], path[1])
+        for k in range(1, len(headings)):
+            turn = self._turn_s(headings[k - 1], headings[k])
+            if turn:
+                inner += turn + self.overhead_s(piece)
+                piece = 0.0
+            piece += math.dist(path[k], path[k + 1])
+        return _DirectedLane(lane, lane.other_end(start), headings[0], headings[-1], inner, piece)
+
+
+def _distinct(points: tuple[Point, ...]) -> list[Point]:
+    """The polyline without repeated points, as `Track.extend` drives it."""
+    out = [points[0]]
+    for p in points[1:]:
+        if math.dist(p, out[-1]) >= 1e-9:
+            out.append(p)
+    return out
