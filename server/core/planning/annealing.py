@@ -32,6 +32,15 @@ from server.core.planning.munkres import optimal_pairs, with_ceiling
 from server.core.planning.overlap import LaneLoad, RouteBook
 from server.core.planning.problem import AssignmentProblem, CostTable, decision
 
+PAPER_PARAMETERS: dict[str, float | int] = {
+    "T": 5800.0,
+    "alpha": 0.6,
+    "I_max": 10,
+    "moves_per_step": 50,
+    "overlap_weight": 1.0,
+}
+"""The paper's T, alpha and I_max (section V-B) with full overlap, as `--preset paper` runs it."""
+
 _NONE = -1
 _Undo = Callable[[], None]
 _RELATIVE_TOLERANCE = 1e-9
@@ -46,6 +55,7 @@ class MunkresSAPlanner:
     alpha: float = 0.6
     I_max: int = 10
     moves_per_step: int = 50
+    overlap_weight: float = 1.0
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
@@ -57,6 +67,10 @@ class MunkresSAPlanner:
             raise ValueError(f"munkres_sa: I_max must be a whole number >= 0, got {self.I_max!r}")
         if not _is_count(self.seed):
             raise ValueError(f"munkres_sa: seed must be a whole number, got {self.seed!r}")
+        if not (self.overlap_weight >= 0.0 and math.isfinite(self.overlap_weight)):
+            raise ValueError(
+                f"munkres_sa: overlap_weight must be a number >= 0, got {self.overlap_weight!r}"
+            )
         if not _is_count(self.moves_per_step) or self.moves_per_step < 1:
             raise ValueError(
                 f"munkres_sa: moves_per_step must be a whole number >= 1, "
@@ -69,14 +83,15 @@ class MunkresSAPlanner:
             return {}
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
-        state = _Annealing(problem, RouteBook(table), costs, optimal_pairs(costs))
+        start = optimal_pairs(costs)
+        state = _Annealing(problem, RouteBook(table), costs, start, self.overlap_weight)
         best = self._anneal(state)
         pairs = [(i, j) for i, j in enumerate(best) if j != _NONE]
         return decision(problem, pairs, costs)
 
     def _anneal(self, state: _Annealing) -> list[int]:
         rng = random.Random(self.seed)
-        best, best_total = list(state.assigned), state.total
+        best, best_total, best_key = list(state.assigned), state.total, state.tie_key()
         temperature = self.T
         for _ in range(self.I_max):
             for _ in range(self.moves_per_step):
@@ -85,8 +100,12 @@ class MunkresSAPlanner:
                 increase = state.total - before
                 if increase > 0.0 and rng.random() >= math.exp(-increase / temperature):
                     undo()
-                elif state.total < best_total - _RELATIVE_TOLERANCE * max(1.0, abs(best_total)):
-                    best, best_total = list(state.assigned), state.total
+                    continue
+                tolerance = _RELATIVE_TOLERANCE * max(1.0, abs(best_total))
+                if state.total < best_total - tolerance or (
+                    state.total <= best_total + tolerance and state.tie_key() < best_key
+                ):
+                    best, best_total, best_key = list(state.assigned), state.total, state.tie_key()
             temperature *= self.alpha
         return best
 
@@ -100,8 +119,10 @@ class _Annealing:
         book: RouteBook,
         costs: npt.NDArray[np.float64],
         start: list[tuple[int, int]],
+        overlap_weight: float,
     ) -> None:
         self._problem = problem
+        self._weight = overlap_weight
         self._book = book
         self._costs: list[list[float]] = with_ceiling(costs).tolist()
         self._load = LaneLoad()
@@ -114,8 +135,19 @@ class _Annealing:
 
     @property
     def total(self) -> float:
-        """Distance plus overlap of the current assignment."""
-        return self._distance + self._load.cost
+        """Distance plus weighted overlap of the current assignment."""
+        return self._distance + self._weight * self._load.cost
+
+    def tie_key(self) -> tuple[float, tuple[int, ...]]:
+        """Order among equally good assignments, so the answer does not depend on the seed.
+
+        The least longest pair first (the vehicle that finishes last finishes sooner), then
+        the lowest mission indices, which also picks one of several identical missions.
+        """
+        longest = max(
+            (self._costs[i][j] for i, j in enumerate(self.assigned) if j != _NONE), default=0.0
+        )
+        return longest, tuple(self.assigned)
 
     def propose(self, rng: random.Random) -> _Undo:
         """Move to a random neighbour; the returned callable moves back."""
