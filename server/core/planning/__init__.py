@@ -12,13 +12,16 @@ from server.core.planning.problem import AssignmentProblem, MissionSlot, Planner
 from server.core.planning.registry import (
     DEFAULT_PLANNER,
     PLANNER_NAMES,
+    PRESET_NAMES,
     make_planner,
     planner_parameters,
+    preset,
 )
 
 __all__ = [
     "DEFAULT_PLANNER",
     "PLANNER_NAMES",
+    "PRESET_NAMES",
     "AssignmentProblem",
     "CyclicPlanner",
     "GreedyPlanner",
@@ -30,4 +33,5 @@ __all__ = [
     "VehicleSlot",
     "make_planner",
     "planner_parameters",
+    "preset",
 ]

@@ -81,13 +81,18 @@ class MunkresSAPlanner:
         """Anneal from the Munkres assignment over all vehicles, then X_t (idle ones only)."""
         if not problem.idle_vehicles or not problem.missions:
             return {}
+        costs = CostTable(problem).matrix(problem.vehicles, problem.missions)
+        return decision(problem, self.pairs(problem), costs)
+
+    def pairs(self, problem: AssignmentProblem) -> list[tuple[int, int]]:
+        """The annealed (vehicle index, mission index) pairs of idle and busy vehicles alike."""
+        if not problem.vehicles or not problem.missions:
+            return []
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
         start = optimal_pairs(costs)
         state = _Annealing(problem, RouteBook(table), costs, start, self.overlap_weight)
-        best = self._anneal(state)
-        pairs = [(i, j) for i, j in enumerate(best) if j != _NONE]
-        return decision(problem, pairs, costs)
+        return [(i, j) for i, j in enumerate(self._anneal(state)) if j != _NONE]
 
     def _anneal(self, state: _Annealing) -> list[int]:
         rng = random.Random(self.seed)

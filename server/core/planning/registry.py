@@ -10,7 +10,7 @@ import dataclasses
 from collections.abc import Callable
 from typing import Any
 
-from server.core.planning.annealing import MunkresSAPlanner
+from server.core.planning.annealing import PAPER_PARAMETERS, MunkresSAPlanner
 from server.core.planning.baselines import CyclicPlanner, GreedyPlanner, MostRequestedPlanner
 from server.core.planning.munkres import MunkresPlanner
 from server.core.planning.problem import Planner
@@ -25,6 +25,23 @@ _FACTORIES: dict[str, Callable[..., Planner]] = {
 
 PLANNER_NAMES: tuple[str, ...] = tuple(_FACTORIES)
 DEFAULT_PLANNER = "munkres_sa"
+
+_PRESETS: dict[str, tuple[str, dict[str, Any]]] = {
+    "paper": ("munkres_sa", dict(PAPER_PARAMETERS)),
+}
+PRESET_NAMES: tuple[str, ...] = tuple(_PRESETS)
+
+
+def preset(name: str) -> tuple[str, dict[str, Any]]:
+    """Strategy name and parameters of a named set, for `make_planner(name, **params)`.
+
+    `paper` is munkres_sa with the paper's T = 5800, alpha = 0.6, I_max = 10 and full overlap,
+    to reproduce its Table III; the defaults are ours (chosen by bench.anneal_sweep).
+    """
+    if name not in _PRESETS:
+        raise ValueError(f"unknown planner preset {name!r}; choose one of {', '.join(_PRESETS)}")
+    strategy, params = _PRESETS[name]
+    return strategy, dict(params)
 
 
 def make_planner(name: str, seed: int = 0, **params: Any) -> Planner:
