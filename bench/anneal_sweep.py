@@ -50,6 +50,11 @@ GRIDS: dict[str, dict[str, tuple[float | int, ...]]] = {
         "I_max": (10,),
         "overlap_weight": (0.1, 0.3, 1.0),
     },
+    "cost": {
+        "T": (1.0,),
+        "overlap_weight": (0.0, 0.1, 0.3, 1.0),
+        "station_m": (0.0, 10.0, 30.0),
+    },
     "full": {
         "T": (0.3, 1.0, 3.0, 10.0, 30.0),
         "alpha": (0.6, 0.9),
@@ -69,12 +74,12 @@ class Instance:
     order_seed: int | None = None
 
 
-def instances() -> list[Instance]:
+def instances(order_sets: int = RANDOM_ORDER_SETS) -> list[Instance]:
     out = [Instance(f"{m}/{s}", p, scenario=s) for m, p in MAPS.items() for s in SCENARIOS]
     out += [
         Instance(f"{m}/orders-{k}", p, order_seed=k)
         for m, p in MAPS.items()
-        for k in range(RANDOM_ORDER_SETS)
+        for k in range(order_sets)
     ]
     out += [Instance(f"large/orders-{k}", LARGE, order_seed=k) for k in range(LARGE_ORDER_SETS)]
     return out
@@ -207,8 +212,9 @@ def main() -> None:
     parser.add_argument("--grid", choices=sorted(GRIDS), default="quick")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--order-sets", type=int, default=RANDOM_ORDER_SETS)
     args = parser.parse_args()
-    cases, grid = instances(), settings(args.grid)
+    cases, grid = instances(args.order_sets), settings(args.grid)
     jobs = list(_jobs(cases, grid, args.seeds))
     spans: list[float | None] = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:

@@ -68,7 +68,7 @@ def _munkres_pairs(problem: AssignmentProblem) -> list[tuple[int, int]]:
 def gaps(problems: list[AssignmentProblem], weight: float) -> dict[str, Any]:
     """Per planner setting: mean and worst gap, and how often it found the optimum."""
     started = time.perf_counter()
-    optima = [optimum(p, weight, MILP_TIME_LIMIT_S) for p in problems]
+    optima = [optimum(p, weight, time_limit_s=MILP_TIME_LIMIT_S) for p in problems]
     milp_s = time.perf_counter() - started
     settings: dict[str, list[list[tuple[int, int]]]] = {
         "munkres": [_munkres_pairs(p) for p in problems]

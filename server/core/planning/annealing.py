@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from server.core.planning.munkres import optimal_pairs, with_ceiling
-from server.core.planning.overlap import LaneLoad, RouteBook
+from server.core.planning.overlap import LaneLoad, RouteBook, stations_of
 from server.core.planning.problem import AssignmentProblem, CostTable, decision
 
 PAPER_PARAMETERS: dict[str, float | int] = {
@@ -56,6 +56,7 @@ class MunkresSAPlanner:
     I_max: int = 10
     moves_per_step: int = 50
     overlap_weight: float = 1.0
+    station_m: float = 0.0
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
@@ -71,6 +72,8 @@ class MunkresSAPlanner:
             raise ValueError(
                 f"munkres_sa: overlap_weight must be a number >= 0, got {self.overlap_weight!r}"
             )
+        if not (self.station_m >= 0.0 and math.isfinite(self.station_m)):
+            raise ValueError(f"munkres_sa: station_m must be a number >= 0, got {self.station_m!r}")
         if not _is_count(self.moves_per_step) or self.moves_per_step < 1:
             raise ValueError(
                 f"munkres_sa: moves_per_step must be a whole number >= 1, "
@@ -91,7 +94,8 @@ class MunkresSAPlanner:
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
         start = optimal_pairs(costs)
-        state = _Annealing(problem, RouteBook(table), costs, start, self.overlap_weight)
+        weights = (self.overlap_weight, self.station_m)
+        state = _Annealing(problem, RouteBook(table), costs, start, weights)
         return [(i, j) for i, j in enumerate(self._anneal(state)) if j != _NONE]
 
     def _anneal(self, state: _Annealing) -> list[int]:
@@ -124,10 +128,11 @@ class _Annealing:
         book: RouteBook,
         costs: npt.NDArray[np.float64],
         start: list[tuple[int, int]],
-        overlap_weight: float,
+        weights: tuple[float, float],
     ) -> None:
         self._problem = problem
-        self._weight = overlap_weight
+        self._weight, self._station_m = weights
+        self._stations = LaneLoad()
         self._book = book
         self._costs: list[list[float]] = with_ceiling(costs).tolist()
         self._load = LaneLoad()
@@ -140,8 +145,10 @@ class _Annealing:
 
     @property
     def total(self) -> float:
-        """Distance plus weighted overlap of the current assignment."""
-        return self._distance + self._weight * self._load.cost
+        """Distance plus weighted lane overlap and station sharing of the current assignment."""
+        return (
+            self._distance + self._weight * self._load.cost + self._station_m * self._stations.cost
+        )
 
     def tie_key(self) -> tuple[float, tuple[int, ...]]:
         """Order among equally good assignments, so the answer does not depend on the seed.
@@ -202,10 +209,12 @@ class _Annealing:
         if old != _NONE:
             self._distance -= self._costs[i][old]
             self._load.remove(self._book.route(vehicle, self._problem.missions[old]))
+            self._stations.remove(stations_of(self._problem.missions[old]))
         self.assigned[i] = j
         if j != _NONE:
             self._distance += self._costs[i][j]
             self._load.add(self._book.route(vehicle, self._problem.missions[j]))
+            self._stations.add(stations_of(self._problem.missions[j]))
 
 
 def _is_count(value: object) -> bool:

@@ -100,3 +100,30 @@ def test_zero_iterations_return_munkres(paper_problem):
 def test_out_of_range_parameters_are_rejected_by_name(params, word):
     with pytest.raises(ValueError, match=word):
         MunkresSAPlanner(**params)
+
+
+def test_equally_good_answers_do_not_depend_on_the_seed(make_table_problem):
+    # every full assignment costs 20: only the tie-break decides, never the random walk
+    problem = make_table_problem({"a": [10, 10, 10], "b": [10, 10, 10]})
+    answers = {
+        tuple(sorted(MunkresSAPlanner(seed=seed, T=100.0).assign(problem).items()))
+        for seed in range(20)
+    }
+    assert answers == {(("a", "m1"), ("b", "m2"))}
+
+
+def test_station_sharing_sends_vehicles_to_different_stations(make_graph_problem):
+    # both vehicles at hub h; L1 is 1 m nearer than L2, so distance alone sends both to L1
+    g = nx.Graph()
+    for u, v, length in [("a", "h", 1), ("b", "h", 1), ("h", "L1", 2), ("h", "L2", 3)]:
+        g.add_edge(u, v, length=length)
+    g.add_edge("L1", "T", length=1)
+    g.add_edge("L2", "T", length=1)
+    vehicles = [VehicleSlot("A", "a", True), VehicleSlot("B", "b", True)]
+    missions = [MissionSlot("m1", "L1", "T"), MissionSlot("m2", "L1", "T")]
+    missions.append(MissionSlot("m3", "L2", "T"))
+    problem = make_graph_problem(g, vehicles, missions)
+    alone = MunkresSAPlanner(overlap_weight=0.0).assign(problem)
+    assert sorted(alone.values()) == ["m1", "m2"]
+    spread = MunkresSAPlanner(overlap_weight=0.0, station_m=5.0).assign(problem)
+    assert "m3" in spread.values()
