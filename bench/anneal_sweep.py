@@ -55,6 +55,7 @@ GRIDS: dict[str, dict[str, tuple[float | int, ...]]] = {
         "overlap_weight": (0.0, 0.1, 0.3, 1.0),
         "station_m": (0.0, 10.0, 30.0),
     },
+    "weight": {"T": (1.0,), "overlap_weight": (0.1, 0.3, 1.0)},
     "full": {
         "T": (0.3, 1.0, 3.0, 10.0, 30.0),
         "alpha": (0.6, 0.9),
@@ -72,9 +73,16 @@ class Instance:
     map_path: Path
     scenario: str | None = None
     order_seed: int | None = None
+    vehicles: int | None = None  # the first this many docks; all by default
 
 
-def instances(order_sets: int = RANDOM_ORDER_SETS) -> list[Instance]:
+def instances(order_sets: int = RANDOM_ORDER_SETS, large_only: bool = False) -> list[Instance]:
+    if large_only:
+        return [
+            Instance(f"large-{v}/orders-{k}", LARGE, order_seed=k, vehicles=v)
+            for v in (8, 16)
+            for k in range(order_sets)
+        ]
     out = [Instance(f"{m}/{s}", p, scenario=s) for m, p in MAPS.items() for s in SCENARIOS]
     out += [
         Instance(f"{m}/orders-{k}", p, order_seed=k)
@@ -130,7 +138,8 @@ def makespan(instance: Instance, planner: str, params: Params, seed: int) -> flo
         ),
     )
     orders = truck_orders(instance)
-    engine = Engine(warehouse, orders, [d.id for d in warehouse.docks], config)
+    docks = [d.id for d in warehouse.docks][: instance.vehicles]
+    engine = Engine(warehouse, orders, docks, config)
     outcome = engine.run()
     metrics = engine.supervisor.metrics
     delivered = metrics.pallets_delivered == sum(len(g) for o in orders for g in o.groups)
@@ -213,8 +222,9 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--order-sets", type=int, default=RANDOM_ORDER_SETS)
+    parser.add_argument("--large-only", action="store_true", help="8 and 16 AGVs on maps/large")
     args = parser.parse_args()
-    cases, grid = instances(args.order_sets), settings(args.grid)
+    cases, grid = instances(args.order_sets, args.large_only), settings(args.grid)
     jobs = list(_jobs(cases, grid, args.seeds))
     spans: list[float | None] = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:

@@ -38,6 +38,7 @@ PAPER_PARAMETERS: dict[str, float | int] = {
     "I_max": 10,
     "moves_per_step": 50,
     "overlap_weight": 1.0,
+    "station_m": 0.0,
 }
 """The paper's T, alpha and I_max (section V-B) with full overlap, as `--preset paper` runs it."""
 
@@ -140,6 +141,7 @@ class _Annealing:
         self.assigned = [_NONE] * len(problem.vehicles)
         for i, j in start:
             self._set(i, j)
+        self._start = tuple(self.assigned)
         taken = set(self.assigned)
         self._free = [j for j in range(len(problem.missions)) if j not in taken]
 
@@ -150,16 +152,15 @@ class _Annealing:
             self._distance + self._weight * self._load.cost + self._station_m * self._stations.cost
         )
 
-    def tie_key(self) -> tuple[float, tuple[int, ...]]:
+    def tie_key(self) -> tuple[int, tuple[int, ...]]:
         """Order among equally good assignments, so the answer does not depend on the seed.
 
-        The least longest pair first (the vehicle that finishes last finishes sooner), then
-        the lowest mission indices, which also picks one of several identical missions.
+        The fewest vehicles whose mission differs from the Munkres start first (an answer
+        as good as Munkres' is Munkres'), then the lowest mission indices, which also picks
+        one of several identical missions.
         """
-        longest = max(
-            (self._costs[i][j] for i, j in enumerate(self.assigned) if j != _NONE), default=0.0
-        )
-        return longest, tuple(self.assigned)
+        changed = sum(a != b for a, b in zip(self.assigned, self._start, strict=True))
+        return changed, tuple(self.assigned)
 
     def propose(self, rng: random.Random) -> _Undo:
         """Move to a random neighbour; the returned callable moves back."""

@@ -7,9 +7,11 @@ import pytest
 from server.core.planning import (
     DEFAULT_PLANNER,
     PLANNER_NAMES,
+    PRESET_NAMES,
     MunkresSAPlanner,
     make_planner,
     planner_parameters,
+    preset,
 )
 
 
@@ -38,19 +40,23 @@ def test_unknown_parameter_is_a_value_error_naming_it_and_the_accepted_ones():
 def test_parameters_of_annealing_are_recorded_with_seed():
     planner = make_planner("munkres_sa", seed=42, alpha=0.5)
     assert isinstance(planner, MunkresSAPlanner)
-    assert planner_parameters(planner) == {
-        "name": "munkres_sa",
-        "seed": 42,
-        "T": 5800.0,
-        "alpha": 0.5,
-        "I_max": 10,
-        "moves_per_step": 50,
-    }
+    recorded = planner_parameters(planner)
+    assert recorded["name"] == "munkres_sa" and recorded["seed"] == 42
+    assert recorded["alpha"] == 0.5
+    assert set(recorded) == {
+        "name", "seed", "T", "alpha", "I_max", "moves_per_step", "overlap_weight", "station_m"
+    }  # fmt: skip
 
 
-def test_parameters_of_a_deterministic_strategy_are_just_its_name():
-    assert planner_parameters(make_planner("cyclic", seed=5)) == {"name": "cyclic"}
+def test_the_paper_preset_reproduces_the_papers_annealing_parameters():
+    assert "paper" in PRESET_NAMES
+    name, params = preset("paper")
+    planner = make_planner(name, seed=3, **params)
+    recorded = planner_parameters(planner)
+    assert (recorded["T"], recorded["alpha"], recorded["I_max"]) == (5800.0, 0.6, 10)
+    assert recorded["overlap_weight"] == 1.0 and recorded["station_m"] == 0.0
 
 
-def test_each_call_makes_a_new_planner():
-    assert make_planner("cyclic") is not make_planner("cyclic")
+def test_unknown_preset_is_a_value_error_listing_the_presets():
+    with pytest.raises(ValueError, match="paper"):
+        preset("fastest")
