@@ -56,6 +56,7 @@ GRIDS: dict[str, dict[str, tuple[float | int, ...]]] = {
         "station_m": (0.0, 10.0, 30.0),
     },
     "weight": {"T": (1.0,), "overlap_weight": (0.1, 0.3, 1.0)},
+    "station": {"T": (1.0,), "overlap_weight": (0.3,), "station_m": (10.0, 30.0)},
     "full": {
         "T": (0.3, 1.0, 3.0, 10.0, 30.0),
         "alpha": (0.6, 0.9),

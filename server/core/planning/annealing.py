@@ -1,21 +1,33 @@
 """Munkres then simulated annealing against route overlap (paper section V-B).
 
 Munkres minimises distance only, but vehicles on shared lanes wait for each other. Starting from
-the Munkres assignment, annealing minimises distance + overlap, where each route pays the length
-it shares with every other route. A neighbour gives one vehicle an unassigned mission, or swaps
-two vehicles' missions (a vehicle without a mission swapping with one that has one hands it
-over). Worse neighbours are accepted with probability exp(-increase / T); T is multiplied by
+the Munkres assignment, annealing minimises distance + overlap_weight * overlap, where each route
+pays the length it shares with every other route (and, with `station_m`, metres for every other
+route calling at one of its stations). A neighbour gives one vehicle an unassigned mission, or
+swaps two vehicles' missions (a vehicle without a mission swapping with one that has one hands
+it over). Worse neighbours are accepted with probability exp(-increase / T); T is multiplied by
 `alpha` after each of the `I_max` steps, and each step tries `moves_per_step` neighbours. The
 paper gives T, alpha and I_max but not how many neighbours a step tries; that is our parameter.
 
-Costs are metres. The paper's T = 5800 is of the size of one route cost in its matrix C0, whose
-entries look like centimetres; in metres that T accepts nearly every neighbour at first, so for
-our maps a T near a typical overlap difference (about 10 m) anneals better. The default stays
-the paper's, for comparability; set T per map.
+Units are metres. The paper's T = 5800 is of the size of one route cost in its matrix C0, whose
+entries look like centimetres; in metres it accepts nearly every neighbour, a random walk. Our
+defaults come from `bench.anneal_sweep` (makespan against plain Munkres over S1-S3 and seeded
+orders on maps/vmac2011, maps/narrow and maps/large):
+- T = 1 m, alpha = 0.6, I_max = 10: worse by about a metre is accepted at first, then the
+  search only descends; on the questions the supervisor asks it ends at the exact optimum of
+  its objective almost always (`bench.assignment_gap`, against the MILP in `milp.py`), so a
+  hotter or longer search buys nothing.
+- overlap_weight = 0.3: with 8 and 16 AGVs on maps/large it cut the makespan by about 5 % on
+  average against Munkres; the paper's full weight and 0.1 did less.
+- min_vehicles = 8: with four AGVs (maps/vmac2011, maps/narrow) every weight tried made the
+  makespan 1-3 % worse than Munkres, so smaller fleets keep the Munkres answer, at no cost.
+`PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values.
 
-The best assignment seen is returned, so with no overlap the answer is never costlier than
-Munkres. Randomness comes only from `seed`, afresh on each call: the same problem always gets
-the same answer.
+The best assignment seen is returned, so the answer is never costlier than Munkres on the
+annealing objective. Among equally good assignments it keeps the Munkres one, else the one
+closest to it: the seed picks which neighbours are tried, never between equal answers.
+Randomness comes only from `seed`, afresh on each call: the same problem always gets the same
+answer.
 """
 
 from __future__ import annotations
@@ -39,6 +51,7 @@ PAPER_PARAMETERS: dict[str, float | int] = {
     "moves_per_step": 50,
     "overlap_weight": 1.0,
     "station_m": 0.0,
+    "min_vehicles": 0,
 }
 """The paper's T, alpha and I_max (section V-B) with full overlap, as `--preset paper` runs it."""
 
@@ -49,15 +62,16 @@ _RELATIVE_TOLERANCE = 1e-9
 
 @dataclass
 class MunkresSAPlanner:
-    """The paper's strategy; defaults are the paper's T = 5800, alpha = 0.6, I_max = 10."""
+    """The paper's strategy, with defaults measured in metres (module docstring)."""
 
     seed: int = 0
-    T: float = 5800.0
+    T: float = 1.0
     alpha: float = 0.6
     I_max: int = 10
     moves_per_step: int = 50
-    overlap_weight: float = 1.0
+    overlap_weight: float = 0.3
     station_m: float = 0.0
+    min_vehicles: int = 8
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
@@ -75,6 +89,10 @@ class MunkresSAPlanner:
             )
         if not (self.station_m >= 0.0 and math.isfinite(self.station_m)):
             raise ValueError(f"munkres_sa: station_m must be a number >= 0, got {self.station_m!r}")
+        if not _is_count(self.min_vehicles) or self.min_vehicles < 0:
+            raise ValueError(
+                f"munkres_sa: min_vehicles must be a whole number >= 0, got {self.min_vehicles!r}"
+            )
         if not _is_count(self.moves_per_step) or self.moves_per_step < 1:
             raise ValueError(
                 f"munkres_sa: moves_per_step must be a whole number >= 1, "
@@ -95,6 +113,8 @@ class MunkresSAPlanner:
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
         start = optimal_pairs(costs)
+        if len(problem.vehicles) < self.min_vehicles:
+            return start
         weights = (self.overlap_weight, self.station_m)
         state = _Annealing(problem, RouteBook(table), costs, start, weights)
         return [(i, j) for i, j in enumerate(self._anneal(state)) if j != _NONE]

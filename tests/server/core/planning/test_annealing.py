@@ -12,13 +12,15 @@ from server.core.planning.problem import CostTable
 
 def test_paper_example_without_overlap_stays_at_the_optimum(paper_problem, cost_of):
     for seed in range(10):
-        assignment = MunkresSAPlanner(seed=seed).assign(paper_problem)
+        assignment = MunkresSAPlanner(seed=seed, min_vehicles=0).assign(paper_problem)
         assert cost_of(paper_problem, assignment) == 23243
         assert set(assignment) == {"b", "r", "g", "y"}
 
 
 def test_hot_long_search_without_overlap_still_returns_the_best_seen(paper_problem, cost_of):
-    planner = MunkresSAPlanner(seed=3, T=1e9, alpha=0.99, I_max=50, moves_per_step=20)
+    planner = MunkresSAPlanner(
+        seed=3, T=1e9, alpha=0.99, I_max=50, moves_per_step=20, min_vehicles=0
+    )
     assert cost_of(paper_problem, planner.assign(paper_problem)) == 23243
 
 
@@ -58,17 +60,24 @@ def test_annealing_trades_a_little_distance_for_no_shared_corridor(make_graph_pr
     munkres = MunkresPlanner().assign(problem)
     assert sorted(munkres.values()) == ["m1", "m2"]
     assert _shared_length(problem, munkres) == 8
-    annealed = MunkresSAPlanner(seed=0).assign(problem)
+    annealed = MunkresSAPlanner(seed=0, min_vehicles=0).assign(problem)
     assert "m3" in annealed.values()
     assert _shared_length(problem, annealed) == 0
 
 
+def test_fleets_smaller_than_min_vehicles_keep_the_munkres_answer(make_graph_problem):
+    problem = _corridor_case(make_graph_problem)
+    assert MunkresSAPlanner(seed=0, min_vehicles=3).assign(problem) == MunkresPlanner().assign(
+        problem
+    )
+
+
 def test_same_seed_same_problem_same_answer(make_graph_problem):
     problem = _corridor_case(make_graph_problem)
-    planner = MunkresSAPlanner(seed=7, T=100.0)
+    planner = MunkresSAPlanner(seed=7, T=100.0, min_vehicles=0)
     first = planner.assign(problem)
     assert planner.assign(problem) == first
-    assert MunkresSAPlanner(seed=7, T=100.0).assign(problem) == first
+    assert MunkresSAPlanner(seed=7, T=100.0, min_vehicles=0).assign(problem) == first
 
 
 def test_only_idle_vehicles_get_missions(make_table_problem):
@@ -106,7 +115,7 @@ def test_equally_good_answers_do_not_depend_on_the_seed(make_table_problem):
     # every full assignment costs 20: only the tie-break decides, never the random walk
     problem = make_table_problem({"a": [10, 10, 10], "b": [10, 10, 10]})
     answers = {
-        tuple(sorted(MunkresSAPlanner(seed=seed, T=100.0).assign(problem).items()))
+        tuple(sorted(MunkresSAPlanner(seed=seed, T=100.0, min_vehicles=0).assign(problem).items()))
         for seed in range(20)
     }
     assert answers == {(("a", "m1"), ("b", "m2"))}
@@ -123,7 +132,7 @@ def test_station_sharing_sends_vehicles_to_different_stations(make_graph_problem
     missions = [MissionSlot("m1", "L1", "T"), MissionSlot("m2", "L1", "T")]
     missions.append(MissionSlot("m3", "L2", "T"))
     problem = make_graph_problem(g, vehicles, missions)
-    alone = MunkresSAPlanner(overlap_weight=0.0).assign(problem)
+    alone = MunkresSAPlanner(overlap_weight=0.0, min_vehicles=0).assign(problem)
     assert sorted(alone.values()) == ["m1", "m2"]
-    spread = MunkresSAPlanner(overlap_weight=0.0, station_m=5.0).assign(problem)
+    spread = MunkresSAPlanner(overlap_weight=0.0, station_m=5.0, min_vehicles=0).assign(problem)
     assert "m3" in spread.values()

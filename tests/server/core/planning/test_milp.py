@@ -63,7 +63,7 @@ def test_milp_matches_brute_force_and_annealing_never_beats_it(
     exact = optimum(problem, weight, station_m)
     assert exact.proven
     assert exact.objective == pytest.approx(_brute_force(problem, weight, station_m))
-    planner = MunkresSAPlanner(seed=0, overlap_weight=weight, station_m=station_m)
+    planner = MunkresSAPlanner(seed=0, overlap_weight=weight, station_m=station_m, min_vehicles=0)
     annealed = planner.pairs(problem)
     assert objective(problem, annealed, weight, station_m) >= exact.objective - 1e-9
 

@@ -73,7 +73,9 @@ def test_annealing_without_overlap_is_never_worse_than_munkres(
     make_table_problem, cost_of, costs, seed
 ):
     problem = make_table_problem(costs)
-    annealed = make_planner("munkres_sa", seed=seed, moves_per_step=10).assign(problem)
+    annealed = make_planner("munkres_sa", seed=seed, moves_per_step=10, min_vehicles=0).assign(
+        problem
+    )
     munkres = MunkresPlanner().assign(problem)
     assert len(annealed) == len(munkres)
     assert cost_of(problem, annealed) == cost_of(problem, munkres)
@@ -139,7 +141,9 @@ def test_annealing_never_ends_worse_than_its_munkres_start(make_graph_problem, c
     g, vehicles, missions = case
     all_idle = [VehicleSlot(v.id, v.start, True) for v in vehicles]
     problem = make_graph_problem(g, all_idle, missions)
-    planner = make_planner("munkres_sa", seed=seed, T=50.0, moves_per_step=10)
+    planner = make_planner(
+        "munkres_sa", seed=seed, T=50.0, moves_per_step=10, overlap_weight=1.0, min_vehicles=0
+    )
     annealed = planner.assign(problem)
     munkres = MunkresPlanner().assign(problem)
     assert _distance_plus_overlap(problem, annealed) <= _distance_plus_overlap(problem, munkres)

@@ -44,7 +44,8 @@ def test_parameters_of_annealing_are_recorded_with_seed():
     assert recorded["name"] == "munkres_sa" and recorded["seed"] == 42
     assert recorded["alpha"] == 0.5
     assert set(recorded) == {
-        "name", "seed", "T", "alpha", "I_max", "moves_per_step", "overlap_weight", "station_m"
+        "name", "seed", "T", "alpha", "I_max", "moves_per_step", "overlap_weight", "station_m",
+        "min_vehicles",
     }  # fmt: skip
 
 
