@@ -1,10 +1,12 @@
 """Annealing parameters by experiment: makespan of Munkres + SA beside plain Munkres.
 
-`python -m bench.anneal_sweep [--grid quick|full] [--seeds 3] [--workers 1]` prints JSON. Each
-setting of T (metres), alpha, I_max and the overlap weight runs WAREHOUSim on every instance
-with planner seeds 0 .. seeds-1; per instance it reports the mean makespan and its spread over
-seeds, and its ratio to plain Munkres (deterministic, one run) on the same instance. Settings
-are ranked by the mean of those ratios (below 1: annealing pays).
+`python -m bench.anneal_sweep [--grid quick|cost|weight|station|full] [--seeds 3] [--order-sets 6]
+[--large-only] [--workers 1]` prints JSON. Each setting of T (metres), alpha, I_max, the overlap
+weight, station_m and min_vehicles runs WAREHOUSim on every instance with planner seeds
+0 .. seeds-1; per instance it reports the mean makespan, its spread over seeds and its ratio to
+plain Munkres (deterministic, one run) on the same instance. Settings are ranked by the mean of
+those ratios (below 1: annealing pays). `quick` checks the defaults against their neighbours
+and the paper's values; the product grids are the wider searches the defaults came from.
 
 Instances: the paper's S1-S3 on maps/vmac2011 and on maps/narrow (the corridor map, single
 slot lanes), seeded random orders of the same shape (two trucks, twelve pallets, one to three
@@ -43,27 +45,36 @@ RANDOM_ORDER_SETS = 6
 LARGE_ORDER_SETS = 2
 
 Params = dict[str, float | int]
-GRIDS: dict[str, dict[str, tuple[float | int, ...]]] = {
-    "quick": {
-        "T": (1.0, 10.0),
-        "alpha": (0.6, 0.9),
-        "I_max": (10,),
-        "overlap_weight": (0.1, 0.3, 1.0),
-    },
+PRODUCT_GRIDS: dict[str, dict[str, tuple[float | int, ...]]] = {
     "cost": {
         "T": (1.0,),
+        "min_vehicles": (0,),
         "overlap_weight": (0.0, 0.1, 0.3, 1.0),
         "station_m": (0.0, 10.0, 30.0),
     },
-    "weight": {"T": (1.0,), "overlap_weight": (0.1, 0.3, 1.0)},
-    "station": {"T": (1.0,), "overlap_weight": (0.3,), "station_m": (10.0, 30.0)},
+    "weight": {"T": (1.0,), "min_vehicles": (0,), "overlap_weight": (0.1, 0.3, 1.0)},
+    "station": {
+        "T": (1.0,),
+        "min_vehicles": (0,),
+        "overlap_weight": (0.3,),
+        "station_m": (10.0, 30.0),
+    },
     "full": {
         "T": (0.3, 1.0, 3.0, 10.0, 30.0),
         "alpha": (0.6, 0.9),
         "I_max": (10, 30),
+        "min_vehicles": (0,),
         "overlap_weight": (0.03, 0.1, 0.3, 1.0),
     },
 }
+QUICK: tuple[Params, ...] = (
+    {},  # the defaults
+    {"min_vehicles": 0},  # anneal small fleets too
+    {"min_vehicles": 0, "T": 10.0, "alpha": 0.9, "I_max": 30},  # hotter and longer
+    {"min_vehicles": 0, "overlap_weight": 0.1},
+    {"min_vehicles": 0, "overlap_weight": 1.0},
+)
+GRIDS = ("quick", *PRODUCT_GRIDS)
 
 
 @dataclass(frozen=True)
@@ -149,12 +160,15 @@ def makespan(instance: Instance, planner: str, params: Params, seed: int) -> flo
 
 
 def settings(grid: str) -> list[tuple[str, str, Params]]:
-    """(label, planner, parameters): Munkres, the paper's SA, then every grid point."""
-    axes = GRIDS[grid]
+    """(label, planner, parameters): the paper's SA, then the grid's settings."""
+    if grid == "quick":
+        points = list(QUICK)
+    else:
+        axes = PRODUCT_GRIDS[grid]
+        points = [dict(zip(axes, v, strict=True)) for v in itertools.product(*axes.values())]
     out: list[tuple[str, str, Params]] = [("paper", "munkres_sa", dict(PAPER_PARAMETERS))]
-    for values in itertools.product(*axes.values()):
-        params = dict(zip(axes, values, strict=True))
-        label = ",".join(f"{k}={v}" for k, v in params.items())
+    for params in points:
+        label = ",".join(f"{k}={v}" for k, v in params.items()) or "defaults"
         out.append((label, "munkres_sa", params))
     return out
 
@@ -219,7 +233,7 @@ def summarise(
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--grid", choices=sorted(GRIDS), default="quick")
+    parser.add_argument("--grid", choices=GRIDS, default="quick")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--order-sets", type=int, default=RANDOM_ORDER_SETS)

@@ -1,11 +1,12 @@
 """Optimality gap of the planners on the annealing objective, against the exact MILP.
 
 `python -m bench.assignment_gap` prints JSON. The problems are the assignment questions the
-supervisor really asks during S1-S3 on maps/vmac2011 and maps/narrow (recorded by wrapping the
-planner of a Munkres run), plus the all-idle grid problems of bench.planning small enough for
-the MILP. For each planner setting and overlap weight w, the gap is
-(its distance + w * overlap) / (the MILP optimum) - 1 over all vehicles' pairs, busy ones
-included, as annealing optimises them.
+supervisor really asks during S1-S3 on maps/vmac2011 and maps/narrow and during one seeded order
+set for 16 AGVs on maps/large (recorded by wrapping the planner of a default run), plus the
+all-idle grid problems of bench.planning small enough for the MILP. For each planner setting
+and overlap weight w, the gap is (its distance + w * overlap) / (the MILP optimum) - 1 over all
+vehicles' pairs, busy ones included, as annealing optimises them; annealing here always anneals
+(min_vehicles = 0), with the paper's T, alpha, I_max or with our defaults.
 """
 
 from __future__ import annotations
@@ -14,8 +15,10 @@ import json
 import statistics
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
+from bench.anneal_sweep import LARGE, Instance, truck_orders
 from bench.planning import grid_problem
 from server.core.planning import AssignmentProblem, MunkresSAPlanner
 from server.core.planning.annealing import PAPER_PARAMETERS
@@ -23,10 +26,11 @@ from server.core.planning.milp import objective, optimum
 from server.core.planning.munkres import optimal_pairs
 from server.core.planning.problem import CostTable, Planner
 from warehouse.mapfile import load_map
-from warehousim.engine import Engine, SimConfig
+from warehousim.engine import Engine, SimConfig, TruckOrder
 from warehousim.runner import REFERENCE_MAP, REPO_ROOT, SCENARIOS, load_truck_orders, scenario_files
 
 GRID_CASES = ((4, 12), (8, 24))
+WEIGHTS = (0.3, 1.0)  # our default, the paper's
 SEEDS = range(3)
 MILP_TIME_LIMIT_S = 20.0
 
@@ -44,20 +48,25 @@ class _Recorder:
         return self.inner.assign(problem)
 
 
-def recorded_problems() -> list[tuple[str, AssignmentProblem]]:
-    """Every assignment question of a Munkres run of S1-S3 on both maps, labelled."""
-    out: list[tuple[str, AssignmentProblem]] = []
-    config = SimConfig()
+def recorded_problems(map_path: Path, orders: list[TruckOrder]) -> list[AssignmentProblem]:
+    """Every assignment question of a default run on `map_path`, all docks in use."""
+    warehouse = load_map(map_path).warehouse
+    docks = [d.id for d in warehouse.docks]
+    engine = Engine(warehouse, orders, docks, SimConfig())
+    recorder = _Recorder(engine.supervisor.planner)
+    engine.supervisor.planner = recorder
+    engine.run()
+    return recorder.seen
+
+
+def paper_scenario_problems() -> list[AssignmentProblem]:
+    """The questions of S1-S3 on maps/vmac2011 and maps/narrow."""
+    out: list[AssignmentProblem] = []
     for map_path in (REFERENCE_MAP, REPO_ROOT / "maps" / "narrow.mif"):
         warehouse = load_map(map_path).warehouse
-        docks = [d.id for d in warehouse.docks]
         for scenario in SCENARIOS:
             orders = load_truck_orders(scenario_files(scenario)[1], warehouse)
-            engine = Engine(warehouse, orders, docks, config)
-            recorder = _Recorder(engine.supervisor.planner)
-            engine.supervisor.planner = recorder
-            engine.run()
-            out += [(f"{map_path.stem}/{scenario}", p) for p in recorder.seen]
+            out += recorded_problems(map_path, orders)
     return out
 
 
@@ -74,8 +83,8 @@ def gaps(problems: list[AssignmentProblem], weight: float) -> dict[str, Any]:
         "munkres": [_munkres_pairs(p) for p in problems]
     }
     variants: tuple[tuple[str, dict[str, Any]], ...] = (
-        ("munkres_sa/paper", {**PAPER_PARAMETERS, "overlap_weight": weight}),
-        ("munkres_sa/default", {"overlap_weight": weight}),
+        ("munkres_sa/paper_T_alpha_I", {**PAPER_PARAMETERS, "overlap_weight": weight}),
+        ("munkres_sa/default_T_alpha_I", {"overlap_weight": weight, "min_vehicles": 0}),
     )
     for label, params in variants:
         for seed in SEEDS:
@@ -101,14 +110,15 @@ def gaps(problems: list[AssignmentProblem], weight: float) -> dict[str, Any]:
 
 
 def main() -> None:
-    recorded = recorded_problems()
+    large = Instance("large/orders-0", LARGE, order_seed=0)
     grids = [grid_problem(v, m) for v, m in GRID_CASES]
     cases = {
-        "recorded_s1_s3": [p for _, p in recorded],
+        "recorded_s1_s3_vmac2011_narrow": paper_scenario_problems(),
+        "recorded_large_16_agvs": recorded_problems(LARGE, truck_orders(large)),
         **{f"grid_{v}x{m}": [p] for (v, m), p in zip(GRID_CASES, grids, strict=True)},
     }
     report = {
-        label: {f"overlap_weight={w}": gaps(problems, w) for w in (0.1, 0.3, 1.0)}
+        label: {f"overlap_weight={w}": gaps(problems, w) for w in WEIGHTS}
         for label, problems in cases.items()
     }
     out = {"benchmark": "assignment_gap", "seeds": len(SEEDS), "cases": report}

@@ -4,9 +4,10 @@ Run `python -m bench.planning`; prints JSON. Each case is a square grid of inter
 (2 m apart) with loading stations as leaves on its west side, trucks as leaves on its east side
 and vehicles on random intersections, all idle. Shortest distances and paths are computed
 beforehand, so the times are the planners' own. Alongside the times it reports each decision's
-summed distance and summed pairwise route overlap (metres). `munkres_sa_T10` is annealing with
-T = 10: the paper's T = 5800 seems scaled to costs in centimetres, and in metres it accepts almost
-every neighbour, so it seldom improves on Munkres.
+summed distance and summed pairwise route overlap (metres). Beside the registry's strategies
+with their defaults (munkres_sa keeps the Munkres answer below 8 vehicles), `munkres_sa_always`
+anneals every problem with the default T, alpha and weight, and `munkres_sa_paper` is the paper
+preset (T = 5800, which in metres accepts almost every neighbour).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import random
 import statistics
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import networkx as nx
 
@@ -26,14 +28,16 @@ from server.core.planning import (
     MissionSlot,
     VehicleSlot,
     make_planner,
+    preset,
 )
 from server.core.planning.overlap import LaneLoad, RouteBook
 from server.core.planning.problem import CostTable
 
 CASES = ((4, 12), (16, 48), (64, 200))
-VARIANTS: tuple[tuple[str, str, dict[str, float]], ...] = (
+VARIANTS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     *((name, name, {}) for name in PLANNER_NAMES),
-    ("munkres_sa_T10", "munkres_sa", {"T": 10.0}),
+    ("munkres_sa_always", "munkres_sa", {"min_vehicles": 0}),
+    ("munkres_sa_paper", *preset("paper")),
 )
 REPEATS = 5
 SPACING_M = 2.0
@@ -83,7 +87,7 @@ def _adjacent(graph: nx.Graph, u: str, v: str) -> float:
 
 
 def time_planner(
-    name: str, params: dict[str, float], problem: AssignmentProblem
+    name: str, params: dict[str, Any], problem: AssignmentProblem
 ) -> dict[str, float | int]:
     """Median and best wall time of one decision by a fresh planner, and what it decided."""
     times: list[float] = []
