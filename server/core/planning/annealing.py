@@ -2,12 +2,12 @@
 
 Munkres minimises distance only, but vehicles on shared lanes wait for each other. Starting from
 the Munkres assignment, annealing minimises distance + overlap_weight * overlap, where each route
-pays the length it shares with every other route (and, with `station_m`, metres for every other
-route calling at one of its stations). A neighbour gives one vehicle an unassigned mission, or
-swaps two vehicles' missions (a vehicle without a mission swapping with one that has one hands
-it over). Worse neighbours are accepted with probability exp(-increase / T); T is multiplied by
-`alpha` after each of the `I_max` steps, and each step tries `moves_per_step` neighbours. The
-paper gives T, alpha and I_max but not how many neighbours a step tries; that is our parameter.
+pays the length it shares with every other route. A neighbour gives one vehicle an unassigned
+mission, or swaps two vehicles' missions (a vehicle without a mission swapping with one that
+has one hands it over). Worse neighbours are accepted with probability exp(-increase / T); T is
+multiplied by `alpha` after each of the `I_max` steps, and each step tries `moves_per_step`
+neighbours. The paper gives T, alpha and I_max but not how many neighbours a step tries; that
+is our parameter.
 
 Units are metres. The paper's T = 5800 is of the size of one route cost in its matrix C0, whose
 entries look like centimetres; in metres it accepts nearly every neighbour, a random walk. Our
@@ -41,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from server.core.planning.munkres import optimal_pairs, with_ceiling
-from server.core.planning.overlap import LaneLoad, RouteBook, stations_of
+from server.core.planning.overlap import LaneLoad, RouteBook
 from server.core.planning.problem import AssignmentProblem, CostTable, decision
 
 PAPER_PARAMETERS: dict[str, float | int] = {
@@ -50,7 +50,6 @@ PAPER_PARAMETERS: dict[str, float | int] = {
     "I_max": 10,
     "moves_per_step": 50,
     "overlap_weight": 1.0,
-    "station_m": 0.0,
     "min_vehicles": 0,
 }
 """The paper's T, alpha and I_max (section V-B) with full overlap, as `--preset paper` runs it."""
@@ -70,7 +69,6 @@ class MunkresSAPlanner:
     I_max: int = 10
     moves_per_step: int = 50
     overlap_weight: float = 0.3
-    station_m: float = 0.0
     min_vehicles: int = 8
     name: str = field(default="munkres_sa", init=False)
 
@@ -87,8 +85,6 @@ class MunkresSAPlanner:
             raise ValueError(
                 f"munkres_sa: overlap_weight must be a number >= 0, got {self.overlap_weight!r}"
             )
-        if not (self.station_m >= 0.0 and math.isfinite(self.station_m)):
-            raise ValueError(f"munkres_sa: station_m must be a number >= 0, got {self.station_m!r}")
         if not _is_count(self.min_vehicles) or self.min_vehicles < 0:
             raise ValueError(
                 f"munkres_sa: min_vehicles must be a whole number >= 0, got {self.min_vehicles!r}"
@@ -115,8 +111,7 @@ class MunkresSAPlanner:
         start = optimal_pairs(costs)
         if len(problem.vehicles) < self.min_vehicles:
             return start
-        weights = (self.overlap_weight, self.station_m)
-        state = _Annealing(problem, RouteBook(table), costs, start, weights)
+        state = _Annealing(problem, RouteBook(table), costs, start, self.overlap_weight)
         return [(i, j) for i, j in enumerate(self._anneal(state)) if j != _NONE]
 
     def _anneal(self, state: _Annealing) -> list[int]:
@@ -149,11 +144,10 @@ class _Annealing:
         book: RouteBook,
         costs: npt.NDArray[np.float64],
         start: list[tuple[int, int]],
-        weights: tuple[float, float],
+        overlap_weight: float,
     ) -> None:
         self._problem = problem
-        self._weight, self._station_m = weights
-        self._stations = LaneLoad()
+        self._weight = overlap_weight
         self._book = book
         self._costs: list[list[float]] = with_ceiling(costs).tolist()
         self._load = LaneLoad()
@@ -167,10 +161,8 @@ class _Annealing:
 
     @property
     def total(self) -> float:
-        """Distance plus weighted lane overlap and station sharing of the current assignment."""
-        return (
-            self._distance + self._weight * self._load.cost + self._station_m * self._stations.cost
-        )
+        """Distance plus weighted overlap of the current assignment."""
+        return self._distance + self._weight * self._load.cost
 
     def tie_key(self) -> tuple[int, tuple[int, ...]]:
         """Order among equally good assignments, so the answer does not depend on the seed.
@@ -230,12 +222,10 @@ class _Annealing:
         if old != _NONE:
             self._distance -= self._costs[i][old]
             self._load.remove(self._book.route(vehicle, self._problem.missions[old]))
-            self._stations.remove(stations_of(self._problem.missions[old]))
         self.assigned[i] = j
         if j != _NONE:
             self._distance += self._costs[i][j]
             self._load.add(self._book.route(vehicle, self._problem.missions[j]))
-            self._stations.add(stations_of(self._problem.missions[j]))
 
 
 def _is_count(value: object) -> bool:

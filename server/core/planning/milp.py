@@ -1,8 +1,7 @@
 """The exact optimum of the annealing objective, as a yardstick for the planners.
 
-Annealing minimises distance + w * overlap + station_m * sharing, where overlap = sum over
-lanes of length * n * (n - 1) for the n chosen routes on the lane, and sharing the same sum
-over stations with length 1 (`overlap.stations_of`). As a mixed-integer program
+Annealing minimises distance + w * overlap, where overlap = sum over lanes of
+length * n * (n - 1) for the n chosen routes on the lane. As a mixed-integer program
 (scipy.optimize.milp, HiGHS): x[v, m] = 1 if vehicle v takes mission m, each vehicle and each
 mission at most once, as many pairs as Munkres makes (annealing keeps that count). The lane
 count n = sum of x over the candidate routes using the lane is integer, and n * (n - 1) is
@@ -23,7 +22,7 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse import lil_matrix
 
 from server.core.planning.munkres import optimal_pairs
-from server.core.planning.overlap import LaneKey, LaneLoad, RouteBook, stations_of
+from server.core.planning.overlap import LaneKey, LaneLoad, RouteBook
 from server.core.planning.problem import AssignmentProblem, CostTable
 
 
@@ -37,31 +36,24 @@ class Optimum:
 
 
 def objective(
-    problem: AssignmentProblem,
-    pairs: list[tuple[int, int]],
-    overlap_weight: float,
-    station_m: float = 0.0,
+    problem: AssignmentProblem, pairs: list[tuple[int, int]], overlap_weight: float
 ) -> float:
-    """Distance + weighted overlap and station sharing of index pairs, as annealing counts."""
+    """Distance + overlap_weight * overlap of index pairs, as annealing counts it."""
     table = CostTable(problem)
     book = RouteBook(table)
-    load, stations = LaneLoad(), LaneLoad()
+    load = LaneLoad()
     distance = 0.0
     for i, j in pairs:
         vehicle, mission = problem.vehicles[i], problem.missions[j]
         distance += table.cost(vehicle, mission)
         load.add(book.route(vehicle, mission))
-        stations.add(stations_of(mission))
-    return distance + overlap_weight * load.cost + station_m * stations.cost
+    return distance + overlap_weight * load.cost
 
 
 def optimum(
-    problem: AssignmentProblem,
-    overlap_weight: float,
-    station_m: float = 0.0,
-    time_limit_s: float = 10.0,
+    problem: AssignmentProblem, overlap_weight: float, time_limit_s: float = 10.0
 ) -> Optimum:
-    """Least `objective` over all vehicles (idle and busy) with as many pairs as Munkres."""
+    """Least distance + overlap_weight * overlap over all vehicles (idle and busy)."""
     table = CostTable(problem)
     costs = table.matrix(problem.vehicles, problem.missions)
     count = len(optimal_pairs(costs))
@@ -70,18 +62,16 @@ def optimum(
         return Optimum((), 0.0, True)
     book = RouteBook(table)
     lanes: dict[LaneKey, list[int]] = {}
-    price: dict[LaneKey, float] = {}  # objective per unit of n * (n - 1)
+    length: dict[LaneKey, float] = {}
     for k, (i, j) in enumerate(pairs):
-        mission = problem.missions[j]
-        for lane, metres in book.route(problem.vehicles[i], mission):
+        for lane, metres in book.route(problem.vehicles[i], problem.missions[j]):
             lanes.setdefault(lane, []).append(k)
-            price[lane] = overlap_weight * metres
-        for station, _ in stations_of(mission):
-            lanes.setdefault(station, []).append(k)
-            price[station] = station_m
-    shared = [lane for lane, users in lanes.items() if len(users) >= 2 and price[lane] > 0]
+            length[lane] = metres
+    shared = [lane for lane, users in lanes.items() if len(users) >= 2]
     n_x, n_z = len(pairs), len(shared)
-    c = np.concatenate([[costs[i, j] for i, j in pairs], [price[lane] for lane in shared]])
+    c = np.concatenate(
+        [[costs[i, j] for i, j in pairs], [overlap_weight * length[lane] for lane in shared]]
+    )
     rows = _assignment_rows(pairs, count) + _secant_rows(lanes, shared, n_x, count)
     a = lil_matrix((len(rows), n_x + n_z))
     lower, upper = [], []
@@ -102,8 +92,7 @@ def optimum(
     if result.x is None:
         raise RuntimeError(f"milp found no assignment: {result.message}")
     chosen = tuple(pairs[k] for k in range(n_x) if result.x[k] > 0.5)
-    value = objective(problem, list(chosen), overlap_weight, station_m)
-    return Optimum(chosen, value, result.status == 0)
+    return Optimum(chosen, objective(problem, list(chosen), overlap_weight), result.status == 0)
 
 
 _Row = tuple[dict[int, float], float, float]

@@ -94,13 +94,6 @@ class LaneLoad:
                 del count[lane]
 
 
-def stations_of(mission: MissionSlot) -> Route:
-    """A mission's two stations as pseudo-lanes of length 1, for a `LaneLoad` that counts
-    how many routes share each station (a station serves one vehicle at a time)."""
-    ends = dict.fromkeys((mission.loading_station, mission.truck))
-    return tuple(((station, station), 1.0) for station in ends)
-
-
 def overlap_length(a: Route, b: Route) -> float:
     """Total length of the lanes two routes share."""
     shared = {lane for lane, _ in a} & {lane for lane, _ in b}

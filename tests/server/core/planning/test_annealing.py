@@ -119,20 +119,3 @@ def test_equally_good_answers_do_not_depend_on_the_seed(make_table_problem):
         for seed in range(20)
     }
     assert answers == {(("a", "m1"), ("b", "m2"))}
-
-
-def test_station_sharing_sends_vehicles_to_different_stations(make_graph_problem):
-    # both vehicles at hub h; L1 is 1 m nearer than L2, so distance alone sends both to L1
-    g = nx.Graph()
-    for u, v, length in [("a", "h", 1), ("b", "h", 1), ("h", "L1", 2), ("h", "L2", 3)]:
-        g.add_edge(u, v, length=length)
-    g.add_edge("L1", "T", length=1)
-    g.add_edge("L2", "T", length=1)
-    vehicles = [VehicleSlot("A", "a", True), VehicleSlot("B", "b", True)]
-    missions = [MissionSlot("m1", "L1", "T"), MissionSlot("m2", "L1", "T")]
-    missions.append(MissionSlot("m3", "L2", "T"))
-    problem = make_graph_problem(g, vehicles, missions)
-    alone = MunkresSAPlanner(overlap_weight=0.0, min_vehicles=0).assign(problem)
-    assert sorted(alone.values()) == ["m1", "m2"]
-    spread = MunkresSAPlanner(overlap_weight=0.0, station_m=5.0, min_vehicles=0).assign(problem)
-    assert "m3" in spread.values()

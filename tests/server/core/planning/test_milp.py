@@ -16,7 +16,7 @@ from server.core.planning.munkres import optimal_pairs
 from server.core.planning.problem import AssignmentProblem, CostTable
 
 
-def _brute_force(problem: AssignmentProblem, weight: float, station_m: float) -> float:
+def _brute_force(problem: AssignmentProblem, weight: float) -> float:
     """Least objective over every way to make as many pairs as Munkres does."""
     costs = CostTable(problem).matrix(problem.vehicles, problem.missions)
     count = len(optimal_pairs(costs))
@@ -26,7 +26,7 @@ def _brute_force(problem: AssignmentProblem, weight: float, station_m: float) ->
         for missions in permutations(range(n_m), count):
             pairs = list(zip(vehicles, missions, strict=True))
             if all(math.isfinite(costs[i, j]) for i, j in pairs):
-                best = min(best, objective(problem, pairs, weight, station_m))
+                best = min(best, objective(problem, pairs, weight))
     return best
 
 
@@ -55,17 +55,16 @@ def graph_problems(draw: st.DrawFn) -> tuple[nx.Graph, list[VehicleSlot], list[M
 
 
 @settings(max_examples=40, deadline=None)
-@given(graph_problems(), st.sampled_from([0.0, 0.3, 1.0]), st.sampled_from([0.0, 5.0]))
+@given(graph_problems(), st.sampled_from([0.0, 0.3, 1.0]))
 def test_milp_matches_brute_force_and_annealing_never_beats_it(
-    make_graph_problem, case, weight, station_m
+    make_graph_problem, case, weight
 ) -> None:
     problem = make_graph_problem(*case)
-    exact = optimum(problem, weight, station_m)
+    exact = optimum(problem, weight)
     assert exact.proven
-    assert exact.objective == pytest.approx(_brute_force(problem, weight, station_m))
-    planner = MunkresSAPlanner(seed=0, overlap_weight=weight, station_m=station_m, min_vehicles=0)
-    annealed = planner.pairs(problem)
-    assert objective(problem, annealed, weight, station_m) >= exact.objective - 1e-9
+    assert exact.objective == pytest.approx(_brute_force(problem, weight))
+    annealed = MunkresSAPlanner(seed=0, overlap_weight=weight, min_vehicles=0).pairs(problem)
+    assert objective(problem, annealed, weight) >= exact.objective - 1e-9
 
 
 def test_milp_finds_the_detour_that_avoids_a_shared_corridor(make_graph_problem) -> None:

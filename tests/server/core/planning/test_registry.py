@@ -44,8 +44,7 @@ def test_parameters_of_annealing_are_recorded_with_seed():
     assert recorded["name"] == "munkres_sa" and recorded["seed"] == 42
     assert recorded["alpha"] == 0.5
     assert set(recorded) == {
-        "name", "seed", "T", "alpha", "I_max", "moves_per_step", "overlap_weight", "station_m",
-        "min_vehicles",
+        "name", "seed", "T", "alpha", "I_max", "moves_per_step", "overlap_weight", "min_vehicles",
     }  # fmt: skip
 
 
@@ -55,7 +54,7 @@ def test_the_paper_preset_reproduces_the_papers_annealing_parameters():
     planner = make_planner(name, seed=3, **params)
     recorded = planner_parameters(planner)
     assert (recorded["T"], recorded["alpha"], recorded["I_max"]) == (5800.0, 0.6, 10)
-    assert recorded["overlap_weight"] == 1.0 and recorded["station_m"] == 0.0
+    assert recorded["overlap_weight"] == 1.0 and recorded["min_vehicles"] == 0
 
 
 def test_unknown_preset_is_a_value_error_listing_the_presets():
