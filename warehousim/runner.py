@@ -8,6 +8,7 @@ parameters), policy, seed and the simulator's timing assumptions.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -120,14 +121,14 @@ def run_simulation(
         "order_violations": metrics.order_violations
         + sum(1 for v in outcome.violations if v.kind == "loading-order"),
         "safety_violations": [asdict(v) for v in outcome.violations],
-        "lower_bound_s": round(lower.seconds, 2),
+        "lower_bound_s": _rounded(lower.seconds),
         "gap_to_lower_bound_pct": _gap_pct(outcome.makespan_s, lower.seconds),
-        "distance_bound_m": round(least_m, 2),
+        "distance_bound_m": _rounded(least_m),
         "gap_to_distance_bound_pct": _gap_pct(metrics.distance_m, least_m),
         "bounds": {
-            "work_s": round(lower.work_s, 2),
-            "chain_s": round(lower.chain_s, 2),
-            "longest_mission_s": round(lower.longest_mission_s, 2),
+            "work_s": _rounded(lower.work_s),
+            "chain_s": _rounded(lower.chain_s),
+            "longest_mission_s": _rounded(lower.longest_mission_s),
         },
         "decisions": metrics.decisions,
         "missions_handed_over": metrics.missions_handed_over,
@@ -161,9 +162,16 @@ def is_clean(result: dict[str, Any]) -> bool:
     )
 
 
+def _rounded(bound: float) -> float | None:
+    """A bound for JSON: None where there is none (a station no vehicle can reach)."""
+    return round(bound, 2) if math.isfinite(bound) else None
+
+
 def _gap_pct(observed: float, bound: float) -> float | None:
     """How far above its lower bound a figure is, in percent (None without a bound)."""
-    return round(100 * (observed / bound - 1), 2) if bound > 0 and observed else None
+    if not (math.isfinite(bound) and bound > 0 and observed):
+        return None
+    return round(100 * (observed / bound - 1), 2)
 
 
 def _line_writer(stream: IO[str]) -> LogSink:

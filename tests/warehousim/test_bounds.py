@@ -83,7 +83,7 @@ def test_bounds_of_the_paper_scenario_are_below_its_run() -> None:
     assert result["lower_bound_s"] == max(result["bounds"].values())
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     scenario=st.sampled_from(SCENARIOS),
     corridor_map=st.booleans(),

@@ -14,9 +14,10 @@ entries look like centimetres; in metres it accepts nearly every neighbour, a ra
 defaults come from `bench.anneal_sweep` (makespan against plain Munkres over S1-S3 and seeded
 orders on maps/vmac2011, maps/narrow and maps/large):
 - T = 1 m, alpha = 0.6, I_max = 10: worse by about a metre is accepted at first, then the
-  search only descends; on the questions the supervisor asks it ends at the exact optimum of
-  its objective almost always (`bench.assignment_gap`, against the MILP in `milp.py`), so a
-  hotter or longer search buys nothing.
+  search only descends. The best assignment seen is then polished by a deterministic descent
+  over the whole neighbourhood (every give, every swap), so that on the questions the
+  supervisor asks it ends at the exact optimum of its objective (`bench.assignment_gap`,
+  against the MILP in `milp.py`) whatever the seed; a hotter or longer search buys nothing.
 - overlap_weight = 0.3: with 8 and 16 AGVs on maps/large it cut the makespan by about 5 % on
   average against Munkres; the paper's full weight and 0.1 did less.
 - min_vehicles = 8: with four AGVs (maps/vmac2011, maps/narrow) every weight tried made the
@@ -132,7 +133,9 @@ class MunkresSAPlanner:
                 ):
                     best, best_total, best_key = list(state.assigned), state.total, state.tie_key()
             temperature *= self.alpha
-        return best
+        state.become(best)
+        state.descend()
+        return list(state.assigned)
 
 
 class _Annealing:
@@ -184,8 +187,13 @@ class _Annealing:
         return _nothing
 
     def _give_free_mission(self, rng: random.Random) -> _Undo:
-        i = rng.randrange(len(self.assigned))
-        k = rng.randrange(len(self._free))
+        return self.give(rng.randrange(len(self.assigned)), rng.randrange(len(self._free)))
+
+    def _swap(self, rng: random.Random) -> _Undo:
+        return self.swap(*rng.sample(range(len(self.assigned)), 2))
+
+    def give(self, i: int, k: int) -> _Undo:
+        """Vehicle i takes the k-th free mission; its own, if any, becomes free in its place."""
         old, new = self.assigned[i], self._free[k]
         self._set(i, new)
         if old == _NONE:
@@ -202,8 +210,8 @@ class _Annealing:
 
         return undo
 
-    def _swap(self, rng: random.Random) -> _Undo:
-        i, j = rng.sample(range(len(self.assigned)), 2)
+    def swap(self, i: int, j: int) -> _Undo:
+        """Vehicles i and j exchange their missions (or the one with a mission hands it over)."""
         mi, mj = self.assigned[i], self.assigned[j]
         self._set(i, mj)
         self._set(j, mi)
@@ -213,6 +221,32 @@ class _Annealing:
             self._set(j, mj)
 
         return undo
+
+    def become(self, assigned: list[int]) -> None:
+        """Take over an assignment seen before (a list like `assigned`)."""
+        for i, j in enumerate(assigned):
+            self._set(i, j)
+        taken = set(assigned)
+        self._free = [j for j in range(len(self._problem.missions)) if j not in taken]
+
+    def descend(self) -> None:
+        """Take every improving neighbour, in a fixed order, until none improves: a local
+        optimum of the whole neighbourhood, found the same way whatever the seed was."""
+        improved = True
+        while improved:
+            improved = False
+            n = len(self.assigned)
+            gives = [(True, i, k) for i in range(n) for k in range(len(self._free))]
+            swaps = [(False, i, j) for i in range(n) for j in range(i + 1, n)]
+            for is_give, a, b in gives + swaps:
+                if is_give and b >= len(self._free):
+                    continue  # a vehicle without a mission took one: fewer are free now
+                before = self.total
+                undo = self.give(a, b) if is_give else self.swap(a, b)
+                if self.total < before - _RELATIVE_TOLERANCE * max(1.0, abs(before)):
+                    improved = True
+                else:
+                    undo()
 
     def _set(self, i: int, j: int) -> None:
         old = self.assigned[i]
