@@ -231,7 +231,8 @@ class _Annealing:
 
     def descend(self) -> None:
         """Take every improving neighbour, in a fixed order, until none improves: a local
-        optimum of the whole neighbourhood, found the same way whatever the seed was."""
+        optimum of the whole neighbourhood. A neighbour as good as the current assignment
+        improves if `tie_key` prefers it, so ties settle the same way whatever the seed was."""
         improved = True
         while improved:
             improved = False
@@ -241,9 +242,14 @@ class _Annealing:
             for is_give, a, b in gives + swaps:
                 if is_give and b >= len(self._free):
                     continue  # a vehicle without a mission took one: fewer are free now
-                before = self.total
+                before, key = self.total, self.tie_key()
+                tolerance = _RELATIVE_TOLERANCE * max(1.0, abs(before))
                 undo = self.give(a, b) if is_give else self.swap(a, b)
-                if self.total < before - _RELATIVE_TOLERANCE * max(1.0, abs(before)):
+                if abs(self.total - before) <= tolerance:
+                    better = self.tie_key() < key
+                else:
+                    better = self.total < before
+                if better:
                     improved = True
                 else:
                     undo()
