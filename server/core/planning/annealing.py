@@ -15,9 +15,12 @@ defaults come from `bench.anneal_sweep` (makespan against plain Munkres over S1-
 orders on maps/vmac2011, maps/narrow and maps/large):
 - T = 1 m, alpha = 0.6, I_max = 10: worse by about a metre is accepted at first, then the
   search only descends. The best assignment seen is then polished by a deterministic descent
-  over the whole neighbourhood (every give, every swap), so that on the questions the
-  supervisor asks it ends at the exact optimum of its objective (`bench.assignment_gap`,
-  against the MILP in `milp.py`) whatever the seed; a hotter or longer search buys nothing.
+  over the whole neighbourhood (every give, every swap; at most as many neighbours as the
+  annealing tried, so a decision costs at most about twice the annealing). On the questions
+  the supervisor asks it then ends at the exact optimum of its objective
+  (`bench.assignment_gap`, against the MILP in `milp.py`): always with four AGVs, in about
+  98 % of the questions with sixteen (worst gap under 1 %); a hotter or longer search buys
+  nothing.
 - overlap_weight = 0.3: with 8 and 16 AGVs on maps/large it cut the makespan by about 5 % on
   average against Munkres; the paper's full weight and 0.1 did less.
 - min_vehicles = 8: with four AGVs (maps/vmac2011, maps/narrow) every weight tried made the
@@ -134,7 +137,7 @@ class MunkresSAPlanner:
                     best, best_total, best_key = list(state.assigned), state.total, state.tie_key()
             temperature *= self.alpha
         state.become(best)
-        state.descend()
+        state.descend(budget=self.I_max * self.moves_per_step)
         return list(state.assigned)
 
 
@@ -229,17 +232,19 @@ class _Annealing:
         taken = set(assigned)
         self._free = [j for j in range(len(self._problem.missions)) if j not in taken]
 
-    def descend(self) -> None:
-        """Take every improving neighbour, in a fixed order, until none improves: a local
-        optimum of the whole neighbourhood. A neighbour as good as the current assignment
-        improves if `tie_key` prefers it, so ties settle the same way whatever the seed was."""
+    def descend(self, budget: int) -> None:
+        """Take every improving neighbour, in a fixed order, until none improves (a local
+        optimum of the whole neighbourhood) or `budget` neighbours have been tried. A
+        neighbour as good as the current assignment improves if `tie_key` prefers it, so ties
+        settle the same way whatever the seed was."""
         improved = True
-        while improved:
+        while improved and budget > 0:
             improved = False
             n = len(self.assigned)
             gives = [(True, i, k) for i in range(n) for k in range(len(self._free))]
             swaps = [(False, i, j) for i in range(n) for j in range(i + 1, n)]
-            for is_give, a, b in gives + swaps:
+            for is_give, a, b in (gives + swaps)[:budget]:
+                budget -= 1
                 if is_give and b >= len(self._free):
                     continue  # a vehicle without a mission took one: fewer are free now
                 before, key = self.total, self.tie_key()
