@@ -21,10 +21,12 @@ orders on maps/vmac2011, maps/narrow and maps/large):
   (`bench.assignment_gap`, against the MILP in `milp.py`): always with four AGVs, in about
   98 % of the questions with sixteen (worst gap under 1 %); a hotter or longer search buys
   nothing.
-- overlap_weight = 0.3: with 8 and 16 AGVs on maps/large it cut the makespan by about 5 % on
-  average against Munkres; the paper's full weight and 0.1 did less.
-- min_vehicles = 8: with four AGVs (maps/vmac2011, maps/narrow) every weight tried made the
-  makespan 1-3 % worse than Munkres, so smaller fleets keep the Munkres answer, at no cost.
+- overlap_weight = 0.3: with 8 and 16 AGVs on maps/large every weight tried (0.1, 0.3, 1)
+  beat Munkres on average, by 1-5 %; which weight is best is within the noise (one run of a
+  plan is chaotic: over ten order sets and two seeds the makespan ratios spread by +-10 %).
+- min_vehicles = 8: with four AGVs (maps/vmac2011, maps/narrow) no weight beat Munkres (0 to
+  3 % worse on average over 40 order sets), so smaller fleets keep the Munkres answer, at no
+  cost: there the plan no longer depends on the seed at all.
 `PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values.
 
 The best assignment seen is returned, so the answer is never costlier than Munkres on the
