@@ -5,7 +5,7 @@ Run `python -m bench.planning`; prints JSON. Each case is a square grid of inter
 and vehicles on random intersections, all idle. Shortest distances and paths are computed
 beforehand, so the times are the planners' own. Alongside the times it reports each decision's
 summed distance and summed pairwise route overlap (metres). Beside the registry's strategies
-with their defaults (munkres_sa keeps the Munkres answer below 8 vehicles), `munkres_sa_always`
+with their defaults (munkres_sa keeps the Munkres answer below 16 vehicles), `munkres_sa_always`
 anneals every problem with the default T, alpha and weight, and `munkres_sa_paper` is the paper
 preset (T = 5800, which in metres accepts almost every neighbour).
 """

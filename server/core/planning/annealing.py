@@ -21,12 +21,13 @@ orders on maps/vmac2011, maps/narrow and maps/large):
   (`bench.assignment_gap`, against the MILP in `milp.py`): always with four AGVs, in about
   98 % of the questions with sixteen (worst gap under 1 %); a hotter or longer search buys
   nothing.
-- overlap_weight = 0.3: with 8 and 16 AGVs on maps/large every weight tried (0.1, 0.3, 1)
-  beat Munkres on average, by 1-5 %; which weight is best is within the noise (one run of a
-  plan is chaotic: over ten order sets and two seeds the makespan ratios spread by +-10 %).
-- min_vehicles = 8: with four AGVs (maps/vmac2011, maps/narrow) no weight beat Munkres (0 to
-  3 % worse on average over 40 order sets), so smaller fleets keep the Munkres answer, at no
-  cost: there the plan no longer depends on the seed at all.
+- overlap_weight = 0.3, min_vehicles = 16: with 16 AGVs on maps/large every setting tried
+  beat Munkres on average over five order sets and two seeds (weights 0.1, 0.3, 1 at T = 1:
+  makespan ratios 0.976, 0.979, 0.968; the paper's T and alpha 0.941); with 8 AGVs half of
+  them were worse (0.3: 1.017) and with four (maps/vmac2011, maps/narrow, 40 order sets) no
+  weight beat Munkres (0 to 3 % worse). So smaller fleets keep the Munkres answer, at no
+  cost, and there the plan no longer depends on the seed at all. Which weight is best is
+  within the noise: one run of a plan is chaotic, the ratios spread by +-10 % per order set.
 `PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values.
 
 The best assignment seen is returned, so the answer is never costlier than Munkres on the
@@ -75,7 +76,7 @@ class MunkresSAPlanner:
     I_max: int = 10
     moves_per_step: int = 50
     overlap_weight: float = 0.3
-    min_vehicles: int = 8
+    min_vehicles: int = 16
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
