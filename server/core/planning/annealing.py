@@ -1,21 +1,40 @@
 """Munkres then simulated annealing against route overlap (paper section V-B).
 
 Munkres minimises distance only, but vehicles on shared lanes wait for each other. Starting from
-the Munkres assignment, annealing minimises distance + overlap, where each route pays the length
-it shares with every other route. A neighbour gives one vehicle an unassigned mission, or swaps
-two vehicles' missions (a vehicle without a mission swapping with one that has one hands it
-over). Worse neighbours are accepted with probability exp(-increase / T); T is multiplied by
-`alpha` after each of the `I_max` steps, and each step tries `moves_per_step` neighbours. The
-paper gives T, alpha and I_max but not how many neighbours a step tries; that is our parameter.
+the Munkres assignment, annealing minimises distance + overlap_weight * overlap, where each route
+pays the length it shares with every other route. A neighbour gives one vehicle an unassigned
+mission, or swaps two vehicles' missions (a vehicle without a mission swapping with one that
+has one hands it over). Worse neighbours are accepted with probability exp(-increase / T); T is
+multiplied by `alpha` after each of the `I_max` steps, and each step tries `moves_per_step`
+neighbours. The paper gives T, alpha and I_max but not how many neighbours a step tries; that
+is our parameter.
 
-Costs are metres. The paper's T = 5800 is of the size of one route cost in its matrix C0, whose
-entries look like centimetres; in metres that T accepts nearly every neighbour at first, so for
-our maps a T near a typical overlap difference (about 10 m) anneals better. The default stays
-the paper's, for comparability; set T per map.
+Units are metres. The paper's T = 5800 is of the size of one route cost in its matrix C0, whose
+entries look like centimetres; in metres it accepts nearly every neighbour, a random walk. Our
+defaults come from `bench.anneal_sweep` (makespan against plain Munkres over S1-S3 and seeded
+orders on maps/vmac2011, maps/narrow and maps/large):
+- T = 1 m, alpha = 0.6, I_max = 10: worse by about a metre is accepted at first, then the
+  search only descends. The best assignment seen is then polished by a deterministic descent
+  over the whole neighbourhood (every give, every swap; at most as many neighbours as the
+  annealing tried, so a decision costs at most about twice the annealing). On the questions
+  the supervisor asks it then ends at the exact optimum of its objective
+  (`bench.assignment_gap`, against the MILP in `milp.py`): always with four AGVs, in about
+  98 % of the questions with sixteen (worst gap under 1 %); a hotter or longer search buys
+  nothing.
+- overlap_weight = 0.3, min_vehicles = 16: with 16 AGVs on maps/large every setting tried
+  beat Munkres on average over five order sets and two seeds (weights 0.1, 0.3, 1 at T = 1:
+  makespan ratios 0.976, 0.979, 0.968; the paper's T and alpha 0.941); with 8 AGVs half of
+  them were worse (0.3: 1.017) and with four (maps/vmac2011, maps/narrow, 40 order sets) no
+  weight beat Munkres (0 to 3 % worse). So smaller fleets keep the Munkres answer, at no
+  cost, and there the plan no longer depends on the seed at all. Which weight is best is
+  within the noise: one run of a plan is chaotic, the ratios spread by +-10 % per order set.
+`PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values.
 
-The best assignment seen is returned, so with no overlap the answer is never costlier than
-Munkres. Randomness comes only from `seed`, afresh on each call: the same problem always gets
-the same answer.
+The best assignment seen is returned, so the answer is never costlier than Munkres on the
+annealing objective. Among equally good assignments it keeps the Munkres one, else the one
+closest to it: the seed picks which neighbours are tried, never between equal answers.
+Randomness comes only from `seed`, afresh on each call: the same problem always gets the same
+answer.
 """
 
 from __future__ import annotations
@@ -32,6 +51,16 @@ from server.core.planning.munkres import optimal_pairs, with_ceiling
 from server.core.planning.overlap import LaneLoad, RouteBook
 from server.core.planning.problem import AssignmentProblem, CostTable, decision
 
+PAPER_PARAMETERS: dict[str, float | int] = {
+    "T": 5800.0,
+    "alpha": 0.6,
+    "I_max": 10,
+    "moves_per_step": 50,
+    "overlap_weight": 1.0,
+    "min_vehicles": 0,
+}
+"""The paper's T, alpha and I_max (section V-B) with full overlap, as `--preset paper` runs it."""
+
 _NONE = -1
 _Undo = Callable[[], None]
 _RELATIVE_TOLERANCE = 1e-9
@@ -39,13 +68,15 @@ _RELATIVE_TOLERANCE = 1e-9
 
 @dataclass
 class MunkresSAPlanner:
-    """The paper's strategy; defaults are the paper's T = 5800, alpha = 0.6, I_max = 10."""
+    """The paper's strategy, with defaults measured in metres (module docstring)."""
 
     seed: int = 0
-    T: float = 5800.0
+    T: float = 1.0
     alpha: float = 0.6
     I_max: int = 10
     moves_per_step: int = 50
+    overlap_weight: float = 0.3
+    min_vehicles: int = 16
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
@@ -57,6 +88,14 @@ class MunkresSAPlanner:
             raise ValueError(f"munkres_sa: I_max must be a whole number >= 0, got {self.I_max!r}")
         if not _is_count(self.seed):
             raise ValueError(f"munkres_sa: seed must be a whole number, got {self.seed!r}")
+        if not (self.overlap_weight >= 0.0 and math.isfinite(self.overlap_weight)):
+            raise ValueError(
+                f"munkres_sa: overlap_weight must be a number >= 0, got {self.overlap_weight!r}"
+            )
+        if not _is_count(self.min_vehicles) or self.min_vehicles < 0:
+            raise ValueError(
+                f"munkres_sa: min_vehicles must be a whole number >= 0, got {self.min_vehicles!r}"
+            )
         if not _is_count(self.moves_per_step) or self.moves_per_step < 1:
             raise ValueError(
                 f"munkres_sa: moves_per_step must be a whole number >= 1, "
@@ -67,16 +106,24 @@ class MunkresSAPlanner:
         """Anneal from the Munkres assignment over all vehicles, then X_t (idle ones only)."""
         if not problem.idle_vehicles or not problem.missions:
             return {}
+        costs = CostTable(problem).matrix(problem.vehicles, problem.missions)
+        return decision(problem, self.pairs(problem), costs)
+
+    def pairs(self, problem: AssignmentProblem) -> list[tuple[int, int]]:
+        """The annealed (vehicle index, mission index) pairs of idle and busy vehicles alike."""
+        if not problem.vehicles or not problem.missions:
+            return []
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
-        state = _Annealing(problem, RouteBook(table), costs, optimal_pairs(costs))
-        best = self._anneal(state)
-        pairs = [(i, j) for i, j in enumerate(best) if j != _NONE]
-        return decision(problem, pairs, costs)
+        start = optimal_pairs(costs)
+        if len(problem.vehicles) < self.min_vehicles:
+            return start
+        state = _Annealing(problem, RouteBook(table), costs, start, self.overlap_weight)
+        return [(i, j) for i, j in enumerate(self._anneal(state)) if j != _NONE]
 
     def _anneal(self, state: _Annealing) -> list[int]:
         rng = random.Random(self.seed)
-        best, best_total = list(state.assigned), state.total
+        best, best_total, best_key = list(state.assigned), state.total, state.tie_key()
         temperature = self.T
         for _ in range(self.I_max):
             for _ in range(self.moves_per_step):
@@ -85,10 +132,16 @@ class MunkresSAPlanner:
                 increase = state.total - before
                 if increase > 0.0 and rng.random() >= math.exp(-increase / temperature):
                     undo()
-                elif state.total < best_total - _RELATIVE_TOLERANCE * max(1.0, abs(best_total)):
-                    best, best_total = list(state.assigned), state.total
+                    continue
+                tolerance = _RELATIVE_TOLERANCE * max(1.0, abs(best_total))
+                if state.total < best_total - tolerance or (
+                    state.total <= best_total + tolerance and state.tie_key() < best_key
+                ):
+                    best, best_total, best_key = list(state.assigned), state.total, state.tie_key()
             temperature *= self.alpha
-        return best
+        state.become(best)
+        state.descend(budget=self.I_max * self.moves_per_step)
+        return list(state.assigned)
 
 
 class _Annealing:
@@ -100,8 +153,10 @@ class _Annealing:
         book: RouteBook,
         costs: npt.NDArray[np.float64],
         start: list[tuple[int, int]],
+        overlap_weight: float,
     ) -> None:
         self._problem = problem
+        self._weight = overlap_weight
         self._book = book
         self._costs: list[list[float]] = with_ceiling(costs).tolist()
         self._load = LaneLoad()
@@ -109,13 +164,24 @@ class _Annealing:
         self.assigned = [_NONE] * len(problem.vehicles)
         for i, j in start:
             self._set(i, j)
+        self._start = tuple(self.assigned)
         taken = set(self.assigned)
         self._free = [j for j in range(len(problem.missions)) if j not in taken]
 
     @property
     def total(self) -> float:
-        """Distance plus overlap of the current assignment."""
-        return self._distance + self._load.cost
+        """Distance plus weighted overlap of the current assignment."""
+        return self._distance + self._weight * self._load.cost
+
+    def tie_key(self) -> tuple[int, tuple[int, ...]]:
+        """Order among equally good assignments, so the answer does not depend on the seed.
+
+        The fewest vehicles whose mission differs from the Munkres start first (an answer
+        as good as Munkres' is Munkres'), then the lowest mission indices, which also picks
+        one of several identical missions.
+        """
+        changed = sum(a != b for a, b in zip(self.assigned, self._start, strict=True))
+        return changed, tuple(self.assigned)
 
     def propose(self, rng: random.Random) -> _Undo:
         """Move to a random neighbour; the returned callable moves back."""
@@ -127,8 +193,13 @@ class _Annealing:
         return _nothing
 
     def _give_free_mission(self, rng: random.Random) -> _Undo:
-        i = rng.randrange(len(self.assigned))
-        k = rng.randrange(len(self._free))
+        return self.give(rng.randrange(len(self.assigned)), rng.randrange(len(self._free)))
+
+    def _swap(self, rng: random.Random) -> _Undo:
+        return self.swap(*rng.sample(range(len(self.assigned)), 2))
+
+    def give(self, i: int, k: int) -> _Undo:
+        """Vehicle i takes the k-th free mission; its own, if any, becomes free in its place."""
         old, new = self.assigned[i], self._free[k]
         self._set(i, new)
         if old == _NONE:
@@ -145,8 +216,8 @@ class _Annealing:
 
         return undo
 
-    def _swap(self, rng: random.Random) -> _Undo:
-        i, j = rng.sample(range(len(self.assigned)), 2)
+    def swap(self, i: int, j: int) -> _Undo:
+        """Vehicles i and j exchange their missions (or the one with a mission hands it over)."""
         mi, mj = self.assigned[i], self.assigned[j]
         self._set(i, mj)
         self._set(j, mi)
@@ -156,6 +227,40 @@ class _Annealing:
             self._set(j, mj)
 
         return undo
+
+    def become(self, assigned: list[int]) -> None:
+        """Take over an assignment seen before (a list like `assigned`)."""
+        for i, j in enumerate(assigned):
+            self._set(i, j)
+        taken = set(assigned)
+        self._free = [j for j in range(len(self._problem.missions)) if j not in taken]
+
+    def descend(self, budget: int) -> None:
+        """Take every improving neighbour, in a fixed order, until none improves (a local
+        optimum of the whole neighbourhood) or `budget` neighbours have been tried. A
+        neighbour as good as the current assignment improves if `tie_key` prefers it, so ties
+        settle the same way whatever the seed was."""
+        improved = True
+        while improved and budget > 0:
+            improved = False
+            n = len(self.assigned)
+            gives = [(True, i, k) for i in range(n) for k in range(len(self._free))]
+            swaps = [(False, i, j) for i in range(n) for j in range(i + 1, n)]
+            for is_give, a, b in (gives + swaps)[:budget]:
+                budget -= 1
+                if is_give and b >= len(self._free):
+                    continue  # a vehicle without a mission took one: fewer are free now
+                before, key = self.total, self.tie_key()
+                tolerance = _RELATIVE_TOLERANCE * max(1.0, abs(before))
+                undo = self.give(a, b) if is_give else self.swap(a, b)
+                if abs(self.total - before) <= tolerance:
+                    better = self.tie_key() < key
+                else:
+                    better = self.total < before
+                if better:
+                    improved = True
+                else:
+                    undo()
 
     def _set(self, i: int, j: int) -> None:
         old = self.assigned[i]
