@@ -9,11 +9,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from warehouse.agv import AGV
+from warehouse.assets import maps_dir
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.bounds import distance_bound, makespan_bound
 from warehousim.leg_times import LegTimes
-from warehousim.runner import REPO_ROOT, SCENARIOS, run_scenario, run_simulation, scenario_files
+from warehousim.runner import SCENARIOS, run_scenario, run_simulation, scenario_files
 
 TURN_RATE = 1.5
 
@@ -96,7 +97,7 @@ def test_no_run_beats_its_bounds(
 ) -> None:
     map_path, orders = scenario_files(scenario)
     if corridor_map:
-        map_path = REPO_ROOT / "maps" / "narrow.mif"
+        map_path = maps_dir() / "narrow.mif"
     result = run_simulation(map_path, orders, vehicles=vehicles, planner=planner, seed=seed)
     assert result["pallets_delivered"] == result["pallets_ordered"]
     assert result["lower_bound_s"] <= result["makespan_s"]
