@@ -7,6 +7,12 @@ waits for WELCOME, feeds received bytes to a `VehicleSide` session and hands its
 driver; when the supervisor goes away it reconnects with exponential backoff. The vehicle's
 physical state outlives connections: it drives on to the end of what was released and stops.
 
+With a state file (`AgentConfig.state_path`) the agent writes its pose and load there about
+twice a wall second, before every report to the supervisor (so a restarted agent is never
+behind what the supervisor was told) and at exit; a restarted agent starts its body from that
+file instead of the dock pose in WELCOME. With a pose log (`pose_log_path`) it appends every
+physics POSE with its wall time (`agents.pose_log`), for checkers that trust no supervisor.
+
 When a command finishes, the physics pauses until the supervisor's next command (or
 `reply_wait_s`) and then catches up with the wall clock, so the round trip costs the vehicle
 no simulated time: at 50x a 20 ms answer would otherwise be a second of braking.
@@ -17,10 +23,14 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
+from agents import state as agent_state
 from agents.driver import VehicleDriver
+from agents.pose_log import PoseLog
 from agents.vehicle import SimulatedVehicle
 from protocol.messages import (
     BAD_TOKEN,
@@ -69,6 +79,9 @@ class AgentConfig:
     lost_after_s: float = 5.0
     max_lag_s: float = 0.5  # wall seconds of physics the clock catches up at most
     reply_wait_s: float = 0.1  # physics pause after a DONE while the supervisor answers
+    state_path: Path | None = None  # pose and load kept across a restart of the process
+    state_every_s: float = 0.5  # wall seconds between state saves at rest
+    pose_log_path: Path | None = None  # JSON lines, one per physics POSE
 
 
 class AgentRefused(Exception):
@@ -112,6 +125,10 @@ class Agent:
         self._stopping = asyncio.Event()
         self._welcomed = asyncio.Event()
         self._commanded = asyncio.Event()  # set whenever a command arrives
+        self._restored = agent_state.load(config.state_path) if config.state_path else None
+        self._saved_at = -math.inf
+        self._pose_log: PoseLog | None = None
+        self._logged_wall = -math.inf
 
     @property
     def driver(self) -> VehicleDriver | None:
@@ -124,6 +141,8 @@ class Agent:
 
     async def run(self) -> None:
         """Connect, drive and reconnect until `stop()`; raises AgentRefused or MapError."""
+        if self._config.pose_log_path is not None:
+            self._pose_log = PoseLog(self._config.pose_log_path)
         clock = asyncio.create_task(self._clock())
         connection = asyncio.create_task(self._connect_forever())
         stopping = asyncio.create_task(self._wait_stopping())
@@ -137,6 +156,9 @@ class Agent:
             for task in (clock, connection, stopping):
                 task.cancel()
             await asyncio.gather(clock, connection, stopping, return_exceptions=True)
+            self._save_state()
+            if self._pose_log is not None:
+                self._pose_log.close()
 
     async def _wait_stopping(self) -> None:
         await self._stopping.wait()
@@ -209,11 +231,15 @@ class Agent:
     def _welcome(
         self, welcome: Welcome, session: VehicleSide, writer: asyncio.StreamWriter
     ) -> None:
-        """Place the vehicle on the first WELCOME; on later ones keep it where it is."""
+        """Place the vehicle on the first WELCOME (where its state file says, if it has one);
+        on later ones keep it where it is."""
         if self._driver is None:
-            pose = self._start_pose(welcome)
-            vehicle = SimulatedVehicle(self._floorplan, pose)
-            self._driver = VehicleDriver(vehicle, self._floorplan.stations)
+            restored = self._restored
+            pose = restored.pose if restored is not None else self._start_pose(welcome)
+            load = restored.load if restored is not None else None
+            vehicle = SimulatedVehicle(self._floorplan, pose, carrying=load is not None)
+            self._driver = VehicleDriver(vehicle, self._floorplan.stations, load=load)
+            self._record([self._driver.pose()], self._driver)
         else:
             self._driver.forget_commands()
         self._set_scale(welcome.scale)
@@ -287,6 +313,7 @@ class Agent:
         messages = driver.advance(target)
         finished = any(isinstance(m, Done | Fail) for m in messages)
         self._log(driver, messages)
+        self._record(messages, driver)
         link = self._link
         if link is None:
             return False
@@ -302,6 +329,28 @@ class Agent:
             self._commanded.clear()
         await self._send(link, messages)
         return finished
+
+    def _record(self, messages: list[VehicleMessage], driver: VehicleDriver) -> None:
+        """Pose log and state file, before anything is sent. The physics' POSEs get the unix
+        time the clock reached each of them (the last one now), never earlier than the last
+        one logged: after a pause for the supervisor the physics catches up faster."""
+        if self._pose_log is not None:
+            wall, latest = time.time(), driver.vehicle.time
+            for message in messages:
+                if isinstance(message, Pose):
+                    at = max(wall - (latest - message.t) / self._scale, self._logged_wall)
+                    self._pose_log.write(at, message)
+                    self._logged_wall = at
+        if messages or time.monotonic() - self._saved_at >= self._config.state_every_s:
+            self._save_state()
+
+    def _save_state(self) -> None:
+        path, driver = self._config.state_path, self._driver
+        if path is None or driver is None:
+            return
+        x, y, theta = driver.vehicle.pose
+        agent_state.save(path, agent_state.AgentState(x, y, theta, driver.load))
+        self._saved_at = time.monotonic()
 
     @staticmethod
     def _log(driver: VehicleDriver, messages: list[VehicleMessage]) -> None:

@@ -1,8 +1,11 @@
 """`loadmaster agent`: one vehicle agent process driving a pymunk AGV for a supervisor.
 
 Reads the floorplan (only its walls and stations: the agent needs no lane graph), then runs the
-`Agent` until SIGINT or SIGTERM, when it says BYE and exits 0. Exit 2 for a bad map or address
-and for a supervisor that refuses the vehicle for good (wrong token or protocol version).
+`Agent` until SIGINT or SIGTERM, when it says BYE and exits 0. `--state FILE` keeps the
+vehicle's pose and load across a restart of the process (a restarted agent starts where the
+file says, not at its dock); `--pose-log FILE` appends every physics POSE as a JSON line.
+Exit 2 for a bad map, address or state file and for a supervisor that refuses the vehicle for
+good (wrong token or protocol version).
 """
 
 from __future__ import annotations
@@ -29,7 +32,15 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise InputError("--supervisor", str(error)) from None
     floorplan = read_floorplan(args.map)
-    config = AgentConfig(args.id, host, port, args.dock, args.token)
+    config = AgentConfig(
+        args.id,
+        host,
+        port,
+        args.dock,
+        args.token,
+        state_path=args.state,
+        pose_log_path=args.pose_log,
+    )
     try:
         asyncio.run(_serve(Agent(config, floorplan)))
     except AgentRefused as refused:

@@ -57,7 +57,11 @@ class VehicleDriver:
         vehicle: SimulatedVehicle,
         stations: tuple[StationMark, ...] = (),
         timing: SimTiming | None = None,
+        load: str | None = None,
     ) -> None:
+        """`load`: the pallet a vehicle that starts out carrying one has on board (a restarted
+        agent's state); ignored unless the vehicle carries, `UNKNOWN_PALLET` if it carries and
+        no name is given."""
         self._vehicle = vehicle
         self._stations = stations
         self._timing = timing or SimTiming()
@@ -69,7 +73,7 @@ class VehicleDriver:
         self._action_seq: int | None = None  # its seq, None once forgotten
         self._pallet_to_lift = UNKNOWN_PALLET
         self._stop: Stop | None = None
-        self._load: str | None = None
+        self._load = (load or UNKNOWN_PALLET) if vehicle.carrying else None
         self._contacts = vehicle.wall_contacts
         self._next_pose_s = vehicle.time
         self._was_moving = False

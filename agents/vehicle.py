@@ -28,13 +28,15 @@ class SimulatedVehicle:
         start_pose: tuple[float, float, float],
         dt: float = 0.01,
         agv: AgvSpec = AGV,
+        carrying: bool = False,
     ) -> None:
+        """`carrying`: a pallet is on the forks from the start (a restarted agent's state)."""
         self._world = World(floorplan, start_pose, dt, agv)
         self._follower = PathFollower(agv)
         self._dt = dt
         self._action_steps = 0
-        self._carrying_after = False
-        self._carrying = False
+        self._carrying_after = carrying
+        self._carrying = carrying
         self._distance_m = 0.0
 
     def release(self, waypoints: Iterable[tuple[float, float]]) -> None:

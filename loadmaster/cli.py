@@ -77,6 +77,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--map", type=Path, default=DEFAULT_MAP)
     p.add_argument("--dock", required=True)
     p.add_argument("--token")
+    p.add_argument("--state", type=Path, help="keep pose and load here across restarts")
+    p.add_argument("--pose-log", type=Path, help="append every physics POSE (JSON lines)")
 
     p = sub.add_parser("demo", help="supervisor + four agents + the S1 orders, on loopback")
     p.add_argument("--scenario", choices=["s1", "s2", "s3"], default="s1")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
 import os
 import signal
 import sys
@@ -12,9 +13,11 @@ from pathlib import Path
 
 import pytest
 
+from agents import state as agent_state
 from agents.client import Agent, AgentConfig, AgentRefused, parse_address
 from protocol.codec import decode
 from protocol.messages import Ack, Bye, Contact, Done, Hello, Message, Pong, Pose
+from warehouse.errors import InputError
 from warehouse.mif import read_floorplan
 
 REPO = Path(__file__).resolve().parents[2]
@@ -307,3 +310,97 @@ async def test_agent_brakes_and_reconnects_when_the_supervisor_falls_silent(
         agent.stop()
         async with asyncio.timeout(10):
             await task
+
+
+async def _run_agent(config: AgentConfig, hall: Path) -> tuple[Agent, asyncio.Task[None]]:
+    agent = Agent(config, read_floorplan(hall))
+    return agent, asyncio.create_task(agent.run())
+
+
+async def _stop(agent: Agent, task: asyncio.Task[None]) -> None:
+    agent.stop()
+    async with asyncio.timeout(10):
+        await task
+
+
+async def test_agent_with_a_state_file_starts_where_it_stood_with_its_pallet(
+    supervisor: tuple[FakeSupervisor, int], hall: Path, tmp_path: Path
+) -> None:
+    fake, port = supervisor
+    state_file = tmp_path / "agv-1.state"
+    agent_state.save(state_file, agent_state.AgentState(2.0, 4.0, 1.5, "A"))
+    config = AgentConfig("agv-1", "127.0.0.1", port, "Dock-1", state_path=state_file)
+    agent, task = await _run_agent(config, hall)
+    lines, writer = await fake.connections.get()
+    await _next(lines, Hello)
+    writer.write(WELCOME.encode() + b"LIFT 1\n")
+    pose = await _next(lines, Pose)
+    assert isinstance(pose, Pose)
+    assert (pose.x, pose.y, pose.theta, pose.load) == pytest.approx((2.0, 4.0, 1.5, "A"))
+    assert await _next(lines, Done) == Done(1)  # the pallet is on board already
+    await _stop(agent, task)
+
+
+async def test_agent_keeps_pose_and_load_in_its_state_file_for_the_next_process(
+    supervisor: tuple[FakeSupervisor, int], hall: Path, tmp_path: Path
+) -> None:
+    fake, port = supervisor
+    state_file = tmp_path / "agv-1.state"
+    config = AgentConfig("agv-1", "127.0.0.1", port, "Dock-1", state_path=state_file)
+    agent, task = await _run_agent(config, hall)
+    lines, writer = await fake.connections.get()
+    await _next(lines, Hello)
+    writer.write(WELCOME.encode() + b"GOTO 1 2,1 2,6.5 1.5,6.5\nLIFT 2\n")
+    await _next(lines, Done, seq=2)
+    stored = agent_state.load(state_file)  # saved before the DONE went out
+    assert stored is not None and stored.load == "A"
+    assert (stored.x, stored.y) == pytest.approx((1.5, 6.5), abs=0.05)
+    await _stop(agent, task)
+
+    agent, task = await _run_agent(config, hall)
+    lines, writer = await fake.connections.get()
+    await _next(lines, Hello)
+    writer.write(WELCOME.encode())
+    pose = await _next(lines, Pose)
+    assert isinstance(pose, Pose)
+    assert (pose.x, pose.y, pose.load) == (
+        pytest.approx(1.5, abs=0.05),
+        pytest.approx(6.5, abs=0.05),
+        "A",
+    )
+    await _stop(agent, task)
+
+
+async def test_agent_pose_log_records_each_physics_pose_with_wall_and_sim_time(
+    supervisor: tuple[FakeSupervisor, int], hall: Path, tmp_path: Path
+) -> None:
+    fake, port = supervisor
+    pose_log = tmp_path / "agv-1.poses.jsonl"
+    config = AgentConfig("agv-1", "127.0.0.1", port, "Dock-1", pose_log_path=pose_log)
+    agent, task = await _run_agent(config, hall)
+    lines, writer = await fake.connections.get()
+    await _next(lines, Hello)
+    writer.write(WELCOME.encode() + b"GOTO 1 2,1 2,6.5 1.5,6.5\nLIFT 2\n")
+    await _next(lines, Done, seq=2)
+    await _stop(agent, task)
+    records = [json.loads(line) for line in pose_log.read_text().splitlines()]
+    assert set(records[0]) == {"wall", "t", "x", "y", "theta", "load"}
+    assert (records[0]["x"], records[0]["y"], records[0]["load"]) == (1.0, 1.0, None)
+    assert (records[-1]["x"], records[-1]["y"]) == pytest.approx((1.5, 6.5), abs=0.05)
+    assert records[-1]["load"] == "A"
+    assert [r["t"] for r in records] == sorted(r["t"] for r in records)
+    assert [r["wall"] for r in records] == sorted(r["wall"] for r in records)
+    moving = [b["t"] - a["t"] for a, b in zip(records, records[1:], strict=False)]
+    assert len(records) > 20 and max(moving) <= 0.1 + 1e-6  # at least the protocol's 10 Hz
+
+
+def test_state_file_is_replaced_whole_and_a_torn_one_is_refused(tmp_path: Path) -> None:
+    state_file = tmp_path / "agv-1.state"
+    assert agent_state.load(state_file) is None
+    agent_state.save(state_file, agent_state.AgentState(1.0, 2.0, 0.5, None))
+    agent_state.save(state_file, agent_state.AgentState(3.0, 4.0, 0.25, "B"))
+    assert agent_state.load(state_file) == agent_state.AgentState(3.0, 4.0, 0.25, "B")
+    assert [p.name for p in tmp_path.iterdir()] == ["agv-1.state"]
+    state_file.write_text('{"x": 1, "y"')
+    with pytest.raises(InputError, match="not an agent state file"):
+        agent_state.load(state_file)
