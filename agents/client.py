@@ -207,7 +207,10 @@ class Agent:
             await writer.drain()
             welcomed = False
             while not session.should_close:
-                data = await reader.read(_READ_CHUNK)
+                # before WELCOME no clock watches the link: a supervisor that never answers
+                # (or a link that went dark mid-handshake) must not hold the agent for ever
+                async with asyncio.timeout(None if welcomed else config.lost_after_s):
+                    data = await reader.read(_READ_CHUNK)
                 for event in session.receive(data, time.monotonic()):
                     if isinstance(event, Welcome):
                         self._welcome(event, session, writer)

@@ -404,3 +404,18 @@ def test_state_file_is_replaced_whole_and_a_torn_one_is_refused(tmp_path: Path) 
     state_file.write_text('{"x": 1, "y"')
     with pytest.raises(InputError, match="not an agent state file"):
         agent_state.load(state_file)
+
+
+async def test_agent_gives_up_on_a_supervisor_that_never_welcomes_it_and_tries_again(
+    supervisor: tuple[FakeSupervisor, int], hall: Path
+) -> None:
+    fake, port = supervisor
+    config = AgentConfig("agv-1", "127.0.0.1", port, "Dock-1", backoff_min_s=0.05, lost_after_s=0.3)
+    agent, task = await _run_agent(config, hall)
+    lines, _ = await fake.connections.get()
+    await _next(lines, Hello)  # and no WELCOME: a link that went dark mid-handshake
+    lines, writer = await fake.connections.get()
+    assert await _next(lines, Hello) == Hello("agv-1", 1, None, "Dock-1")
+    writer.write(WELCOME.encode())
+    assert isinstance(await _next(lines, Pose), Pose)
+    await _stop(agent, task)
