@@ -4,12 +4,13 @@ Each run starts `loadmaster serve` on a scenario's map with a fresh `--db`, four
 agent`s (each with `--state` and `--pose-log`; one of them talks through a `FaultProxy`),
 posts the scenario's orders and injects seeded random faults while the fleet works:
 
-- `supervisor_kill`: SIGKILL the supervisor (after a random number of deliveries, or at a
-  random moment) and start it again on the same `--db` after `down_s`;
-- `agent_kill`: SIGKILL one agent and start it again with its `--state` after `down_s`;
-- `blackhole`: the proxied vehicle's link goes dark (no FIN, no RST) for `dark_s`, then
+- `supervisor_kill`: SIGKILL the supervisor (after a random number of deliveries, at a
+  random moment, or when vehicles queue on a lane while one works at a station) and start
+  it again on the same `--db` after its `duration_s`;
+- `agent_kill`: SIGKILL one agent and start it again with its `--state` after `duration_s`;
+- `blackhole`: the proxied vehicle's link goes dark (no FIN, no RST) for `duration_s`, then
   resumes or is reset;
-- `garble`: the proxy duplicates and reorders lines both ways for `garble_s`.
+- `garble`: the proxy duplicates and reorders lines both ways for `duration_s`.
 
 A run ends when every pallet is delivered (and the faults are over) or at the timeout. It
 passes when every pallet was delivered exactly once (the supervisor's orders and its
@@ -34,7 +35,7 @@ import tempfile
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +50,7 @@ from warehousim.runner import scenario_files
 
 KINDS = ("supervisor_kill", "agent_kill", "blackhole", "garble")
 POLL_S = 0.1
+BUSY_WAIT_S = 10.0
 SETTLE_S = 2.0  # wall seconds of driving home recorded after the last delivery
 
 
@@ -62,6 +64,7 @@ class Fault:
     vehicle: str | None = None
     duration_s: float = 0.0
     drop: bool = False  # blackhole: reset the connection when the light returns
+    when_busy: bool = False  # wait (up to BUSY_WAIT_S) for queued and working vehicles
 
 
 @dataclass
@@ -87,28 +90,31 @@ class RunResult:
 def plan(
     rng: random.Random, vehicles: Sequence[str], proxied: str, expected: int, span_s: float
 ) -> list[Fault]:
-    """One of each kind, at random moments within the first `span_s` wall seconds."""
+    """One fault of each kind and, in half the runs, a second supervisor kill, at random
+    moments within the first `span_s` wall seconds. A supervisor kill comes after a random
+    number of deliveries, at a random moment, or at the first moment after one when a vehicle
+    works at a station while two others share a lane (falling back to the moment itself)."""
 
     def moment() -> float:
         return round(rng.uniform(0.1 * span_s, span_s), 2)
 
-    kill = (
-        Fault(
-            "supervisor_kill",
-            after_delivered=rng.randint(1, expected - 1),
-            duration_s=round(rng.uniform(0.2, 3.0), 2),
+    def down() -> float:
+        return round(rng.uniform(0.2, 3.0), 2)
+
+    def supervisor_kill() -> Fault:
+        trigger = rng.choice(("delivered", "moment", "busy"))
+        if trigger == "delivered":
+            return Fault(
+                "supervisor_kill", after_delivered=rng.randint(1, expected - 1), duration_s=down()
+            )
+        return Fault(
+            "supervisor_kill", at_s=moment(), duration_s=down(), when_busy=trigger == "busy"
         )
-        if rng.random() < 0.5
-        else Fault("supervisor_kill", at_s=moment(), duration_s=round(rng.uniform(0.2, 3.0), 2))
-    )
+
+    kills = [supervisor_kill() for _ in range(rng.choice((1, 2)))]
     return [
-        kill,
-        Fault(
-            "agent_kill",
-            at_s=moment(),
-            vehicle=rng.choice(list(vehicles)),
-            duration_s=round(rng.uniform(0.2, 3.0), 2),
-        ),
+        *kills,
+        Fault("agent_kill", at_s=moment(), vehicle=rng.choice(list(vehicles)), duration_s=down()),
         Fault(
             "blackhole",
             at_s=moment(),
@@ -175,11 +181,24 @@ class _Run:
     def _inject_due(self, delivered: int | None) -> None:
         for fault in list(self.pending):
             timed = fault.at_s is not None and self.elapsed() >= fault.at_s
+            busy = None
+            if timed and fault.when_busy and fault.at_s is not None:
+                busy = self._busy()
+                timed = busy or self.elapsed() >= fault.at_s + BUSY_WAIT_S
             counted = (
                 fault.after_delivered is not None and (delivered or 0) >= fault.after_delivered
             )
             if (timed or (counted and delivered is not None)) and self._inject(fault, delivered):
                 self.pending.remove(fault)
+                if busy is not None:
+                    self.injected[-1]["busy"] = busy
+
+    def _busy(self) -> bool:
+        """A vehicle loads or unloads at a station while two others hold one lane."""
+        vehicles = self._get("/vehicles") or []
+        working = any(v["phase"] in ("loading", "unloading") for v in vehicles)
+        lanes = Counter(lane for v in vehicles for lane in set(v["released"]))
+        return working and any(n >= 2 for n in lanes.values())
 
     def _inject(self, fault: Fault, delivered: int | None) -> bool:
         """Start the fault now; False if it cannot start yet (its process is down)."""
@@ -220,9 +239,19 @@ def _all_delivered(status: dict[str, Any]) -> bool:
 
 
 def run_once(
-    seed: int, scenario: str, speed: float, folder: Path, timeout_s: float, span_s: float
+    seed: int,
+    scenario: str,
+    speed: float,
+    folder: Path,
+    timeout_s: float,
+    span_s: float,
+    faults: Sequence[Fault] | None = None,
 ) -> RunResult:
-    """One run in `folder`: start, post the orders, inject, wait, stop, check."""
+    """One run in `folder`: start, post the orders, inject, wait, stop, check.
+
+    `faults` replaces the seeded plan (a blackhole or garble always hits the proxied vehicle,
+    which the seed chooses).
+    """
     rng = random.Random(seed)
     result = RunResult(seed, scenario, folder=str(folder))
     map_path, order_paths = scenario_files(scenario)
@@ -240,8 +269,9 @@ def run_once(
             stack.start_agent(AgentSpec(vehicle, dock, address))
         stack.wait_registered()
         result.expected = _post_orders(stack.url, order_paths)
-        faults = plan(rng, vehicles, proxied, result.expected, span_s)
-        run = _Run(stack, proxy, faults, timeout_s)
+        if faults is None:
+            faults = plan(rng, vehicles, proxied, result.expected, span_s)
+        run = _Run(stack, proxy, [_aimed(f, proxied) for f in faults], timeout_s)
         run.run()
         result.faults, result.problems = run.injected, run.problems
         result.problems += [f"not injected: {f.kind}" for f in run.pending]
@@ -257,6 +287,12 @@ def run_once(
     _check_crashes(result, stack)
     result.complete = not [p for p in result.problems if not p.startswith("not injected")]
     return result
+
+
+def _aimed(fault: Fault, proxied: str) -> Fault:
+    if fault.kind in ("blackhole", "garble"):
+        return replace(fault, vehicle=proxied)
+    return fault
 
 
 def _post_orders(url: str, order_paths: list[Path]) -> int:
