@@ -313,10 +313,11 @@ class Agent:
             self._sim_base = driver.vehicle.time
             self._wall_base = now
             target = driver.vehicle.time + self._scale * config.tick_s
+        computing = (time.time(), driver.vehicle.time)
         messages = driver.advance(target)
         finished = any(isinstance(m, Done | Fail) for m in messages)
         self._log(driver, messages)
-        self._record(messages, driver)
+        self._record(messages, driver, computing)
         link = self._link
         if link is None:
             return False
@@ -333,17 +334,32 @@ class Agent:
         await self._send(link, messages)
         return finished
 
-    def _record(self, messages: list[VehicleMessage], driver: VehicleDriver) -> None:
-        """Pose log and state file, before anything is sent. The physics' POSEs get the unix
-        time the clock reached each of them (the last one now), never earlier than the last
-        one logged: after a pause for the supervisor the physics catches up faster."""
+    def _record(
+        self,
+        messages: list[VehicleMessage],
+        driver: VehicleDriver,
+        computing: tuple[float, float] | None = None,
+    ) -> None:
+        """Pose log and state file, before anything is sent.
+
+        A POSE's `wall` is when the physics computed it: spread, by simulated time, over the
+        `advance` call that began at unix time `computing[0]` with the vehicle at simulated
+        time `computing[1]`. That is causal: after a pause for the supervisor's answer the
+        physics catches up in one burst, and its poses are stamped after the answer came.
+        `paced` is the wall time the pacing meant for them (the burst spread back over the
+        pause), for checkers that want the agents' own time frame.
+        """
         if self._pose_log is not None:
-            wall, latest = time.time(), driver.vehicle.time
+            now, latest = time.time(), driver.vehicle.time
+            began, began_t = computing if computing is not None else (now, latest)
+            span = latest - began_t
             for message in messages:
                 if isinstance(message, Pose):
-                    at = max(wall - (latest - message.t) / self._scale, self._logged_wall)
-                    self._pose_log.write(at, message)
-                    self._logged_wall = at
+                    share = (message.t - began_t) / span if span > 0 else 1.0
+                    wall = max(began + (now - began) * share, self._logged_wall)
+                    paced = now - (latest - message.t) / self._scale
+                    self._pose_log.write(wall, message, paced)
+                    self._logged_wall = wall
         if messages or time.monotonic() - self._saved_at >= self._config.state_every_s:
             self._save_state()
 

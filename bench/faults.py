@@ -81,6 +81,7 @@ class RunResult:
     drops: int = 0
     overlaps: int = 0
     min_gap_m: float | None = None
+    overlaps_paced: int = 0  # on the agents' pacing clock: informative, see pose_log_check
     duration_s: float = 0.0
     complete: bool = False
     problems: list[str] = field(default_factory=list)
@@ -351,6 +352,9 @@ def _check_poses(result: RunResult, logs: list[Path]) -> None:
     result.overlaps = len(report.overlaps)
     result.min_gap_m = None if report.min_gap_pair is None else round(report.min_gap_m, 4)
     result.lifts, result.drops = report.lifts, report.drops
+    result.overlaps_paced = len(
+        check_files([p for p in logs if p.exists()], clock="paced").overlaps
+    )
     for overlap in report.overlaps[:5]:
         result.problems.append(
             f"{overlap.pair[0]} and {overlap.pair[1]} overlap by {overlap.depth_m:.3f} m "
@@ -374,6 +378,7 @@ def summary(results: list[RunResult]) -> dict[str, Any]:
         "runs": len(results),
         "runs_complete": sum(r.complete for r in results),
         "total_overlaps": sum(r.overlaps for r in results),
+        "total_overlaps_paced": sum(r.overlaps_paced for r in results),
         "pallets_lost": sum(max(r.lost, 0) for r in results),
         "pallets_duplicated": sum(r.duplicated for r in results),
         "runs_in_order": sum(r.in_order for r in results),

@@ -1,15 +1,20 @@
 """An independent footprint check over the agents' own pose logs; no supervisor state is read.
 
-Each agent's `--pose-log` holds where its pymunk body was, stamped with unix wall time
-(`agents.pose_log`). The checker samples every vehicle at common wall times (every
-`period_s`), interpolating linearly between a vehicle's logged poses (heading along the
-shorter way round) and holding its last pose after its log ends; a vehicle counts only from
-its first logged pose on. A vehicle whose process is dead stands still, so the gap in its log
-is bridged by a pose that does not move (its restart begins where its state file says).
-Every pair of vehicles is tested with `warehouse.footprint` at every sample; touching within
-1 mm is no overlap. The minimum gap is `footprint_gap`'s (the separating distance when close,
-a lower bound on it when far apart). Lifts and drops are counted from the logged load.
-Run `python -m bench.pose_log_check LOG...`; prints JSON.
+Each agent's `--pose-log` holds where its pymunk body was, stamped with the unix wall time
+its physics computed it (`agents.pose_log`). The checker samples every vehicle at common wall
+times (every `period_s`, and at every logged pose of any vehicle, so a burst of physics after
+a pause is seen pose by pose), interpolating linearly between a vehicle's logged poses
+(heading along the shorter way round) and holding its last pose after its log ends; a
+vehicle counts only from its first logged pose on. A vehicle whose process is dead stands
+still, so the gap in its log is bridged by a pose that does not move (its restart begins
+where its state file says). Every pair of vehicles is tested with `warehouse.footprint` at
+every sample; touching within 1 mm is no overlap. The minimum gap is `footprint_gap`'s (the
+separating distance when close, a lower bound on it when far apart). Lifts and drops are
+counted from the logged load.
+
+`--clock paced` checks on the agents' pacing times instead: there a vehicle whose physics
+caught up after waiting for the supervisor moved during the wait, that is before the command
+that let it move was sent. Run `python -m bench.pose_log_check LOG...`; prints JSON.
 """
 
 from __future__ import annotations
@@ -86,8 +91,9 @@ class Report:
         }
 
 
-def read_track(path: Path) -> Track | None:
-    """A pose log as a Track; None if it holds no pose. A torn last line is skipped."""
+def read_track(path: Path, clock: str = "wall") -> Track | None:
+    """A pose log as a Track on `clock` ("wall" or "paced", see `agents.pose_log`); None if
+    it holds no pose. A torn last line is skipped."""
     rows: list[dict[str, object]] = []
     for line in path.read_text(encoding="utf-8").splitlines():
         try:
@@ -96,12 +102,14 @@ def read_track(path: Path) -> Track | None:
             continue
     if not rows:
         return None
-    rows.sort(key=lambda r: float(r["wall"]))  # type: ignore[arg-type]
+    for row in rows:
+        row["at"] = row.get(clock, row["wall"])
+    rows.sort(key=lambda r: float(r["at"]))  # type: ignore[arg-type]
     loads = [r["load"] for r in rows]
     lifts = sum(1 for a, b in itertools.pairwise(loads) if a is None and b is not None)
     drops = sum(1 for a, b in itertools.pairwise(loads) if a is not None and b is None)
-    column = {k: np.array([float(r[k]) for r in rows]) for k in ("wall", "x", "y", "theta")}  # type: ignore[arg-type]
-    return Track(column["wall"], column["x"], column["y"], np.unwrap(column["theta"]), lifts, drops)
+    column = {k: np.array([float(r[k]) for r in rows]) for k in ("at", "x", "y", "theta")}  # type: ignore[arg-type]
+    return Track(column["at"], column["x"], column["y"], np.unwrap(column["theta"]), lifts, drops)
 
 
 def check(tracks: Mapping[str, Track], period_s: float = PERIOD_S, agv: AgvSpec = AGV) -> Report:
@@ -114,7 +122,8 @@ def check(tracks: Mapping[str, Track], period_s: float = PERIOD_S, agv: AgvSpec 
         return report
     start = min(float(t.wall[0]) for t in tracks.values())
     end = max(float(t.wall[-1]) for t in tracks.values())
-    times = np.arange(start, end + period_s, period_s)
+    grid = np.arange(start, end + period_s, period_s)
+    times = np.union1d(grid, np.concatenate([t.wall for t in tracks.values()]))
     report.samples = len(times)
     sampled = {n: _sample(tracks[n], times) for n in names}
     near = 2 * agv.half_diagonal_m
@@ -160,11 +169,11 @@ def _sample(
     )
 
 
-def check_files(paths: Sequence[Path], period_s: float = PERIOD_S) -> Report:
+def check_files(paths: Sequence[Path], period_s: float = PERIOD_S, clock: str = "wall") -> Report:
     """Check the pose logs in `paths`; each vehicle is named by its file's stem."""
     tracks = {}
     for path in paths:
-        track = read_track(path)
+        track = read_track(path, clock)
         if track is not None:
             tracks[path.name.split(".")[0]] = track
     return check(tracks, period_s)
@@ -174,8 +183,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m bench.pose_log_check")
     parser.add_argument("logs", type=Path, nargs="+")
     parser.add_argument("--period", type=float, default=PERIOD_S, help="wall seconds")
+    parser.add_argument("--clock", choices=["wall", "paced"], default="wall")
     args = parser.parse_args(argv)
-    print(json.dumps(check_files(args.logs, args.period).as_json(), indent=2))
+    print(json.dumps(check_files(args.logs, args.period, args.clock).as_json(), indent=2))
 
 
 if __name__ == "__main__":

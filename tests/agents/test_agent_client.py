@@ -384,7 +384,7 @@ async def test_agent_pose_log_records_each_physics_pose_with_wall_and_sim_time(
     await _next(lines, Done, seq=2)
     await _stop(agent, task)
     records = [json.loads(line) for line in pose_log.read_text().splitlines()]
-    assert set(records[0]) == {"wall", "t", "x", "y", "theta", "load"}
+    assert set(records[0]) == {"wall", "paced", "t", "x", "y", "theta", "load"}
     assert (records[0]["x"], records[0]["y"], records[0]["load"]) == (1.0, 1.0, None)
     assert (records[-1]["x"], records[-1]["y"]) == pytest.approx((1.5, 6.5), abs=0.05)
     assert records[-1]["load"] == "A"
