@@ -138,7 +138,9 @@ class Service:
         self._tasks: list[asyncio.Task[None]] = []
         self._stored_state = ""
         self._recovery_ends = math.inf
+        self._restoring = True
         self._restore()
+        self._restoring = False
 
     # --- lifecycle -------------------------------------------------------------------------
     async def start(self) -> None:
@@ -452,7 +454,11 @@ class Service:
 
     def _commit(self, event: ev.Event, mission: str | None, outputs: list[cmd.Output]) -> None:
         """Store what the event changed before any command it caused goes out, so the store
-        always knows at least what the vehicles were told."""
+        always knows at least what the vehicles were told. Nothing is stored while the
+        service restores itself: until then the store keeps the state it is restored from
+        (feeding the stored orders to an empty core would store a fleet of none)."""
+        if self._restoring:
+            return
         now = self.core.now
         history: list[HistoryEntry] = []
         deliveries: list[Delivery] = []
