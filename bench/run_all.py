@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 QUICK = ("map_build", "planning", "physics", "table3", "permissiveness", "decision_latency")
-SLOW = ("sweep", "live_vs_sim", "supervisor_load")
+SLOW = ("sweep", "live_vs_sim", "supervisor_load", "faults")
 
 
 def main() -> None:
