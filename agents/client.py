@@ -271,7 +271,8 @@ class Agent:
     def _handle(self, event: object) -> None:
         match event:
             case GoTo() | Lift() | Drop() | Stop():
-                log.debug("received %s", event)
+                if self._driver is not None:
+                    log.debug("t=%.2f received %s", self._driver.vehicle.time, event)
                 self._commanded.set()
                 if self._driver is not None and self._link is not None:
                     self._link.send(self._driver.accept(event))

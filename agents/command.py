@@ -3,9 +3,10 @@
 Reads the floorplan (only its walls and stations: the agent needs no lane graph), then runs the
 `Agent` until SIGINT or SIGTERM, when it says BYE and exits 0. `--state FILE` keeps the
 vehicle's pose and load across a restart of the process (a restarted agent starts where the
-file says, not at its dock); `--pose-log FILE` appends every physics POSE as a JSON line.
-Exit 2 for a bad map, address or state file and for a supervisor that refuses the vehicle for
-good (wrong token or protocol version).
+file says, not at its dock); `--pose-log FILE` appends every physics POSE as a JSON line;
+`--verbose` logs every command received and every DONE or FAIL. Exit 2 for a bad map,
+address or state file and for a supervisor that refuses the vehicle for good (wrong token or
+protocol version).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from warehouse.mif import read_floorplan
 
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(
-        level=logging.INFO,
+        level=logging.DEBUG if args.verbose else logging.INFO,
         format=f"loadmaster agent {args.id}: %(message)s",
         stream=sys.stderr,
     )

@@ -86,7 +86,7 @@ class Stack:
         argv = [
             *("agent", "--id", spec.vehicle, "--supervisor", spec.supervisor),
             *("--map", str(self.map_path), "--dock", spec.dock),
-            *("--state", f"{stem}.state", "--pose-log", f"{stem}.poses.jsonl"),
+            *("--state", f"{stem}.state", "--pose-log", f"{stem}.poses.jsonl", "--verbose"),
         ]
         self._start(spec.vehicle, argv)
 

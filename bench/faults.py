@@ -6,7 +6,8 @@ posts the scenario's orders and injects seeded random faults while the fleet wor
 
 - `supervisor_kill`: SIGKILL the supervisor (after a random number of deliveries, at a
   random moment, or when vehicles queue on a lane while one works at a station) and start
-  it again on the same `--db` after its `duration_s`;
+  it again on the same `--db` after its `duration_s`; a third of them kill the restarted
+  supervisor again `again_s` later, while its vehicles are still coming back;
 - `agent_kill`: SIGKILL one agent and start it again with its `--state` after `duration_s`;
 - `blackhole`: the proxied vehicle's link goes dark (no FIN, no RST) for `duration_s`, then
   resumes or is reset;
@@ -65,6 +66,7 @@ class Fault:
     duration_s: float = 0.0
     drop: bool = False  # blackhole: reset the connection when the light returns
     when_busy: bool = False  # wait (up to BUSY_WAIT_S) for queued and working vehicles
+    again_s: float | None = None  # kill the restarted supervisor again this soon after
 
 
 @dataclass
@@ -104,12 +106,16 @@ def plan(
 
     def supervisor_kill() -> Fault:
         trigger = rng.choice(("delivered", "moment", "busy"))
+        again = round(rng.uniform(0.2, 3.0), 2) if rng.random() < 1 / 3 else None
         if trigger == "delivered":
-            return Fault(
-                "supervisor_kill", after_delivered=rng.randint(1, expected - 1), duration_s=down()
-            )
+            count = rng.randint(1, expected - 1)
+            return Fault("supervisor_kill", after_delivered=count, duration_s=down(), again_s=again)
         return Fault(
-            "supervisor_kill", at_s=moment(), duration_s=down(), when_busy=trigger == "busy"
+            "supervisor_kill",
+            at_s=moment(),
+            duration_s=down(),
+            when_busy=trigger == "busy",
+            again_s=again,
         )
 
     kills = [supervisor_kill() for _ in range(rng.choice((1, 2)))]
@@ -209,7 +215,7 @@ class _Run:
             if not self.stack.alive(target):
                 return False
             self.stack.kill(target)
-            self._after(fault.duration_s, lambda: self.stack.restart(target))
+            self._after(fault.duration_s, lambda: self._restart(target, fault))
         elif fault.kind == "blackhole":
             self.proxy.go_dark()
             self._after(fault.duration_s, lambda: self.proxy.go_light(fault.drop))
@@ -218,10 +224,22 @@ class _Run:
             self._after(fault.duration_s, lambda: self.proxy.garble(0.0, 0.0))
         record = {"kind": fault.kind, "at_s": round(self.elapsed(), 2), "delivered": delivered}
         record |= {"target": target, "duration_s": fault.duration_s}
+        if fault.again_s is not None:
+            record["again_s"] = fault.again_s
         if fault.kind == "blackhole":
             record["then"] = "drop" if fault.drop else "resume"
         self.injected.append(record)
         return True
+
+    def _restart(self, target: str, fault: Fault) -> None:
+        self.stack.restart(target)
+        if fault.again_s is not None:  # killed again while the vehicles come back
+            again = replace(fault, again_s=None, at_s=None, after_delivered=None)
+            self._after(fault.again_s, lambda: self._inject_now(again))
+
+    def _inject_now(self, fault: Fault) -> None:
+        if not self._inject(fault, None):
+            self.pending.append(replace(fault, at_s=0.0))
 
     def _after(self, seconds: float, action: Callable[[], None]) -> None:
         self.later.append((self.elapsed() + seconds, action))

@@ -79,6 +79,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--token")
     p.add_argument("--state", type=Path, help="keep pose and load here across restarts")
     p.add_argument("--pose-log", type=Path, help="append every physics POSE (JSON lines)")
+    p.add_argument("--verbose", action="store_true", help="log every command and report")
 
     p = sub.add_parser("demo", help="supervisor + four agents + the S1 orders, on loopback")
     p.add_argument("--scenario", choices=["s1", "s2", "s3"], default="s1")
