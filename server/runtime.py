@@ -393,6 +393,11 @@ class Service:
             self._apply(self.releases.done(vehicle, item))
 
     def _apply(self, outcome: Outcome) -> None:
+        """Send the outcome's legs, then report its marks: a mark may get the vehicle its next
+        grant at once, whose legs must follow the rest of the lane it is on, never precede it
+        (a vehicle sent onto its next lane and then back to its old stop point turns round)."""
+        for vehicle, leg in outcome.releases:
+            self._queue(vehicle, leg)
         for vehicle, (kind, node) in outcome.marks:
             now = self.now()
             if kind == "cleared":
@@ -401,8 +406,6 @@ class Service:
                 self.feed(ev.InFront(now, vehicle, node))
             elif kind == "arrived":
                 self.feed(ev.Arrived(now, vehicle, node))
-        for vehicle, leg in outcome.releases:
-            self._queue(vehicle, leg)
 
     def failed(self, vehicle: str, seq: int, reason: str) -> None:
         self.heard(vehicle)

@@ -60,3 +60,57 @@ def test_a_supervisor_killed_again_while_it_waits_for_the_fleet_still_knows_the_
     assert third.core.vehicles["agv-1"].carrying == "B"
     assert third.core.recovering == {"agv-1"}
     third.store.close()
+
+
+def _drive_past_an_approach_point(service: Service, link: _Link) -> tuple[float, float]:
+    """Play agv-1 from its dock until it is sent the leg whose DONE says it is in front of a
+    node; instead of finishing it, stop 2 cm short of the stop point and return that pose."""
+    x, y = service.warehouse.nodes["Dock-1"].position
+    t, played = 0.0, 0
+    while played < len(link.commands):
+        seq, command = link.commands[played]
+        played += 1
+        leg = service.links["agv-1"].by_seq.get(seq)
+        track = service.releases.tracks.get("agv-1")
+        marks = getattr(leg, "marks", [])
+        if any(kind == "in_front" for kind, _ in marks) and track is not None:
+            geometry = track.geometry
+            if geometry.stop_s - geometry.approach_s > 0.1:
+                return geometry.point_at(geometry.stop_s - 0.02)
+        if isinstance(command, GoTo):
+            x, y = command.waypoints[-1]
+        load = None
+        if isinstance(command, Lift):
+            mission = service.core.vehicles["agv-1"].mission
+            load = mission.pallet if mission is not None else None
+        t += 0.1
+        service.pose("agv-1", Pose(t, x, y, 0.0, None, load))
+        service.done("agv-1", seq)
+    raise AssertionError("agv-1 was never sent onto a lane with room past its approach point")
+
+
+def test_a_resumed_vehicle_finishes_its_lane_before_it_is_sent_onto_the_next(
+    db_path: Path, make_service: Callable[..., Service], order_xml: bytes
+) -> None:
+    first = make_service(db_path)
+    first.add_order(order_xml, "xml", "test")
+    link = _Link()
+    first.admit(Hello("agv-1"))
+    first.connected("agv-1", link)
+    x, y = first.warehouse.nodes["Dock-1"].position
+    first.pose("agv-1", Pose(0.0, x, y, 0.0, None, None))
+    sx, sy = _drive_past_an_approach_point(first, link)
+    first.store.close()  # killed before the vehicle's report that it is in front of the node
+
+    second = make_service(db_path)
+    again = _Link()
+    second.admit(Hello("agv-1"))
+    second.connected("agv-1", again)
+    second.pose("agv-1", Pose(0.0, sx, sy, 0.0, None, None))
+    gotos = [c for _, c in again.commands if isinstance(c, GoTo)]
+    assert len(gotos) >= 2  # the 2 cm left of its lane, then the next lane it is granted
+    ex, ey = gotos[0].waypoints[-1]
+    assert ((ex - sx) ** 2 + (ey - sy) ** 2) ** 0.5 < 0.05
+    later = [p for goto in gotos[1:] for p in goto.waypoints]
+    assert all(((px - sx) ** 2 + (py - sy) ** 2) ** 0.5 > 0.05 for px, py in later)
+    second.store.close()
