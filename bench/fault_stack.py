@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import re
-import signal
 import socket
 import subprocess
 import sys
@@ -58,6 +57,7 @@ class Stack:
         self._processes: dict[str, subprocess.Popen[bytes]] = {}
         self._agents: dict[str, AgentSpec] = {}
         self.starts: dict[str, int] = {}
+        self._killed: set[str] = set()  # killed by the run, to be restarted by it
 
     # --- the supervisor --------------------------------------------------------------------
     def start_service(self) -> None:
@@ -115,18 +115,26 @@ class Stack:
     def kill(self, name: str) -> None:
         """SIGKILL, as in a crash: no goodbye, nothing saved."""
         process = self._processes[name]
+        self._killed.add(name)
         process.kill()
         process.wait()
 
     def alive(self, name: str) -> bool:
         return self._processes[name].poll() is None
 
+    def exited(self) -> list[tuple[str, int]]:
+        """The processes that exited although the run did not kill them, with their status
+        (another program on the machine may stop them too: a fault like any other)."""
+        return [
+            (name, code)
+            for name, process in self._processes.items()
+            if (code := process.poll()) is not None and name not in self._killed
+        ]
+
     def check(self) -> None:
         """StackFailed if a process that should run has exited by itself."""
-        for name, process in self._processes.items():
-            code = process.poll()
-            if code is not None and code != -signal.SIGKILL:
-                raise StackFailed(f"{name} exited with status {code}:\n{self.tail(name)}")
+        for name, code in self.exited():
+            raise StackFailed(f"{name} exited with status {code}:\n{self.tail(name)}")
 
     def stop(self) -> None:
         """SIGTERM every process (agents first, so they save their state), then SIGKILL."""
@@ -161,6 +169,7 @@ class Stack:
                 start_new_session=True,
             )
         self.starts[name] = self.starts.get(name, 0) + 1
+        self._killed.discard(name)
         return path
 
 

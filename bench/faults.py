@@ -13,6 +13,9 @@ posts the scenario's orders and injects seeded random faults while the fleet wor
   resumes or is reset;
 - `garble`: the proxy duplicates and reorders lines both ways for `duration_s`.
 
+A process that exits without being killed by the run (another program may stop it) is
+recorded as `external_exit` and started again, as after a crash.
+
 A run ends when every pallet is delivered (and the faults are over) or at the timeout. It
 passes when every pallet was delivered exactly once (the supervisor's orders and its
 database, and the agents' own logs: as many lifts and drops as pallets), each truck was
@@ -52,6 +55,7 @@ from warehousim.runner import scenario_files
 KINDS = ("supervisor_kill", "agent_kill", "blackhole", "garble")
 POLL_S = 0.1
 BUSY_WAIT_S = 10.0
+MAX_EXTERNAL_EXITS = 3  # per process: more and it is crashing, not being stopped
 SETTLE_S = 2.0  # wall seconds of driving home recorded after the last delivery
 
 
@@ -158,7 +162,7 @@ class _Run:
         finished_at: float | None = None
         try:
             while True:
-                self.stack.check()
+                self._restart_exited()
                 current = self._get("/status")
                 if current is not None:
                     self.status = current
@@ -176,6 +180,21 @@ class _Run:
             self.orders = orders if isinstance(orders, list) else []
         finally:
             self._client.close()
+
+    def _restart_exited(self) -> None:
+        """A process stopped from outside the run is recorded and started again, as after a
+        crash; one that keeps exiting ends the run."""
+        for name, status in self.stack.exited():
+            self.injected.append(
+                {"kind": "external_exit", "at_s": round(self.elapsed(), 2), "target": name}
+                | {"status": status}
+            )
+            exits = sum(1 for f in self.injected if f.get("target") == name and "status" in f)
+            if exits > MAX_EXTERNAL_EXITS:
+                raise StackFailed(
+                    f"{name} keeps exiting (status {status}):\n{self.stack.tail(name)}"
+                )
+            self.stack.restart(name)
 
     def _get(self, path: str) -> Any:
         if not self.stack.alive("serve"):
@@ -281,6 +300,7 @@ def run_once(
     proxy = FaultProxy((HOST, stack.tcp_port), random.Random(rng.random()))
     proxy.start()
     started = time.monotonic()
+    run: _Run | None = None
     try:
         stack.start_service()
         for vehicle, dock in zip(vehicles, docks, strict=True):
@@ -292,12 +312,12 @@ def run_once(
             faults = plan(rng, vehicles, proxied, result.expected, span_s)
         run = _Run(stack, proxy, [_aimed(f, proxied) for f in faults], timeout_s)
         run.run()
-        result.faults, result.problems = run.injected, run.problems
-        result.problems += [f"not injected: {f.kind}" for f in run.pending]
+        result.problems = run.problems + [f"not injected: {f.kind}" for f in run.pending]
         _check_orders(result, run.orders)
     except StackFailed as failed:
         result.problems.append(str(failed))
     finally:
+        result.faults = run.injected if run is not None else []
         stack.stop()
         proxy.stop()
         result.duration_s = round(time.monotonic() - started, 2)
@@ -402,6 +422,9 @@ def summary(results: list[RunResult]) -> dict[str, Any]:
         "runs_in_order": sum(r.in_order for r in results),
         "min_gap_m": min(gaps) if gaps else None,
         "faults_injected": dict(Counter(f["kind"] for r in results for f in r.faults)),
+        "runs_with_external_exits": sum(
+            any(f["kind"] == "external_exit" for f in r.faults) for r in results
+        ),
     }
 
 
