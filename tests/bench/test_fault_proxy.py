@@ -21,6 +21,8 @@ def link() -> Iterator[tuple[FaultProxy, socket.socket, socket.socket]]:
     listener.settimeout(5)
     supervisor, _ = listener.accept()
     supervisor.settimeout(5)
+    vehicle.sendall(b"HELLO agv-1 1\n")  # a round trip: the proxy holds both ends now
+    assert _read_lines(supervisor, 1) == [b"HELLO agv-1 1"]
     yield proxy, vehicle, supervisor
     for each in (vehicle, supervisor, listener):
         each.close()
@@ -41,8 +43,8 @@ def test_proxy_forwards_lines_both_ways(
     link: tuple[FaultProxy, socket.socket, socket.socket],
 ) -> None:
     _, vehicle, supervisor = link
-    vehicle.sendall(b"HELLO agv-1 1\nPOSE 0 1 1 0\n")
-    assert _read_lines(supervisor, 2) == [b"HELLO agv-1 1", b"POSE 0 1 1 0"]
+    vehicle.sendall(b"POSE 0 1 1 0\nPOSE 1 1 1 0\n")
+    assert _read_lines(supervisor, 2) == [b"POSE 0 1 1 0", b"POSE 1 1 1 0"]
     supervisor.sendall(b"WELCOME agv-1 1\n")
     assert _read_lines(vehicle, 1) == [b"WELCOME agv-1 1"]
 
@@ -52,7 +54,7 @@ def test_dark_proxy_holds_bytes_and_closes_until_the_light_returns(
 ) -> None:
     proxy, vehicle, supervisor = link
     proxy.go_dark()
-    vehicle.sendall(b"HELLO agv-1 1\n")
+    vehicle.sendall(b"POSE 0 1 1 0\n")
     supervisor.settimeout(0.2)
     with pytest.raises(TimeoutError):
         supervisor.recv(4096)
@@ -61,7 +63,7 @@ def test_dark_proxy_holds_bytes_and_closes_until_the_light_returns(
         supervisor.recv(4096)
     supervisor.settimeout(5)
     proxy.go_light()
-    assert _read_lines(supervisor, 2) == [b"HELLO agv-1 1"]  # then EOF
+    assert _read_lines(supervisor, 2) == [b"POSE 0 1 1 0"]  # then EOF
 
 
 def test_dark_proxy_that_drops_resets_the_connection(
@@ -69,14 +71,14 @@ def test_dark_proxy_that_drops_resets_the_connection(
 ) -> None:
     proxy, vehicle, supervisor = link
     proxy.go_dark()
-    vehicle.sendall(b"HELLO agv-1 1\n")
+    vehicle.sendall(b"POSE 0 1 1 0\n")
     proxy.go_light(drop=True)
     with pytest.raises(ConnectionResetError):
-        while supervisor.recv(4096):  # the held HELLO is discarded, never delivered
+        while supervisor.recv(4096):  # the held POSE is discarded, never delivered
             pytest.fail("a byte came through a dropped connection")
 
 
-def test_garbled_lines_come_twice_or_swapped_but_the_first_line_never(
+def test_garbled_lines_come_twice_or_swapped_and_none_is_lost(
     link: tuple[FaultProxy, socket.socket, socket.socket],
 ) -> None:
     proxy, vehicle, supervisor = link
@@ -86,7 +88,6 @@ def test_garbled_lines_come_twice_or_swapped_but_the_first_line_never(
     received = _read_lines(supervisor, 200)
     while len(set(received)) < len(sent):
         received += _read_lines(supervisor, 1)
-    assert received[0] == sent[0]
     assert set(received) == set(sent)
     assert len(received) > len(sent)  # some came twice
     assert received != sorted(received, key=sent.index)  # some were swapped
