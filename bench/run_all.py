@@ -19,7 +19,7 @@ QUICK = (
     "decision_latency",
     "lanes",
 )
-SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood", "fuzz", "vda_load")
+SLOW = ("sweep", "live_vs_sim", "supervisor_load", "flood", "fuzz", "vda_load", "faults")
 
 
 def main() -> None:

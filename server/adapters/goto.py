@@ -294,6 +294,11 @@ class GoToLinks:
             self._apply(self.releases.done(vehicle, item))
 
     def _apply(self, outcome: Outcome) -> None:
+        """Send the outcome's legs, then report its marks: a mark may get the vehicle its next
+        grant at once, whose legs must follow the rest of the lane it is on, never precede it
+        (a vehicle sent onto its next lane and then back to its old stop point turns round)."""
+        for vehicle, leg in outcome.releases:
+            self._queue(vehicle, leg)
         service = self._service
         for vehicle, (kind, node) in outcome.marks:
             now = service.now()
@@ -303,8 +308,6 @@ class GoToLinks:
                 service.feed(ev.InFront(now, vehicle, node))
             elif kind == "arrived":
                 service.feed(ev.Arrived(now, vehicle, node))
-        for vehicle, leg in outcome.releases:
-            self._queue(vehicle, leg)
 
     def _queue(self, vehicle: str, item: Item) -> None:
         state = self.states.setdefault(vehicle, LinkState())
