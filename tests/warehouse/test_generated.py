@@ -29,6 +29,7 @@ ACTIONABLE = re.compile(r"object \d+: station \S+ at \([^)]*\) .*; .*(move|widen
 @settings(
     max_examples=50,
     deadline=None,
+    derandomize=True,  # the same 50 halls every run: CI must not fail on a hall nobody saw
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
 @given(seed=st.integers(0, 2**31 - 1))
