@@ -32,6 +32,7 @@ from warehouse.agv import AGV, AgvSpec
 from warehouse.clearance import lane_direction
 from warehouse.mapfile import MapBundle
 from warehouse.model import Node, NodeKind, Point, Warehouse
+from warehouse.oneway import one_way_share
 
 QUAD_SEGS = 2
 FAR_M = 15.0
@@ -61,6 +62,7 @@ def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
             leg: round(ratio, 4) for leg, ratio in mission_leg_detours(warehouse, free, agv).items()
         },
         "sharp_turn_share": round(sharp_turn_share(warehouse), 4),
+        "one_way_share": round(one_way_share(warehouse), 4),
         "min_lane_separation_m": round(min_lane_separation(warehouse), 3),
         "build_s": round(bundle.build_s, 4),
     }
@@ -72,9 +74,11 @@ def _mean(pairs: list[tuple[float, float]], min_geodesic_m: float) -> float:
 
 
 def all_reachable(warehouse: Warehouse) -> bool:
+    """Every station can be driven to from every dock and back (one-way lanes count)."""
     stations = [node.id for node in warehouse.nodes.values() if node.is_station]
+    graph = warehouse.drive_graph
     return all(
-        nx.has_path(warehouse.graph, dock.id, station)
+        nx.has_path(graph, dock.id, station) and nx.has_path(graph, station, dock.id)
         for dock in warehouse.docks
         for station in stations
     )
@@ -114,7 +118,7 @@ def mission_leg_detours(
 ) -> dict[str, float]:
     """Mean lane-graph distance / free-space geodesic over every pair of each leg kind."""
     stations, geodesic = _station_geodesics(warehouse, free, agv)
-    lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.graph))
+    lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.drive_graph))
     index = {node.id: i for i, node in enumerate(stations)}
     result = {}
     for leg, (start, end) in MISSION_LEGS.items():
@@ -135,9 +139,9 @@ def sharp_turn_share(warehouse: Warehouse) -> float:
     for start, end in MISSION_LEGS.values():
         for a in warehouse.stations(start):
             for b in warehouse.stations(end):
-                if not nx.has_path(warehouse.graph, a.id, b.id):
+                if not nx.has_path(warehouse.drive_graph, a.id, b.id):
                     continue
-                path = nx.shortest_path(warehouse.graph, a.id, b.id, weight="weight")
+                path = nx.shortest_path(warehouse.drive_graph, a.id, b.id, weight="weight")
                 for before, node, after in zip(path, path[1:], path[2:], strict=False):
                     arriving = warehouse.lane_between(before, node).path_from(node)
                     leaving = warehouse.lane_between(node, after).path_from(node)
@@ -180,7 +184,7 @@ def path_ratios(
     if sum(1 for n in warehouse.nodes.values() if n.is_station) < 2:
         return []
     stations, geodesic = _station_geodesics(warehouse, free, agv)
-    lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.graph))
+    lengths = dict(nx.all_pairs_dijkstra_path_length(warehouse.drive_graph))
     pairs = []
     for i, j in itertools.combinations(range(len(stations)), 2):
         straight = geodesic[i].get(j)
