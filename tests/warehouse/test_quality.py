@@ -67,12 +67,20 @@ def test_far_pairs_figure_leaves_out_neighbouring_stations() -> None:
 
 
 def test_report_measures_the_mission_legs_vehicles_drive() -> None:
-    report = quality_report(load_map(MAPS / "vmac2011.mif"))
+    report = quality_report(load_map(MAPS / "vmac2011.mif", LaneLayout.TWO_WAY))
     legs = report["mission_leg_detour"]
     assert set(legs) == {"dock_to_loading", "loading_to_truck", "truck_to_loading", "truck_to_dock"}
     assert all(1.0 <= ratio < 2.0 for ratio in legs.values())
     assert legs["loading_to_truck"] == legs["truck_to_loading"]  # lanes are driven both ways
     assert 0.0 < report["sharp_turn_share"] < 1.0  # every bay is a right-angle turn
+    assert report["one_way_share"] == 0.0
+
+
+def test_one_way_lanes_make_the_two_directions_of_a_leg_differ() -> None:
+    report = quality_report(load_map(MAPS / "vmac2011.mif"))
+    legs = report["mission_leg_detour"]
+    assert legs["loading_to_truck"] != legs["truck_to_loading"]
+    assert report["one_way_share"] > 0.0 and report["all_stations_reachable_from_every_dock"]
 
 
 @pytest.mark.parametrize("name", ["vmac2011", "narrow", "large"])
