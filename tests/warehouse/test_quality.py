@@ -12,6 +12,7 @@ from warehouse.floorplan import Floorplan, StationMark
 from warehouse.lanegraph import build_warehouse
 from warehouse.mapfile import MapBundle, load_map
 from warehouse.model import NodeKind
+from warehouse.oneway import LaneLayout
 from warehouse.quality import normalised_mean_shortest_path, quality_report
 
 MAPS = Path(__file__).resolve().parents[2] / "maps"
