@@ -10,6 +10,7 @@ from shapely.geometry import LineString, box
 from warehouse.agv import AGV
 from warehouse.lanegraph import MARGIN_M
 from warehouse.mapfile import load_map
+from warehouse.oneway import LaneLayout
 from warehouse.quality import quality_report
 from warehouse.roadmap import pull_taut
 
@@ -34,7 +35,8 @@ def test_road_round_an_obstacle_keeps_its_side_and_hugs_the_corner() -> None:
 
 
 def test_vmac2011_far_trips_run_within_a_quarter_of_the_free_space_path() -> None:
-    report = quality_report(load_map(MAPS / "vmac2011.mif"))
+    # the roads as pulled taut, every lane both ways (one-way lanes add detours on purpose)
+    report = quality_report(load_map(MAPS / "vmac2011.mif", LaneLayout.TWO_WAY))
     assert report["normalised_mean_shortest_path_far"] < 1.25
 
 
