@@ -15,8 +15,8 @@ from pathlib import Path
 
 from warehouse.errors import InputError
 from warehousim import table
-from warehousim.lifelong_run import is_clean_lifelong, run_lifelong
-from warehousim.runner import is_clean, run_simulation, scenario_files
+from warehousim.lifelong_run import run_lifelong
+from warehousim.runner import is_clean, is_safe, run_simulation, scenario_files
 
 
 def run(args: argparse.Namespace) -> int:
@@ -95,4 +95,4 @@ def _run_lifelong(args: argparse.Namespace) -> int:
         )
         if result["deadlock_detail"]:
             print(f"deadlock: {result['deadlock_detail']}")
-    return 0 if is_clean_lifelong(result) else 1
+    return 0 if is_safe(result) else 1

@@ -126,12 +126,3 @@ def run_lifelong(
     if writer:
         writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
     return result
-
-
-def is_clean_lifelong(result: dict[str, Any]) -> bool:
-    """No collision, deadlock or loading-order violation (open orders at the horizon are fine)."""
-    return (
-        not result["deadlock"]
-        and not result["safety_violations"]
-        and result["order_violations"] == 0
-    )

@@ -161,11 +161,16 @@ def run_scenario(name: str, **kwargs: Any) -> dict[str, Any]:
 
 def is_clean(result: dict[str, Any]) -> bool:
     """Every pallet delivered, in order, without a collision, deadlock or other violation."""
+    return is_safe(result) and result["pallets_delivered"] == result["pallets_ordered"]
+
+
+def is_safe(result: dict[str, Any]) -> bool:
+    """No collision, deadlock or loading-order violation (a lifelong run may end with orders
+    still open at its horizon)."""
     return (
         not result["deadlock"]
         and not result["safety_violations"]
         and result["order_violations"] == 0
-        and result["pallets_delivered"] == result["pallets_ordered"]
     )
 
 
