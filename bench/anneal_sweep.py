@@ -31,16 +31,17 @@ from pathlib import Path
 from typing import Any
 
 from server.core.planning.annealing import PAPER_PARAMETERS
+from warehouse.assets import REFERENCE_MAP, maps_dir
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.orders.missions import plan_missions
 from warehouse.orders.model import Stop
 from warehouse.orders.model import TruckOrder as OrderFile
-from warehousim.engine import Engine, SimConfig, TruckOrder
-from warehousim.runner import REFERENCE_MAP, REPO_ROOT, SCENARIOS, load_truck_orders, scenario_files
+from warehousim.engine import Engine, SimConfig, SimOrder
+from warehousim.runner import SCENARIOS, load_truck_orders, scenario_files
 
-MAPS = {"vmac2011": REFERENCE_MAP, "narrow": REPO_ROOT / "maps" / "narrow.mif"}
-LARGE = REPO_ROOT / "maps" / "large.mif"
+MAPS = {"vmac2011": REFERENCE_MAP, "narrow": maps_dir() / "narrow.mif"}
+LARGE = maps_dir() / "large.mif"
 RANDOM_ORDER_SETS = 6
 LARGE_ORDER_SETS = 2
 
@@ -99,7 +100,7 @@ def _warehouse(path: Path) -> Warehouse:
     return load_map(path).warehouse
 
 
-def truck_orders(instance: Instance) -> list[TruckOrder]:
+def truck_orders(instance: Instance) -> list[SimOrder]:
     warehouse = _warehouse(instance.map_path)
     if instance.scenario is not None:
         return load_truck_orders(scenario_files(instance.scenario)[1], warehouse)
@@ -116,7 +117,7 @@ def truck_orders(instance: Instance) -> list[TruckOrder]:
         stops = [_stop(rng, pallets, c) for c in counts if c]
         order = OrderFile(id=f"{truck}-{instance.order_seed}", truck=truck, stops=stops)
         groups = plan_missions(order, order.id or truck, warehouse)
-        orders.append(TruckOrder(order.id or truck, tuple(tuple(g) for g in groups)))
+        orders.append(SimOrder(order.id or truck, tuple(tuple(g) for g in groups)))
     return orders
 
 

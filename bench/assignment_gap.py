@@ -25,9 +25,10 @@ from server.core.planning.annealing import PAPER_PARAMETERS
 from server.core.planning.milp import objective, optimum
 from server.core.planning.munkres import optimal_pairs
 from server.core.planning.problem import CostTable, Planner
+from warehouse.assets import REFERENCE_MAP, maps_dir
 from warehouse.mapfile import load_map
-from warehousim.engine import Engine, SimConfig, TruckOrder
-from warehousim.runner import REFERENCE_MAP, REPO_ROOT, SCENARIOS, load_truck_orders, scenario_files
+from warehousim.engine import Engine, SimConfig, SimOrder
+from warehousim.runner import SCENARIOS, load_truck_orders, scenario_files
 
 GRID_CASES = ((4, 12), (8, 24))
 WEIGHTS = (0.3, 1.0)  # our default, the paper's
@@ -48,7 +49,7 @@ class _Recorder:
         return self.inner.assign(problem)
 
 
-def recorded_problems(map_path: Path, orders: list[TruckOrder]) -> list[AssignmentProblem]:
+def recorded_problems(map_path: Path, orders: list[SimOrder]) -> list[AssignmentProblem]:
     """Every assignment question of a default run on `map_path`, all docks in use."""
     warehouse = load_map(map_path).warehouse
     docks = [d.id for d in warehouse.docks]
@@ -62,7 +63,7 @@ def recorded_problems(map_path: Path, orders: list[TruckOrder]) -> list[Assignme
 def paper_scenario_problems() -> list[AssignmentProblem]:
     """The questions of S1-S3 on maps/vmac2011 and maps/narrow."""
     out: list[AssignmentProblem] = []
-    for map_path in (REFERENCE_MAP, REPO_ROOT / "maps" / "narrow.mif"):
+    for map_path in (REFERENCE_MAP, maps_dir() / "narrow.mif"):
         warehouse = load_map(map_path).warehouse
         for scenario in SCENARIOS:
             orders = load_truck_orders(scenario_files(scenario)[1], warehouse)

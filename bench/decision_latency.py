@@ -31,8 +31,7 @@ from warehouse.model import Warehouse
 from warehouse.orders.missions import plan_missions
 from warehouse.orders.model import Stop, TruckOrder
 from warehouse.synthetic import GridSpec, grid_warehouse
-from warehousim.engine import Engine, SimConfig
-from warehousim.engine import TruckOrder as SimOrder
+from warehousim.engine import Engine, SimConfig, SimOrder
 
 FLEETS = (4, 16, 64, 100)
 LARGE_MAP = Path(__file__).resolve().parent.parent / "maps" / "large.mif"

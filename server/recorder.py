@@ -62,7 +62,7 @@ class Recorder:
 
 
 @dataclass
-class RunLog:
+class RunLogWriter:
     """The --log file: core events and outputs, poses and safety findings, one JSON a line."""
 
     stream: TextIO

@@ -42,7 +42,7 @@ FOLLOW_STEP_M = 0.2
 
 
 @dataclass
-class Track:
+class LaneTrack:
     geometry: LaneGeometry
     released_s: float
     open_leg: Leg | None = None  # the last leg sent and not yet DONE
@@ -86,7 +86,7 @@ class Releases:
     def __init__(self, warehouse: Warehouse, agv: AgvSpec) -> None:
         self.warehouse = warehouse
         self.agv = agv
-        self.tracks: dict[str, Track] = {}
+        self.tracks: dict[str, LaneTrack] = {}
         self.previous: dict[str, str] = {}  # vehicle -> lane its tail is still on
         self.occupants: dict[str, list[str]] = {}  # lane -> vehicles on it, front first
         self.seen: dict[tuple[str, str], Point] = {}  # (vehicle, lane) -> latest POSE there
@@ -120,7 +120,7 @@ class Releases:
             self.previous[vehicle] = old.geometry.lane
         vehicles.append(vehicle)
         self.seen.pop((vehicle, proceed.lane), None)
-        self.tracks[vehicle] = Track(
+        self.tracks[vehicle] = LaneTrack(
             geometry,
             legs[-1].end_s if legs else 0.0,
             legs[-1] if legs else None,
@@ -163,11 +163,11 @@ class Releases:
         start = geometry.along(pose)
         if geometry.path.length - start <= ON_LANE_M:
             outcome = Outcome()
-            self.tracks[vehicle] = Track(geometry, start)
+            self.tracks[vehicle] = LaneTrack(geometry, start)
             self._reached(vehicle, [("arrived", station)], outcome)
             return outcome
         leg = enter_leg(geometry, start)
-        self.tracks[vehicle] = Track(geometry, leg.end_s, leg, True)
+        self.tracks[vehicle] = LaneTrack(geometry, leg.end_s, leg, True)
         self.seen[(vehicle, lane)] = pose
         return Outcome(releases=[(vehicle, leg)])
 
@@ -197,7 +197,7 @@ class Releases:
         if legs and entry:
             legs[0].waypoints = (*entry, *legs[0].waypoints)
             entry = ()
-        self.tracks[vehicle] = Track(
+        self.tracks[vehicle] = LaneTrack(
             geometry,
             legs[-1].end_s if legs else start,
             legs[-1] if legs else None,
@@ -253,7 +253,7 @@ class Releases:
         """A vehicle found standing at the stop point in front of `toward` (after a restart)."""
         geometry = self.geometry(lane, self.warehouse.lanes[lane].other_end(toward))
         self.occupants.setdefault(lane, []).append(vehicle)
-        self.tracks[vehicle] = Track(geometry, geometry.stop_s, None, True)
+        self.tracks[vehicle] = LaneTrack(geometry, geometry.stop_s, None, True)
 
     def forget(self, vehicle: str) -> None:
         """The vehicle stands in a station (or its dock): it occupies no lane."""
@@ -340,7 +340,7 @@ class Releases:
                     )
                 self._advance(follower, track, outcome)
 
-    def _advance(self, vehicle: str, track: Track, outcome: Outcome, step: float = 0.0) -> None:
+    def _advance(self, vehicle: str, track: LaneTrack, outcome: Outcome, step: float = 0.0) -> None:
         """Release `vehicle` up to its slot and a slot behind the vehicle ahead, unless that
         gains less than `step` without reaching the slot or a mark."""
         geometry = track.geometry

@@ -31,7 +31,7 @@ from server.core.supervisor import Supervisor
 from server.docks import DockRegistry
 from server.hub import EventHub
 from server.order_desk import OrderDesk
-from server.recorder import HubFeed, Note, Recorder, RunLog, TelemetryFeed
+from server.recorder import HubFeed, Note, Recorder, RunLogWriter, TelemetryFeed
 from server.releases import HeldLane
 from server.safety_monitor import Encounter, SafetyMonitor, Severity
 from server.store import Delivery, HistoryEntry, Store
@@ -100,7 +100,7 @@ class Service:
         self.telemetry = Telemetry()
         self.recorder = Recorder([HubFeed(self.hub), TelemetryFeed(self.telemetry)])
         if log is not None:
-            self.recorder.observers.append(RunLog(log))
+            self.recorder.observers.append(RunLogWriter(log))
         self.desk = OrderDesk(warehouse, store, self.feed, self.now)
         self.docks = DockRegistry(warehouse, store)
         self.poses: dict[str, PoseRecord] = {}

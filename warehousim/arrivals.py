@@ -29,7 +29,7 @@ from warehouse.model import Warehouse
 from warehouse.orders import plan_missions, read_order_file, read_order_json
 from warehouse.orders.model import Stop, TruckOrder
 from warehouse.orders.source import SourcedOrder
-from warehousim.engine import TruckOrder as PlannedOrder
+from warehousim.engine import SimOrder
 
 __all__ = ["Arrival", "StreamMix", "all_at_start", "read_arrivals", "random_stream"]
 
@@ -39,7 +39,7 @@ class Arrival:
     """Order `order` becomes known at `at` seconds."""
 
     at: float
-    order: PlannedOrder
+    order: SimOrder
 
     @property
     def truck(self) -> str:
@@ -55,13 +55,13 @@ class StreamMix:
     pallets_per_stop: tuple[int, int] = (1, 3)
 
 
-def all_at_start(orders: Sequence[PlannedOrder]) -> list[Arrival]:
+def all_at_start(orders: Sequence[SimOrder]) -> list[Arrival]:
     return [Arrival(0.0, order) for order in orders]
 
 
-def _plan(sourced: SourcedOrder, order_id: str, warehouse: Warehouse) -> PlannedOrder:
+def _plan(sourced: SourcedOrder, order_id: str, warehouse: Warehouse) -> SimOrder:
     groups = plan_missions(sourced.order, order_id, warehouse, sourced.source)
-    return PlannedOrder(order_id, tuple(tuple(g) for g in groups))
+    return SimOrder(order_id, tuple(tuple(g) for g in groups))
 
 
 def _entry(item: Any, index: int, base: Path, where: str) -> tuple[float, SourcedOrder, str]:
@@ -129,7 +129,7 @@ def random_stream(
         order_id = f"R{len(arrivals) + 1:05d}"
         order = _random_order(rng, order_id, trucks, pallets, mix)
         groups = plan_missions(order, order_id, warehouse)
-        arrivals.append(Arrival(at, PlannedOrder(order_id, tuple(tuple(g) for g in groups))))
+        arrivals.append(Arrival(at, SimOrder(order_id, tuple(tuple(g) for g in groups))))
         at += rng.expovariate(orders_per_hour / 3600.0)
     return arrivals
 

@@ -60,7 +60,7 @@ class SimOutcome:
 
 
 @dataclass(frozen=True)
-class TruckOrder:
+class SimOrder:
     order_id: str
     groups: tuple[tuple[Mission, ...], ...]
 
@@ -74,7 +74,7 @@ class Engine:
     def __init__(
         self,
         warehouse: Warehouse,
-        orders: list[TruckOrder],
+        orders: list[SimOrder],
         docks: list[str],
         config: SimConfig | None = None,
         log: LogSink | None = None,

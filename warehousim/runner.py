@@ -23,7 +23,7 @@ from warehouse.model import Warehouse
 from warehouse.oneway import LaneLayout
 from warehouse.orders import plan_missions, read_order_file
 from warehousim.bounds import distance_bound, makespan_bound
-from warehousim.engine import Engine, LogSink, SimConfig, TruckOrder
+from warehousim.engine import Engine, LogSink, SimConfig, SimOrder
 from warehousim.leg_times import LegTimes
 
 
@@ -41,8 +41,8 @@ def scenario_files(name: str) -> tuple[Path, list[Path]]:
     return REFERENCE_MAP, orders
 
 
-def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[TruckOrder]:
-    orders: list[TruckOrder] = []
+def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[SimOrder]:
+    orders: list[SimOrder] = []
     seen: set[str] = set()
     for path in paths:
         sourced = read_order_file(path)
@@ -52,7 +52,7 @@ def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[Truck
             raise InputError(str(path), f"order id {order_id!r} is used by another file")
         seen.add(order_id)
         groups = plan_missions(order, order_id, warehouse, sourced.source)
-        orders.append(TruckOrder(order_id, tuple(tuple(g) for g in groups)))
+        orders.append(SimOrder(order_id, tuple(tuple(g) for g in groups)))
     return orders
 
 

@@ -10,7 +10,7 @@ from warehouse.model import Warehouse
 from warehouse.orders.missions import plan_missions
 from warehouse.orders.model import Stop, TruckOrder
 from warehouse.synthetic import GridSpec, grid_warehouse
-from warehousim.engine import TruckOrder as SimOrder
+from warehousim.engine import SimOrder
 
 OrderMaker = Callable[[Warehouse, str, str, list[dict[str, int]]], SimOrder]
 

@@ -23,7 +23,7 @@ from warehouse.orders.missions import plan_missions
 from warehouse.orders.model import Stop
 from warehouse.orders.model import TruckOrder as OrderFile
 from warehouse.synthetic import GridSpec, grid_warehouse
-from warehousim.engine import Engine, SimConfig, TruckOrder
+from warehousim.engine import Engine, SimConfig, SimOrder
 from warehousim.report import run, write_report
 from warehousim.report_log import read_run_log
 from warehousim.report_timeline import build_timeline, computed_metrics, distance_from_lanes
@@ -50,7 +50,7 @@ def corridor_floorplan(warehouse: Warehouse) -> Floorplan:
 def simulate_to_log(
     path: Path,
     warehouse: Warehouse,
-    orders: list[TruckOrder],
+    orders: list[SimOrder],
     policy: str,
     with_result: bool = True,
 ) -> dict[str, Any]:
@@ -88,10 +88,10 @@ def simulate_to_log(
 
 def truck_order(
     warehouse: Warehouse, order_id: str, truck: str, stops: list[dict[str, int]]
-) -> TruckOrder:
+) -> SimOrder:
     order = OrderFile(id=order_id, truck=truck, stops=[Stop(pallets=p) for p in stops])
     groups = plan_missions(order, order_id, warehouse)
-    return TruckOrder(order_id, tuple(tuple(g) for g in groups))
+    return SimOrder(order_id, tuple(tuple(g) for g in groups))
 
 
 @pytest.fixture(scope="module")

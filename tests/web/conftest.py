@@ -21,7 +21,7 @@ import pytest
 
 from warehouse.orders.missions import Mission
 from warehouse.synthetic import GridSpec, grid_warehouse
-from warehousim.engine import Engine, TruckOrder
+from warehousim.engine import Engine, SimOrder
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts"
@@ -48,14 +48,14 @@ def make_run_log(folder: Path) -> Path:
         return Mission(f"{order}/s{stop}/{pallet}/1", order, truck, stop, rank, pallet, station.id)
 
     orders = [
-        TruckOrder(
+        SimOrder(
             "T1",
             (
                 (mission("T1", "Truck-1", 2, 0, "A"), mission("T1", "Truck-1", 2, 0, "B")),
                 (mission("T1", "Truck-1", 1, 1, "C"),),
             ),
         ),
-        TruckOrder("T2", ((mission("T2", "Truck-2", 1, 0, "A"),),)),
+        SimOrder("T2", ((mission("T2", "Truck-2", 1, 0, "A"),),)),
     ]
     log_path = folder / "run.jsonl"
     with log_path.open("w", encoding="utf-8") as out:

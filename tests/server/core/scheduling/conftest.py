@@ -18,7 +18,7 @@ from server.core.scheduling.fleet_state import AtStation, FleetState
 from server.core.scheduling.policies import SafetyPolicy
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehouse.orders.missions import Mission
-from warehousim.engine import TruckOrder
+from warehousim.engine import SimOrder
 
 LaneSpec = tuple[str, str, str, int]  # lane id, end a, end b, capacity
 MapBuilder = Callable[[Sequence[LaneSpec], Mapping[str, NodeKind]], Warehouse]
@@ -62,10 +62,10 @@ def stop_groups(
     return tuple(groups)
 
 
-def random_orders(warehouse: Warehouse, rng: random.Random, max_pallets: int) -> list[TruckOrder]:
+def random_orders(warehouse: Warehouse, rng: random.Random, max_pallets: int) -> list[SimOrder]:
     """One order per truck with 1..3 stops and at least one pallet in all, at most `max_pallets`."""
     pallets = [n.pallet for n in warehouse.loading_stations if n.pallet is not None]
-    orders: list[TruckOrder] = []
+    orders: list[SimOrder] = []
     budget = max_pallets
     for truck in warehouse.trucks:
         stops: list[dict[str, int]] = []
@@ -78,12 +78,12 @@ def random_orders(warehouse: Warehouse, rng: random.Random, max_pallets: int) ->
             stops.append({kind: count})
         if stops:
             order_id = f"O-{truck.id}"
-            orders.append(TruckOrder(order_id, stop_groups(order_id, truck.id, stops)))
+            orders.append(SimOrder(order_id, stop_groups(order_id, truck.id, stops)))
     return orders
 
 
 @pytest.fixture(scope="session")
-def make_orders() -> Callable[[Warehouse, random.Random, int], list[TruckOrder]]:
+def make_orders() -> Callable[[Warehouse, random.Random, int], list[SimOrder]]:
     return random_orders
 
 

@@ -20,7 +20,7 @@ from server.core.config import SupervisorConfig
 from warehouse.lanegraph import build_warehouse
 from warehouse.mif import read_floorplan
 from warehouse.synthetic import GridSpec, grid_warehouse
-from warehousim.engine import Engine, SimConfig, SimOutcome, TruckOrder
+from warehousim.engine import Engine, SimConfig, SimOrder, SimOutcome
 
 LOADING, TRUCKS = 3, 2
 VMAC_MAP = Path(__file__).resolve().parents[4] / "maps" / "vmac2011.mif"
@@ -48,7 +48,7 @@ def fleets(draw: st.DrawFn) -> tuple[GridSpec, int]:
     return spec, vehicles
 
 
-def simulate(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcome:
+def simulate(spec: GridSpec, orders: list[SimOrder], policy: str) -> SimOutcome:
     warehouse = grid_warehouse(spec)
     config = SimConfig(supervisor=SupervisorConfig(policy=policy))
     engine = Engine(warehouse, orders, [d.id for d in warehouse.docks], config)
@@ -62,7 +62,7 @@ def simulate(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcom
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(fleet=fleets(), order_seed=st.integers(0, 10_000))
 def test_bankers_policies_deliver_every_pallet_without_violation_or_deadlock(
-    make_orders: Callable[..., list[TruckOrder]],
+    make_orders: Callable[..., list[SimOrder]],
     policy: str,
     fleet: tuple[GridSpec, int],
     order_seed: int,
@@ -75,7 +75,7 @@ def test_bankers_policies_deliver_every_pallet_without_violation_or_deadlock(
     assert outcome.violations == []
 
 
-def test_mutex_is_caught_deadlocking(make_orders: Callable[..., list[TruckOrder]]) -> None:
+def test_mutex_is_caught_deadlocking(make_orders: Callable[..., list[SimOrder]]) -> None:
     """Search layouts in a fixed order until mutex deadlocks, and show the checkers saw it."""
     for seed in range(50):
         spec = GridSpec(columns=4, rows=3, docks=4, capacity=1, drop_fraction=0.25, seed=seed)
@@ -90,7 +90,7 @@ def test_mutex_is_caught_deadlocking(make_orders: Callable[..., list[TruckOrder]
     pytest.fail("mutex never deadlocked on 50 narrow layouts")
 
 
-def simulate_quietly(spec: GridSpec, orders: list[TruckOrder], policy: str) -> SimOutcome:
+def simulate_quietly(spec: GridSpec, orders: list[SimOrder], policy: str) -> SimOutcome:
     """Like `simulate`, without insisting that every pallet arrives."""
     warehouse = grid_warehouse(spec)
     config = SimConfig(supervisor=SupervisorConfig(policy=policy))
@@ -98,7 +98,7 @@ def simulate_quietly(spec: GridSpec, orders: list[TruckOrder], policy: str) -> S
 
 
 def test_a_vehicle_waiting_in_front_of_a_node_is_clear_of_one_crossing_it_on_vmac2011(
-    make_orders: Callable[..., list[TruckOrder]],
+    make_orders: Callable[..., list[SimOrder]],
 ) -> None:
     if not VMAC_MAP.exists():
         pytest.skip(f"{VMAC_MAP} is absent")
