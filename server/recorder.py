@@ -27,6 +27,7 @@ class Note(StrEnum):
     POSES = "poses"  # every vehicle's pose, a few times a second, for the run log
     ALARM = "alarm"  # a vehicle misplaced, lost in recovery, or two footprints too close
     ENCOUNTER = "safety"  # the safety monitor's finding: an overlap or a near miss
+    LANE = "lane"  # reported poses break a lane's capacity or direction
     FAIL = "fail"  # a vehicle could not do a command
     PROTOCOL_ERROR = "protocol_error"
     HALTED = "halted"
@@ -76,7 +77,7 @@ class RunLogWriter:
     def note(self, note: Note, record: dict[str, Any]) -> None:
         if note is Note.POSES:
             self._write(record)
-        elif note in (Note.ENCOUNTER, Note.ALARM, Note.HALTED, Note.RESUMED):
+        elif note in (Note.ENCOUNTER, Note.LANE, Note.ALARM, Note.HALTED, Note.RESUMED):
             self._write({**record, "note": str(note)})
 
     def _write(self, record: dict[str, Any]) -> None:
@@ -126,3 +127,5 @@ class TelemetryFeed:
             t.protocol_errors.inc()
         elif note is Note.ENCOUNTER:
             (t.overlaps if record["severity"] == "overlap" else t.near_misses).inc()
+        elif note is Note.LANE:
+            t.lane_violations.inc()

@@ -30,6 +30,7 @@ from server.core.config import SupervisorConfig
 from server.core.supervisor import Supervisor
 from server.docks import DockRegistry
 from server.hub import EventHub
+from server.lane_monitor import LaneMonitor, LaneViolation
 from server.order_desk import OrderDesk
 from server.recorder import HubFeed, Note, Recorder, RunLogWriter, TelemetryFeed
 from server.releases import HeldLane
@@ -106,6 +107,7 @@ class Service:
         self.poses: dict[str, PoseRecord] = {}
         self.lost: set[str] = set()
         self.monitor = SafetyMonitor(agv)
+        self.lane_monitor = LaneMonitor(warehouse)
         self.halted: str | None = None
         """Why the fleet is stopped (an overlap, an operator), or None while it runs."""
         self.adapters: list[VehicleAdapter] = [make_adapter(name, self) for name in s.adapters]
@@ -184,6 +186,8 @@ class Service:
         self.poses[vehicle] = PoseRecord(pose.x, pose.y, pose.theta, pose.speed, pose.load, wall)
         for encounter in self.monitor.observe(vehicle, (pose.x, pose.y, pose.theta), wall):
             self._encountered(encounter)
+        for violation in self.lane_monitor.observe(vehicle, (pose.x, pose.y, pose.theta)):
+            self._lane_broken(violation)
         if wall - self._published_at.get(vehicle, -math.inf) >= 1.0 / self.settings.pose_stream_hz:
             self._published_at[vehicle] = wall
             self.recorder.note(
@@ -237,6 +241,13 @@ class Service:
         self.alarm(a, reason)
         if encounter.severity is Severity.OVERLAP and self.settings.stop_on_overlap:
             self.halt(f"safety monitor: {reason}")
+
+    def _lane_broken(self, violation: LaneViolation) -> None:
+        """Reported, not acted on: the footprint monitor stops the fleet if it comes to that."""
+        self.recorder.note(
+            Note.LANE, self.now(), lane=violation.lane, vehicles=list(violation.vehicles)
+        )
+        self.alarm(violation.vehicles[0], violation.reason)
 
     def halt(self, reason: str) -> None:
         """Stop every vehicle now and send nothing more until `resume_fleet`. The core goes on

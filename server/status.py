@@ -32,6 +32,7 @@ def status(service: Service) -> dict[str, Any]:
         "collisions": service.collisions,
         "footprint_overlaps": service.monitor.overlaps,
         "near_misses": service.monitor.near_misses,
+        "lane_violations": service.lane_monitor.violations,
         "halted": service.halted,
         "recovering": sorted(core.recovering),
         "deadlock": service.deadlock,

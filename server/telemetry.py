@@ -38,6 +38,11 @@ class Telemetry:
             "Pairs of vehicles whose reported footprints came within the near-miss distance",
             registry=r,
         )
+        self.lane_violations = Counter(
+            "loadmaster_lane_violations",
+            "Lanes whose reported occupants broke their capacity or drove both ways",
+            registry=r,
+        )
         self.order_requests = Counter(
             "loadmaster_order_requests", "POST /orders requests by outcome", ["status"], registry=r
         )
