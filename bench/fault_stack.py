@@ -20,10 +20,11 @@ from pathlib import Path
 
 import httpx
 
+from loadmaster.demo import stop_processes
+
 HOST = "127.0.0.1"
 READY = re.compile(r"loadmaster serve: http://\S+ tcp \S+")
 READY_TIMEOUT_S = 60.0
-STOP_TIMEOUT_S = 5.0
 
 
 class StackFailed(Exception):
@@ -137,17 +138,7 @@ class Stack:
             raise StackFailed(f"{name} exited with status {code}:\n{self.tail(name)}")
 
     def stop(self) -> None:
-        """SIGTERM every process (agents first, so they save their state), then SIGKILL."""
-        running = [p for p in reversed(self._processes.values()) if p.poll() is None]
-        for process in running:
-            process.terminate()
-        deadline = time.monotonic() + STOP_TIMEOUT_S
-        for process in running:
-            try:
-                process.wait(max(deadline - time.monotonic(), 0.1))
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+        stop_processes(list(self._processes.values()))
 
     def log_path(self, name: str) -> Path:
         return self.folder / f"{name}.log"

@@ -139,6 +139,21 @@ def _check_port_free(option: str, port: int) -> None:
             raise InputError(option, f"port {port} on {HOST} is busy; choose another") from None
 
 
+def stop_processes(processes: list[subprocess.Popen[bytes]]) -> None:
+    """SIGTERM the running ones in reverse start order (agents before the supervisor, so they
+    say BYE and save their state), wait up to STOP_TIMEOUT_S, then SIGKILL whatever is left."""
+    running = [p for p in reversed(processes) if p.poll() is None]
+    for process in running:
+        process.terminate()
+    deadline = time.monotonic() + STOP_TIMEOUT_S
+    for process in running:
+        try:
+            process.wait(max(deadline - time.monotonic(), 0.1))
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
 class _Children:
     """The demo's child processes, each with a log file; stopped in reverse start order."""
 
@@ -169,17 +184,7 @@ class _Children:
                 raise ChildFailed(f"{name} exited with status {code}:\n{self._tail(name)}")
 
     def stop(self) -> None:
-        """SIGTERM every child (agents first), wait, then SIGKILL whatever is left."""
-        running = [p for p in reversed(self._processes.values()) if p.poll() is None]
-        for process in running:
-            process.terminate()
-        deadline = time.monotonic() + STOP_TIMEOUT_S
-        for process in running:
-            try:
-                process.wait(max(deadline - time.monotonic(), 0.1))
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+        stop_processes(list(self._processes.values()))
 
     def _tail(self, name: str, lines: int = 15) -> str:
         text = self.log_path(name).read_text(errors="replace").splitlines()

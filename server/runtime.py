@@ -275,10 +275,8 @@ class Service:
             self._feed(event)
 
     def _feed(self, event: ev.Event) -> None:
-        lifting = self.core.vehicles.get(getattr(event, "vehicle", ""))
-        mission = lifting.mission.id if lifting is not None and lifting.mission else None
         outputs = self.core.handle(event)
-        self._commit(event, mission, outputs)
+        self._commit(event, outputs)
         self.recorder.event(event)
         for output in outputs:
             self.recorder.output(self.core.now, output)
@@ -286,7 +284,7 @@ class Service:
         self.telemetry.decisions.set(self.core.metrics.decisions)
         self._rearm.set()
 
-    def _commit(self, event: ev.Event, mission: str | None, outputs: list[cmd.Output]) -> None:
+    def _commit(self, event: ev.Event, outputs: list[cmd.Output]) -> None:
         """Store what the event changed before any command it caused goes out, so the store
         always knows at least what the vehicles were told. Nothing is stored while the service
         restores itself: until then the store keeps the state it is restored from (feeding the
@@ -297,8 +295,10 @@ class Service:
         now = self.core.now
         history: list[HistoryEntry] = []
         deliveries: list[Delivery] = []
-        if isinstance(event, ev.Lifted):
-            history.append(HistoryEntry(now, "lifted", event.vehicle, mission))
+        if isinstance(event, ev.Lifted):  # the lifting vehicle's mission is its own now
+            mission = self.core.vehicles[event.vehicle].mission
+            lifted = mission.id if mission is not None else None
+            history.append(HistoryEntry(now, "lifted", event.vehicle, lifted))
         for output in outputs:
             if isinstance(output, cmd.MissionAssigned):
                 history.append(HistoryEntry(now, "assigned", output.vehicle, output.mission))

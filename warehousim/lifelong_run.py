@@ -12,8 +12,6 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
-from server.core.planning import PLANNER_NAMES
-from server.core.scheduling.policies import POLICY_NAMES
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
@@ -21,14 +19,7 @@ from warehouse.oneway import LaneLayout
 from warehousim.arrivals import Arrival, StreamMix, random_stream, read_arrivals
 from warehousim.engine import Engine, SimConfig
 from warehousim.lifelong import FleetTotals, WindowStats
-from warehousim.runner import _jsonable, _line_writer
-
-
-def _check_names(planner: str, policy: str) -> None:
-    if planner not in PLANNER_NAMES:
-        raise InputError("--planner", f"unknown planner {planner!r}")
-    if policy not in POLICY_NAMES:
-        raise InputError("--policy", f"unknown policy {policy!r}")
+from warehousim.runner import _jsonable, _line_writer, check_strategy_names
 
 
 def _arrivals(
@@ -64,7 +55,7 @@ def run_lifelong(
     lanes: LaneLayout = LaneLayout.ONE_WAY,
 ) -> dict[str, Any]:
     """One lifelong run to `horizon_s`, figures over [`warmup_s`, `horizon_s`]."""
-    _check_names(planner, policy)
+    check_strategy_names(planner, policy)
     if not 0 <= warmup_s < horizon_s:
         raise InputError("--warmup", f"need 0 <= warm-up < horizon, got {warmup_s}, {horizon_s}")
     warehouse = load_map(map_path, lanes).warehouse

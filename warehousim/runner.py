@@ -56,6 +56,18 @@ def load_truck_orders(paths: Sequence[Path], warehouse: Warehouse) -> list[SimOr
     return orders
 
 
+def check_strategy_names(planner: str, policy: str) -> None:
+    """InputError naming the option and the known names for a planner or policy we lack."""
+    if planner not in PLANNER_NAMES:
+        raise InputError(
+            "--planner", f"unknown planner {planner!r}; choose one of {', '.join(PLANNER_NAMES)}"
+        )
+    if policy not in POLICY_NAMES:
+        raise InputError(
+            "--policy", f"unknown policy {policy!r}; choose one of {', '.join(POLICY_NAMES)}"
+        )
+
+
 def run_simulation(
     map_path: Path,
     order_paths: Sequence[Path],
@@ -67,14 +79,7 @@ def run_simulation(
     config: SimConfig | None = None,
     lanes: LaneLayout = LaneLayout.ONE_WAY,
 ) -> dict[str, Any]:
-    if planner not in PLANNER_NAMES:
-        raise InputError(
-            "--planner", f"unknown planner {planner!r}; choose one of {', '.join(PLANNER_NAMES)}"
-        )
-    if policy not in POLICY_NAMES:
-        raise InputError(
-            "--policy", f"unknown policy {policy!r}; choose one of {', '.join(POLICY_NAMES)}"
-        )
+    check_strategy_names(planner, policy)
     bundle = load_map(map_path, lanes)
     warehouse = bundle.warehouse
     orders = load_truck_orders(order_paths, warehouse)

@@ -21,6 +21,8 @@ import math
 import time
 from typing import TYPE_CHECKING
 
+import aiomqtt
+
 from protocol import Pose
 from protocol.vda5050 import AgvId, DecodeError, Topic, decode
 from protocol.vda5050.messages import State
@@ -92,7 +94,7 @@ class VdaVehicles:
                     assert self._link is not None
                     await self._link.publish(message)
                     break
-                except Exception as error:  # aiomqtt.MqttError and its kin: retry
+                except aiomqtt.MqttError as error:  # the broker is away: try again
                     self._service.recorder.note(
                         Note.PROTOCOL_ERROR,
                         self._service.now(),
@@ -210,14 +212,14 @@ class VdaVehicles:
             return
         vehicle = _vehicle_id(topic.agv)
         service = self._service
+        if vehicle in service.core.vehicles:  # restored: it owns its dock already
+            self._resume(vehicle, topic.agv, state)
+            return
         position = state.agv_position
         try:
             dock = service.docks.nearest_free(vehicle, position.x, position.y)
         except DockRefused as refused:
             service.alarm(vehicle, f"not admitted: {refused}")
-            return
-        if vehicle in service.core.vehicles:
-            self._resume(vehicle, topic.agv, state)
             return
         node = service.warehouse.nodes[dock]
         off = math.hypot(node.x - position.x, node.y - position.y)

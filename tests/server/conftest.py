@@ -14,7 +14,7 @@ from shapely.geometry import box
 from server.runtime import Service, ServiceSettings
 from server.store import Store
 from warehouse.floorplan import Floorplan
-from warehouse.model import Warehouse
+from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehouse.synthetic import GridSpec, grid_warehouse
 
 ORDER_XML = b"""<?xml version="1.0"?>
@@ -43,6 +43,27 @@ def _make_service(
         ServiceSettings(speed=speed, **settings),  # type: ignore[arg-type]
         log=log,
     )
+
+
+def corridor(capacity: int) -> Warehouse:
+    """Dock-1 -(3 m)- west -(20 m, `capacity`)- east -(3 m)- Truck-1, along y = 0."""
+    nodes = {
+        "west": Node("west", NodeKind.INTERSECTION, 0.0, 0.0, radius_m=1.0),
+        "east": Node("east", NodeKind.INTERSECTION, 20.0, 0.0, radius_m=1.0),
+        "Dock-1": Node("Dock-1", NodeKind.DOCK, -3.0, 0.0, name="Dock-1"),
+        "Truck-1": Node("Truck-1", NodeKind.UNLOADING, 23.0, 0.0, name="Truck-1"),
+    }
+    lanes = {
+        "main": Lane("main", "west", "east", ((0.0, 0.0), (20.0, 0.0)), capacity),
+        "bay": Lane("bay", "Dock-1", "west", ((-3.0, 0.0), (0.0, 0.0)), 1),
+        "truck": Lane("truck", "east", "Truck-1", ((20.0, 0.0), (23.0, 0.0)), 1),
+    }
+    return Warehouse(nodes=nodes, lanes=lanes, name="corridor")
+
+
+@pytest.fixture
+def make_corridor() -> Callable[[int], Warehouse]:
+    return corridor
 
 
 @pytest.fixture

@@ -3,28 +3,17 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import pytest
 
 from server.lane_monitor import LaneMonitor
-from warehouse.model import Lane, Node, NodeKind, Warehouse
+from warehouse.model import Warehouse
 
 
 @pytest.fixture
-def corridor() -> Warehouse:
-    """west (0,0) -20 m, capacity 2- east (20,0), with a dock and a truck on the ends."""
-    nodes = {
-        "west": Node("west", NodeKind.INTERSECTION, 0.0, 0.0, radius_m=1.0),
-        "east": Node("east", NodeKind.INTERSECTION, 20.0, 0.0, radius_m=1.0),
-        "Dock-1": Node("Dock-1", NodeKind.DOCK, -3.0, 0.0, name="Dock-1"),
-        "Truck-1": Node("Truck-1", NodeKind.UNLOADING, 23.0, 0.0, name="Truck-1"),
-    }
-    lanes = {
-        "main": Lane("main", "west", "east", ((0.0, 0.0), (20.0, 0.0)), 2),
-        "bay": Lane("bay", "Dock-1", "west", ((-3.0, 0.0), (0.0, 0.0)), 1),
-        "truck": Lane("truck", "east", "Truck-1", ((20.0, 0.0), (23.0, 0.0)), 1),
-    }
-    return Warehouse(nodes=nodes, lanes=lanes, name="corridor")
+def corridor(make_corridor: Callable[[int], Warehouse]) -> Warehouse:
+    return make_corridor(2)
 
 
 def test_two_vehicles_following_each_other_within_capacity_are_fine(

@@ -3,29 +3,19 @@ a pose that does not fit what it holds is refused with the reason."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import pytest
 
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.releases import Claim, Misplaced, Releases
 from warehouse.agv import AGV
-from warehouse.model import Lane, Node, NodeKind, Warehouse
+from warehouse.model import Warehouse
 
 
 @pytest.fixture
-def corridor() -> Warehouse:
-    """Dock-1 -(3 m)- west -(20 m, capacity 3)- east -(3 m)- Truck-1, along y = 0."""
-    nodes = {
-        "west": Node("west", NodeKind.INTERSECTION, 0.0, 0.0, radius_m=1.0),
-        "east": Node("east", NodeKind.INTERSECTION, 20.0, 0.0, radius_m=1.0),
-        "Dock-1": Node("Dock-1", NodeKind.DOCK, -3.0, 0.0, name="Dock-1"),
-        "Truck-1": Node("Truck-1", NodeKind.UNLOADING, 23.0, 0.0, name="Truck-1"),
-    }
-    lanes = {
-        "main": Lane("main", "west", "east", ((0.0, 0.0), (20.0, 0.0)), 3),
-        "bay": Lane("bay", "Dock-1", "west", ((-3.0, 0.0), (0.0, 0.0)), 1),
-        "truck": Lane("truck", "east", "Truck-1", ((20.0, 0.0), (23.0, 0.0)), 1),
-    }
-    return Warehouse(nodes=nodes, lanes=lanes, name="corridor")
+def corridor(make_corridor: Callable[[int], Warehouse]) -> Warehouse:
+    return make_corridor(3)
 
 
 def _queued(corridor: Warehouse) -> Releases:

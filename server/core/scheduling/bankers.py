@@ -144,12 +144,12 @@ def cycles(relation: Mapping[str, set[str]]) -> list[set[str]]:
     return found
 
 
-def reach_bits(relation: Mapping[str, set[str]], bit: Mapping[str, int]) -> dict[str, int]:
-    """For an acyclic relation: each vehicle's bit set of itself and everybody it waits for,
-    directly or through others (one pass in finishing order, integers as bit sets)."""
+def reach_bits(relation: Mapping[str, set[str]], bit: Mapping[str, int]) -> dict[str, int] | None:
+    """Each vehicle's bit set of itself and everybody it waits for, directly or through others
+    (one pass in finishing order, integers as bit sets); None if the relation has a cycle."""
     order, stuck = order_of(relation)
     if stuck:
-        raise ValueError(f"the relation has a cycle through {', '.join(stuck)}")
+        return None
     reach: dict[str, int] = {}
     for vehicle in order:  # everybody a vehicle waits for finishes before it
         bits = bit[vehicle]

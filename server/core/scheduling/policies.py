@@ -138,10 +138,10 @@ def reaches_safe_state_alone(
     reachability is computed once, as bit sets; each step then costs a few integer operations.
     """
     others = {w: b - {vehicle} for w, b in relation.items() if w != vehicle}
-    if bankers.order_of(others)[1]:
-        return False
     bit = {w: 1 << i for i, w in enumerate(sorted(others))}
     downstream = bankers.reach_bits(others, bit)
+    if downstream is None:  # the others' fixed edges already close a cycle
+        return False
     while state.step_is_possible(vehicle):
         state = state.advanced(vehicle)
         waiting_for_it = 0
