@@ -266,6 +266,19 @@ class Welcome:
                 _set(self, name, _real(self.VERB, name, value))
 
 
+WAYPOINTS_PER_GOTO = 30
+"""Waypoints one GOTO may carry: 30 fit in a line whatever their values (PROTOCOL.md)."""
+
+
+def gotos(waypoints: tuple[tuple[float, float], ...]) -> list[GoTo]:
+    """A path as the GOTOs that release it, in order: one per WAYPOINTS_PER_GOTO waypoints
+    (the vehicle drives through the joins without stopping; the last one's DONE is the path's)."""
+    return [
+        GoTo(UNASSIGNED, waypoints[i : i + WAYPOINTS_PER_GOTO])
+        for i in range(0, len(waypoints), WAYPOINTS_PER_GOTO)
+    ]
+
+
 @dataclass(frozen=True)
 class GoTo:
     """Release a path: drive through `waypoints` (x, y in m) in order, stop at the last one.

@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import TYPE_CHECKING, Protocol
 
-from protocol import Dock, GoTo, Hello, Lift, Pose, ProtocolError, Stop
+from protocol import Dock, Hello, Lift, Pose, ProtocolError, Stop
 from protocol import Drop as DropCommand
-from protocol.messages import REFUSED, Command
+from protocol.messages import REFUSED, Command, gotos
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.scheduling.fleet_state import AtStation, OnLane
@@ -318,8 +318,10 @@ class GoToLinks:
         state = self.states[vehicle]
         if state.link is None or self._service.halted is not None:
             return  # a reconnect or the end of the halt releases it again
-        if isinstance(item, Leg):
-            command: Command = GoTo(0, item.waypoints)
+        if isinstance(item, Leg):  # a long leg takes several lines; the last one's DONE ends it
+            commands: list[Command] = list(gotos(item.waypoints))
         else:
-            command = Lift(0) if item is Action.LIFT else DropCommand(0)
-        state.by_seq[state.link.send(command)] = item
+            commands = [Lift(0) if item is Action.LIFT else DropCommand(0)]
+        for command in commands:
+            seq = state.link.send(command)
+        state.by_seq[seq] = item

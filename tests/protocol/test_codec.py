@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+from dataclasses import replace
 
 import pytest
 from hypothesis import given
@@ -31,6 +32,7 @@ from protocol import (
     decode,
     encode,
 )
+from protocol.messages import gotos
 
 _ID_CHARS = st.characters(
     blacklist_categories=("Cc", "Cf", "Cs", "Co", "Cn", "Zs", "Zl", "Zp"), blacklist_characters="="
@@ -205,3 +207,12 @@ def test_encode_refuses_a_command_without_seq() -> None:
 def test_encode_refuses_a_positive_value_that_rounds_to_zero() -> None:
     with pytest.raises(ProtocolError, match="rounds to 0"):
         encode(Welcome("agv1", 1, 0.00001, "D"))
+
+
+def test_a_path_of_any_length_goes_out_as_gotos_that_each_fit_a_line() -> None:
+    widest = tuple((-999999999.9999, -999999999.9999) for _ in range(95))
+    commands = gotos(widest)
+    assert [len(c.waypoints) for c in commands] == [30, 30, 30, 5]
+    for seq, command in enumerate(commands, start=1):
+        assert len(encode(replace(command, seq=seq))) <= MAX_LINE + 1  # and the LF
+    assert sum((c.waypoints for c in commands), ()) == widest

@@ -10,7 +10,7 @@ import pytest
 from protocol import GoTo, Hello, Pose
 from server.adapters.goto import MemoryLink
 from server.core.commands import Proceed
-from server.grants import LaneGeometry
+from server.grants import LaneGeometry, Leg
 from server.runtime import Service
 
 
@@ -37,4 +37,25 @@ async def test_leader_pose_sends_its_follower_a_goto_to_a_slot_behind_it(
     assert sent[-1].waypoints[-1] == pytest.approx(
         geometry.point_at(leader_s - service.agv.slot_m), abs=1e-3
     )
+    await service.stop()
+
+
+async def test_a_leg_too_long_for_one_line_goes_out_as_several_gotos_and_ends_with_the_last(
+    db_path: Path, make_service: Callable[..., Service]
+) -> None:
+    service = make_service(db_path)
+    link = MemoryLink()
+    dock = service.goto.admit(Hello("agv-1"))
+    service.goto.connected("agv-1", link)
+    assert dock.pose is not None
+    service.goto.pose("agv-1", Pose(0.0, dock.pose[0], dock.pose[1], 0.0))
+    wiggle = tuple((dock.pose[0] + 0.01 * i, dock.pose[1]) for i in range(70))
+    service.goto._queue("agv-1", Leg(wiggle))  # a lane drawn with 70 vertices gives such legs
+    sent = [c for c in link.commands if isinstance(c, GoTo)]
+    assert [len(c.waypoints) for c in sent] == [30, 30, 10]
+    assert service.goto.states["agv-1"].undone[-1].waypoints == wiggle
+    service.goto.done("agv-1", 2)  # the middle line's DONE finishes nothing
+    assert service.goto.states["agv-1"].undone
+    service.goto.done("agv-1", 3)
+    assert not service.goto.states["agv-1"].undone
     await service.stop()
