@@ -12,8 +12,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from server.core.motion.legs import LaneGeometry
 from server.core.scheduling.fleet_state import AtStation, OnLane, Position
-from server.grants import LaneGeometry
 from warehouse.model import Point, Warehouse
 
 

@@ -3,12 +3,11 @@
 The core's abstract state moves a vehicle onto its next lane the moment it is granted; the
 body follows later. This keeps the physical side the legs need: the lane a vehicle is driving,
 how far it has been released and reached, and the vehicles on each lane front first (a vehicle
-is on a lane from its grant until it clears the node at the lane's end or enters the station).
-As in WAREHOUSim, a follower is released no further than one slot behind where the vehicle
-just ahead of it was last seen (its latest POSE on that lane, or the lane start before one
-arrives): that vehicle only moves forward, so this is safe whatever it does next, whether it
-turns on the spot at a sharp vertex or is still accelerating. Each POSE of that vehicle moves
-the follower up again, and so does the vehicle leaving the lane.
+is on a lane from its grant until it clears the node at the lane's end or enters the station;
+`server.core.motion.convoy` keeps that, as for WAREHOUSim). A follower is released no further
+than one slot behind where the vehicle just ahead of it was last seen (its latest POSE on that
+lane, or the lane start before one arrives). Each POSE of that vehicle moves the follower up
+again, and so does the vehicle leaving the lane.
 
 A vehicle on a new connection has forgotten what it was released (a supervisor restart, its own
 restart, a dropped link): `resume` checks its first POSE against what the core says it holds
@@ -25,8 +24,10 @@ from dataclasses import dataclass, field
 from shapely.geometry import Point as ShapelyPoint
 
 from server.core import commands as cmd
+from server.core.motion.convoy import Convoy, follow_limit, release_target
+from server.core.motion.legs import EPS, LaneGeometry, Leg, enter_leg, lane_legs, lane_marks, split
+from server.core.motion.marks import Mark, PlacedMark
 from server.core.scheduling.fleet_state import OnLane, Position
-from server.grants import EPS, LaneGeometry, Leg, Mark, enter_leg, lane_legs, lane_marks, split
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
@@ -47,7 +48,7 @@ class LaneTrack:
     released_s: float
     open_leg: Leg | None = None  # the last leg sent and not yet DONE
     in_front_due: bool = False  # the "in_front" mark has been placed or reported
-    pending: list[tuple[float, Mark]] = field(default_factory=list)  # marks past released_s
+    pending: list[PlacedMark] = field(default_factory=list)  # marks past released_s
     entry: tuple[Point, ...] = ()  # where the first leg starts (a node centre), until it is sent
 
 
@@ -86,9 +87,8 @@ class Releases:
     def __init__(self, warehouse: Warehouse, agv: AgvSpec) -> None:
         self.warehouse = warehouse
         self.agv = agv
-        self.tracks: dict[str, LaneTrack] = {}
-        self.previous: dict[str, str] = {}  # vehicle -> lane its tail is still on
-        self.occupants: dict[str, list[str]] = {}  # lane -> vehicles on it, front first
+        self.tracks: dict[str, LaneTrack] = {}  # vehicle -> the lane it drives (convoy.lane)
+        self.convoy = Convoy()
         self.seen: dict[tuple[str, str], Point] = {}  # (vehicle, lane) -> latest POSE there
         self._geometries: dict[tuple[str, str], LaneGeometry] = {}
 
@@ -109,16 +109,11 @@ class Releases:
             return [leg]
         assert proceed.lane is not None
         geometry = self.geometry(proceed.lane, proceed.via)
-        vehicles = self.occupants.setdefault(proceed.lane, [])
-        ahead = len(vehicles)
-        limit = self._leader_limit(geometry, vehicles[-1]) if vehicles else math.inf
+        ahead = self.convoy.enter(vehicle, proceed.lane)
+        limit = self._leader_limit(geometry, vehicle)
         from_node = proceed.kind == "cross"
         legs = lane_legs(geometry, ahead, self.agv.slot_m, from_node, limit)
         placed = [mark for leg in legs for mark in leg.marks]
-        old = self.tracks.get(vehicle)
-        if old is not None and old.geometry.lane != proceed.lane:
-            self.previous[vehicle] = old.geometry.lane
-        vehicles.append(vehicle)
         self.seen.pop((vehicle, proceed.lane), None)
         self.tracks[vehicle] = LaneTrack(
             geometry,
@@ -135,10 +130,7 @@ class Releases:
     ) -> None:
         """Who is on which lane after a supervisor restart: a vehicle whose tail is still on a
         lane is ahead of everyone queued there."""
-        self.occupants = {lane: list(queue) for lane, queue in queues.items()}
-        for vehicle, (lane, _node) in tails.items():
-            self.occupants.setdefault(lane, []).insert(0, vehicle)
-            self.previous[vehicle] = lane
+        self.convoy.restore(tails, queues)
 
     def resume(self, vehicle: str, claim: Claim, pose: Point, dock: str) -> Outcome:
         """Release the rest of `vehicle`'s grant from `pose`; the marks it already passed come
@@ -164,20 +156,20 @@ class Releases:
         if geometry.path.length - start <= ON_LANE_M:
             outcome = Outcome()
             self.tracks[vehicle] = LaneTrack(geometry, start)
+            self.convoy.drive(vehicle, lane)
             self._reached(vehicle, [("arrived", station)], outcome)
             return outcome
         leg = enter_leg(geometry, start)
         self.tracks[vehicle] = LaneTrack(geometry, leg.end_s, leg, True)
+        self.convoy.drive(vehicle, lane)
         self.seen[(vehicle, lane)] = pose
         return Outcome(releases=[(vehicle, leg)])
 
     def _resume_on_lane(self, vehicle: str, position: OnLane, claim: Claim, pose: Point) -> Outcome:
         lane = self.warehouse.lanes[position.lane]
         geometry = self.geometry(lane.id, lane.other_end(position.toward))
-        vehicles = self.occupants.setdefault(lane.id, [])
-        if vehicle not in vehicles:
-            vehicles.append(vehicle)
-        ahead = vehicles.index(vehicle)
+        ahead = self.convoy.join(vehicle, lane.id)
+        vehicles = self.convoy.on(lane.id)
         on_lane = geometry.path.distance(ShapelyPoint(pose)) <= ON_LANE_M
         start = geometry.along(pose) if on_lane else 0.0
         if not on_lane and not self._short_of(vehicle, geometry, pose):
@@ -190,8 +182,8 @@ class Releases:
         marks = lane_marks(geometry, ahead)
         if not claim.clearing:
             marks = [(s, m) for s, m in marks if m[0] != "cleared"]
-        limit = self._leader_limit(geometry, vehicles[ahead - 1]) if ahead else math.inf
-        end = max(start, min(geometry.slot_s(ahead, self.agv.slot_m), limit))
+        limit = self._leader_limit(geometry, vehicle)
+        end = release_target(start, geometry.slot_s(ahead, self.agv.slot_m), limit)
         legs, passed = split(geometry, start, end, [(s, m) for s, m in marks if s <= end + EPS])
         entry: tuple[Point, ...] = () if on_lane else (geometry.point_at(0.0),)
         if legs and entry:
@@ -205,6 +197,7 @@ class Releases:
             [(s, m) for s, m in marks if s > end + EPS],
             entry,
         )
+        self.convoy.drive(vehicle, lane.id)
         if on_lane:
             self.seen[(vehicle, lane.id)] = pose
         outcome = Outcome(releases=[(vehicle, leg) for leg in legs])
@@ -217,7 +210,7 @@ class Releases:
         via = self.warehouse.nodes[geometry.via].position
         if _dist(pose, via) <= ON_LANE_M:
             return True
-        previous = self.previous.get(vehicle)
+        previous = self.convoy.tail.get(vehicle)
         if previous is None:
             return False
         back = self.geometry(previous, self.warehouse.lanes[previous].other_end(geometry.via))
@@ -252,32 +245,28 @@ class Releases:
     def place(self, vehicle: str, lane: str, toward: str) -> None:
         """A vehicle found standing at the stop point in front of `toward` (after a restart)."""
         geometry = self.geometry(lane, self.warehouse.lanes[lane].other_end(toward))
-        self.occupants.setdefault(lane, []).append(vehicle)
+        self.convoy.join(vehicle, lane)
+        self.convoy.drive(vehicle, lane)
         self.tracks[vehicle] = LaneTrack(geometry, geometry.stop_s, None, True)
 
     def forget(self, vehicle: str) -> None:
         """The vehicle stands in a station (or its dock): it occupies no lane."""
         self.tracks.pop(vehicle, None)
-        self.previous.pop(vehicle, None)
-        for lane, vehicles in self.occupants.items():
-            if vehicle in vehicles:
-                vehicles.remove(vehicle)
-                self.seen.pop((vehicle, lane), None)
+        for lane in self.convoy.forget(vehicle):
+            self.seen.pop((vehicle, lane), None)
 
     def leader_moved(self, vehicle: str, x: float, y: float) -> Outcome:
         """A POSE: where `vehicle` is on the lanes it is physically on; the vehicle right
         behind it on each may follow up to a slot behind that."""
         outcome = Outcome()
-        track = self.tracks.get(vehicle)
-        for lane in (self.previous.get(vehicle), track.geometry.lane if track else None):
-            vehicles = self.occupants.get(lane, []) if lane is not None else []
-            if lane is None or vehicle not in vehicles:
+        for lane in (self.convoy.tail.get(vehicle), self.convoy.lane.get(vehicle)):
+            if lane is None or vehicle not in self.convoy.on(lane):
                 continue
             self.seen[(vehicle, lane)] = (x, y)
-            behind = vehicles.index(vehicle) + 1
-            follower = self.tracks.get(vehicles[behind]) if behind < len(vehicles) else None
-            if follower is not None and follower.geometry.lane == lane:
-                self._advance(vehicles[behind], follower, outcome, FOLLOW_STEP_M)
+            behind = self.convoy.follower(vehicle, lane)
+            follower = self.tracks.get(behind) if behind is not None else None
+            if behind is not None and follower is not None and follower.geometry.lane == lane:
+                self._advance(behind, follower, outcome, FOLLOW_STEP_M)
         return outcome
 
     def done(self, vehicle: str, leg: Leg) -> Outcome:
@@ -292,14 +281,13 @@ class Releases:
 
     def _reached(self, vehicle: str, marks: list[Mark], outcome: Outcome) -> None:
         """The vehicle passed these marks: report them; leaving a lane moves followers up."""
-        track = self.tracks.get(vehicle)
         outcome.marks.extend((vehicle, mark) for mark in marks)
-        for kind, _node in marks:
-            if kind == "cleared" and vehicle in self.previous:
-                self._leave(vehicle, self.previous.pop(vehicle), outcome)
-            elif kind == "arrived" and track is not None:
-                self._leave(vehicle, track.geometry.lane, outcome)
-                self.tracks.pop(vehicle, None)
+        for mark in marks:
+            lane = self.convoy.passed(vehicle, mark)
+            if lane is not None:
+                self._left(vehicle, lane, outcome)
+                if mark[0] == "arrived":
+                    self.tracks.pop(vehicle, None)
 
     def lanes_of(self, vehicle: str) -> list[HeldLane]:
         """The lanes `vehicle` is on or has been granted and not yet cleared, tail first: what
@@ -307,7 +295,7 @@ class Releases:
         track = self.tracks.get(vehicle)
         ahead = track.geometry if track is not None else None
         held: list[HeldLane] = []
-        for lane_id, vehicles in self.occupants.items():
+        for lane_id, vehicles in self.convoy.queues.items():
             if vehicle not in vehicles or (ahead is not None and lane_id == ahead.lane):
                 continue
             lane = self.warehouse.lanes[lane_id]
@@ -316,21 +304,23 @@ class Releases:
                 held.append(HeldLane(lane.other_end(ahead.via), lane_id, ahead.via))
             else:
                 held.append(HeldLane(None, lane_id, None))
-        if ahead is not None and vehicle in self.occupants.get(ahead.lane, []):
+        if ahead is not None and vehicle in self.convoy.on(ahead.lane):
             held.append(HeldLane(ahead.via, ahead.lane, ahead.to))
         return held
 
-    def _leader_limit(self, geometry: LaneGeometry, leader: str) -> float:
-        """A slot behind where `leader` was last seen on this lane (its start if not yet)."""
+    def _leader_limit(self, geometry: LaneGeometry, vehicle: str) -> float:
+        """A slot behind where the vehicle ahead of `vehicle` on this lane was last seen (the
+        lane's start if not yet); no limit at the front."""
+        leader = self.convoy.leader(vehicle, geometry.lane)
+        if leader is None:
+            return math.inf
         seen = self.seen.get((leader, geometry.lane))
-        return (0.0 if seen is None else geometry.along(seen)) - self.agv.slot_m
+        return follow_limit(0.0 if seen is None else geometry.along(seen), self.agv.slot_m)
 
-    def _leave(self, vehicle: str, lane: str, outcome: Outcome) -> None:
-        vehicles = self.occupants.get(lane, [])
-        if vehicle in vehicles:
-            vehicles.remove(vehicle)
+    def _left(self, vehicle: str, lane: str, outcome: Outcome) -> None:
+        """`vehicle` has left `lane`: everyone behind it there moves up."""
         self.seen.pop((vehicle, lane), None)
-        for ahead, follower in enumerate(vehicles):
+        for ahead, follower in enumerate(self.convoy.on(lane)):
             track = self.tracks.get(follower)
             if track is not None and track.geometry.lane == lane:
                 if ahead == 0 and not track.in_front_due:
@@ -344,11 +334,8 @@ class Releases:
         """Release `vehicle` up to its slot and a slot behind the vehicle ahead, unless that
         gains less than `step` without reaching the slot or a mark."""
         geometry = track.geometry
-        vehicles = self.occupants[geometry.lane]
-        ahead = vehicles.index(vehicle)
-        slot = geometry.slot_s(ahead, self.agv.slot_m)
-        limit = self._leader_limit(geometry, vehicles[ahead - 1]) if ahead else math.inf
-        target = max(track.released_s, min(slot, limit))
+        slot = geometry.slot_s(self.convoy.ahead(vehicle, geometry.lane), self.agv.slot_m)
+        target = release_target(track.released_s, slot, self._leader_limit(geometry, vehicle))
         due = [(s, mark) for s, mark in track.pending if s <= target + EPS]
         if target - track.released_s < step and target < slot - EPS and not due:
             return

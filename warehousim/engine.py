@@ -3,7 +3,9 @@
 An event heap orders vehicle wake-ups and supervisor timers. Each wake-up turns what a vehicle
 passed (node cleared, in front of a node, arrived, lifted, dropped) into core events, and the
 core's answers into releases and actions for the vehicles: the same `Supervisor.handle` the
-live service calls. The checkers sample the exact motion between events.
+live service calls. Who follows whom on a lane, and what a mark means to the core, come from
+the motion layer the live service uses too (`server.core.motion`). The checkers only watch:
+they sample the exact motion between events and keep their own lane occupancy.
 """
 
 from __future__ import annotations
@@ -19,15 +21,17 @@ from typing import TYPE_CHECKING, Any
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.config import SupervisorConfig
+from server.core.motion.convoy import Convoy, follow_limit
+from server.core.motion.marks import mark_event
 from server.core.records import event_record, output_record
 from server.core.supervisor import Supervisor
-from warehouse.agv import AGV, AgvSpec
+from warehouse.agv import AGV, AgvSpec, VehicleTiming
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.checkers import FootprintChecker, LaneOccupancy, LoadingOrderChecker, Violation
 from warehousim.lifelong import FleetTotals, TruckLine
 from warehousim.track import Track
-from warehousim.vehicle import SimTiming, SimVehicle
+from warehousim.vehicle import SimVehicle
 
 if TYPE_CHECKING:
     from warehousim.arrivals import Arrival
@@ -38,7 +42,7 @@ LogSink = Callable[[dict[str, Any]], None]
 @dataclass(frozen=True)
 class SimConfig:
     supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
-    timing: SimTiming = field(default_factory=SimTiming)
+    timing: VehicleTiming = field(default_factory=VehicleTiming)
     agv: AgvSpec = AGV
     sample_dt: float = 0.2  # footprint checker and pose log period, simulated seconds
     follow_dt: float = 0.25  # how often a follower looks again at a leader that is moving
@@ -91,8 +95,7 @@ class Engine:
         self.footprints = FootprintChecker(self.config.agv)
         self.loading = LoadingOrderChecker()
         self.vehicles: dict[str, SimVehicle] = {}
-        self.current_lane: dict[str, str] = {}
-        self.previous_lane: dict[str, str] = {}
+        self.convoy = Convoy()  # who is on which lane: what the followers follow
         self.lane_end_s: dict[tuple[str, str], float] = {}  # (vehicle, lane) -> track distance
         self.now = 0.0
         self._heap: list[tuple[float, int, str]] = []
@@ -227,25 +230,17 @@ class Engine:
 
     # --- vehicles ----------------------------------------------------------------------
     def _wake(self, vehicle: SimVehicle) -> None:
-        for kind, node in vehicle.wake(self.now):
-            if kind == "cleared":
-                self._left_lane(vehicle, self.previous_lane.pop(vehicle.id, None))
-                self._feed(ev.Cleared(self.now, vehicle.id, node))
-            elif kind == "in_front":
-                self._feed(ev.InFront(self.now, vehicle.id, node))
-            elif kind == "arrived":
-                self._left_lane(vehicle, self.current_lane.pop(vehicle.id, None))
-                self._feed(ev.Arrived(self.now, vehicle.id, node))
-            elif kind == "lifted":
+        for passed in vehicle.wake(self.now):
+            if isinstance(passed, tuple):
+                left = self.convoy.passed(vehicle.id, passed)
+                if left is not None:
+                    self._last_progress = self.now
+                    self.occupancy.leave(vehicle.id, left)  # the checker sees it too
+                self._feed(mark_event(self.now, vehicle.id, passed))
+            elif passed == "lifted":
                 self._feed(ev.Lifted(self.now, vehicle.id))
-            elif kind == "dropped":
+            else:
                 self._feed(ev.Dropped(self.now, vehicle.id))
-
-    def _left_lane(self, vehicle: SimVehicle, lane: str | None) -> None:
-        if lane is None:
-            return
-        self._last_progress = self.now
-        self.occupancy.leave(vehicle.id, lane)
 
     def _follow_leaders(self) -> None:
         """Keep every follower a slot behind where the vehicle ahead of it on its lane is.
@@ -254,16 +249,15 @@ class Engine:
         whatever it does next; while it moves, the follower looks again every `follow_dt`.
         """
         slot = self.config.agv.slot_m
-        for vehicle_id, lane in self.current_lane.items():
+        for vehicle_id, lane in self.convoy.lane.items():
             follower = self.vehicles[vehicle_id]
-            occupants = self.occupancy.occupants(lane)
-            index = occupants.index(vehicle_id)
-            follower.ahead = index
+            follower.ahead = self.convoy.ahead(vehicle_id, lane)
+            leader_id = self.convoy.leader(vehicle_id, lane)
             limit, leader = math.inf, None
-            if index > 0:
-                leader = self.vehicles[occupants[index - 1]]
+            if leader_id is not None:
+                leader = self.vehicles[leader_id]
                 to_end = self.lane_end_s[(leader.id, lane)] - leader.s(self.now)
-                limit = self.lane_end_s[(vehicle_id, lane)] - to_end - slot
+                limit = follow_limit(self.lane_end_s[(vehicle_id, lane)] - to_end, slot)
             if abs(limit - follower.leader_limit) > 1e-9:
                 follower.leader_limit = limit
                 follower.retarget(self.now)
@@ -333,9 +327,7 @@ class Engine:
         points = list(lane.path_from(grant.via))
         stop_back = self.warehouse.stop_back_m(lane.id, grant.to, agv.length_m)
         clear = self.warehouse.clear_m(lane.id, grant.via, agv.length_m)
-        if self.current_lane.get(vehicle.id, lane.id) != lane.id:
-            self.previous_lane[vehicle.id] = self.current_lane[vehicle.id]
-        self.current_lane[vehicle.id] = lane.id
+        self.convoy.enter(vehicle.id, lane.id)
         self.occupancy.enter(self.now, vehicle.id, lane.id, grant.to)
         vehicle.release(self.now, points, stop_back, grant.to, False, (grant.via, clear))
         self.lane_end_s[(vehicle.id, lane.id)] = vehicle.track.length

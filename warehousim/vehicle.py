@@ -10,20 +10,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal
 
+from server.core.motion.convoy import release_target
+from server.core.motion.marks import Mark, PlacedMark
 from warehouse.agv import AgvSpec, VehicleTiming
 from warehousim.kinematics import Profile
 from warehousim.track import Track, turn_between
 
-SimTiming = VehicleTiming
-"""WAREHOUSim's name for the vehicles' timing (defined with the AGV, which agents share)."""
-
-
-@dataclass
-class Mark:
-    s: float
-    kind: str  # "cleared" | "arrived"
-    node: str
+Passed = Mark | Literal["lifted", "dropped"]
+"""What a wake-up reports: a mark passed, or a lift or drop finished."""
 
 
 @dataclass
@@ -32,7 +28,7 @@ class SimVehicle:
     dock: str
     track: Track
     agv: AgvSpec
-    timing: SimTiming
+    timing: VehicleTiming
     profile: Profile = field(init=False)
     release_end: float = 0.0
     release_node: str = ""  # node the released path leads to (stop in front of it / enter it)
@@ -40,7 +36,7 @@ class SimVehicle:
     ahead: int = 0  # vehicles physically ahead on the current lane
     leader_limit: float = math.inf  # a slot behind where the vehicle ahead was last seen
     follow_check: float | None = None  # when to look at a moving leader again
-    marks: list[Mark] = field(default_factory=list)
+    marks: list[PlacedMark] = field(default_factory=list)  # "cleared" marks ahead, in order
     turns_taken: int = 0  # spot turns are taken in track order, never skipped
     turning: tuple[float, float, float, float] | None = None  # (t0, t1, heading from, to)
     action: tuple[str, float] | None = None  # ("lift" | "drop", end time)
@@ -67,10 +63,6 @@ class SimVehicle:
             heading = self.track.spot_turns[self.track.turn_points[self.turns_taken - 1]][1]
         return x, y, heading
 
-    @property
-    def stop_target(self) -> float:
-        return min(self.release_end, self.leader_limit)
-
     # --- commands ----------------------------------------------------------------------
     def release(
         self,
@@ -92,7 +84,7 @@ class SimVehicle:
         self.arrived_sent = not enters_station
         if cleared is not None:
             node_id, clear_distance = cleared
-            self.marks.append(Mark(start_of_new + clear_distance, "cleared", node_id))
+            self.marks.append((start_of_new + clear_distance, ("cleared", node_id)))
         self.retarget(t, s_before)
 
     def start_action(self, t: float, kind: str) -> None:
@@ -105,7 +97,7 @@ class SimVehicle:
             return
         s_now = self.s(t) if s_now is None else s_now
         v_now = self.profile.v(t)
-        target = max(s_now, self.stop_target)
+        target = release_target(s_now, self.release_end, self.leader_limit)
         turn = self._pending_turn()
         if turn is not None and abs(turn - s_now) < 1e-6 and v_now < 1e-6 and target > s_now:
             self._start_turn(t, turn)
@@ -140,8 +132,8 @@ class SimVehicle:
             times.append(self.turning[1])
         elif not self.settled:
             times.append(self.profile.end_time)
-        for mark in self.marks:
-            at = self.profile.time_at(mark.s)
+        for s, _mark in self.marks:
+            at = self.profile.time_at(s)
             if at is not None:
                 times.append(at)
                 break
@@ -153,24 +145,23 @@ class SimVehicle:
         future = [x for x in times if x >= t - 1e-9]
         return max(t, min(future)) if future else None
 
-    def wake(self, t: float) -> list[tuple[str, str]]:
-        """Advance to time t; returns (kind, node) marks passed: cleared, in_front, arrived,
-        lifted, dropped."""
-        out: list[tuple[str, str]] = []
+    def wake(self, t: float) -> list[Passed]:
+        """Advance to time t; returns the marks passed (cleared, in_front, arrived) and the
+        lift or drop finished, in the order they happened."""
+        out: list[Passed] = []
         if self.follow_check is not None and self.follow_check <= t + 1e-9:
             self.follow_check = None
         if self.action is not None and self.action[1] <= t + 1e-9:
             kind, _ = self.action
             self.action = None
             self.carrying = kind == "lift"
-            out.append(("lifted" if kind == "lift" else "dropped", ""))
+            out.append("lifted" if kind == "lift" else "dropped")
         if self.turning is not None and self.turning[1] <= t + 1e-9:
             self.turning = None
             self.retarget(t)
         s_now = self.s(t)
-        while self.marks and self.marks[0].s <= s_now + 1e-6:
-            mark = self.marks.pop(0)
-            out.append((mark.kind, mark.node))
+        while self.marks and self.marks[0][0] <= s_now + 1e-6:
+            out.append(self.marks.pop(0)[1])
         stopped = not self.profile.phases or self.profile.end_time <= t + 1e-9
         if stopped:
             self.settled = True

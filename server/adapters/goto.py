@@ -18,9 +18,9 @@ from protocol import Drop as DropCommand
 from protocol.messages import REFUSED, Command, gotos
 from server.core import commands as cmd
 from server.core import events as ev
+from server.core.motion.legs import Leg
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
-from server.grants import Leg
 from server.pose_fix import PoseFixer
 from server.recorder import Note
 from server.releases import Claim, HeldLane, Misplaced, Outcome, Releases

@@ -4,7 +4,7 @@ each place means to the core.
 VDA 5050 releases a vehicle node by node and it stops only at nodes, while our core grants a
 lane and expects the vehicle to stop in front of the node at its end. So besides the graph's
 own nodes (intersections and stations, crossed at their centre) each lane driven from `via`
-to `to` gets waypoints at the distances `server.grants.LaneGeometry` computes, as the GoTo
+to `to` gets waypoints at the distances `server.core.motion.legs.LaneGeometry` computes, as the GoTo
 legs do:
 - `<lane>><to>:clear` where the vehicle's body has left `via`: reaching it is `Cleared(via)`;
 - `<lane>><to>:approach` where the front vehicle asks to go on: `InFront(to)`;
@@ -19,7 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from server.grants import EPS, LaneGeometry, Mark
+from server.core.motion.legs import EPS, LaneGeometry
+from server.core.motion.marks import Mark
 from warehouse.agv import AGV, AgvSpec
 from warehouse.model import Warehouse
 

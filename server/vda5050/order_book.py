@@ -39,7 +39,8 @@ from protocol.vda5050 import (
     Outgoing,
 )
 from server.core import commands as cmd
-from server.grants import LaneGeometry, Mark
+from server.core.motion.legs import LaneGeometry
+from server.core.motion.marks import Mark
 from server.vda5050.layout import Layout, Waypoint
 
 Route = tuple[str, ...]

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from server.core.motion.legs import LaneGeometry
 from server.core.scheduling.fleet_state import AtStation, OnLane
-from server.grants import LaneGeometry
 from server.pose_fix import PoseFixer
 from server.releases import Releases
 from warehouse.agv import AGV

@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from server.core.commands import Proceed
-from server.grants import LaneGeometry, Leg
+from server.core.motion.legs import LaneGeometry, Leg
 from server.releases import FOLLOW_STEP_M, Releases
 from warehouse.agv import AGV
 from warehouse.model import Lane, Node, NodeKind, Point, Warehouse

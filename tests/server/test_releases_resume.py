@@ -83,7 +83,7 @@ def test_a_vehicle_that_reached_the_station_while_nobody_listened_has_arrived(
     claim = Claim(AtStation("Truck-1"), clearing=True, tail_lane="truck")
     outcome = releases.resume("v", claim, (22.9, 0.0), "Dock-1")
     assert outcome.marks == [("v", ("arrived", "Truck-1"))]
-    assert releases.occupants["truck"] == []
+    assert releases.convoy.on("truck") == []
 
 
 def test_a_parked_vehicle_away_from_its_dock_is_misplaced(corridor: Warehouse) -> None:

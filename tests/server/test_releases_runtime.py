@@ -10,7 +10,7 @@ import pytest
 from protocol import GoTo, Hello, Pose
 from server.adapters.goto import MemoryLink
 from server.core.commands import Proceed
-from server.grants import LaneGeometry, Leg
+from server.core.motion.legs import LaneGeometry, Leg
 from server.runtime import Service
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from server.core.commands import Proceed
-from server.grants import LaneGeometry, lane_legs
+from server.core.motion.legs import LaneGeometry, lane_legs
 from server.releases import Releases
 from warehouse.agv import AGV
 from warehouse.model import Lane, Node, NodeKind, Warehouse

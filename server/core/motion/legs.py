@@ -1,9 +1,9 @@
-"""Core grants as GOTO legs: where a released path is split so DONE lines are core events.
+"""A core grant as legs: where a released path is split so that finishing a leg is a core event.
 
 A `Proceed` onto a lane becomes up to three legs along `lane.path_from(via)`: to the clear
 point past `via` (DONE = `Cleared(via)`), to the approach point (DONE = `InFront(to)`), and to
 the stop point in front of `to` (no event; the vehicle stops there unless released further).
-The distances follow WAREHOUSim's rules: stop point = radius(to) + AGV length/2 before `to`,
+The distances follow the simulator's rules: stop point = radius(to) + AGV length/2 before `to`,
 clear point = radius(via) + AGV length/2 past `via`, approach point = v_max^2/(2a) + margin
 before the stop point (never before the clear point). A follower on a shared lane stops one
 slot (AGV length + gap) behind each vehicle ahead, and never further than one slot behind where
@@ -19,19 +19,18 @@ from shapely.geometry import LineString
 from shapely.geometry import Point as ShapelyPoint
 from shapely.ops import substring
 
+from server.core.motion.marks import Mark, PlacedMark
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
 EPS = 1e-6  # metres: positions closer than this along a lane are the same place
 
-Mark = tuple[str, str]
-"""A core event a DONE stands for: ("cleared" | "in_front" | "arrived", node id)."""
-
 
 @dataclass(eq=False)
 class Leg:
-    """One GOTO: its waypoints and the marks its DONE reports (a follower's leg may gain an
-    "in_front" mark later, when the vehicle ahead leaves; hence mutable)."""
+    """One leg (a GOTO on the wire): its waypoints and the marks its DONE reports (a
+    follower's leg may gain an "in_front" mark later, when the vehicle ahead leaves; hence
+    mutable)."""
 
     waypoints: tuple[Point, ...]
     marks: list[Mark] = field(default_factory=list)
@@ -73,7 +72,7 @@ class LaneGeometry:
 
 
 def split(
-    geometry: LaneGeometry, start: float, end: float, marks: list[tuple[float, Mark]]
+    geometry: LaneGeometry, start: float, end: float, marks: list[PlacedMark]
 ) -> tuple[list[Leg], list[Mark]]:
     """Legs from `start` to `end` along the lane, one ending at each mark in between.
 
@@ -95,9 +94,9 @@ def split(
     return legs, passed
 
 
-def lane_marks(geometry: LaneGeometry, ahead: int) -> list[tuple[float, Mark]]:
+def lane_marks(geometry: LaneGeometry, ahead: int) -> list[PlacedMark]:
     """The marks of a lane grant and where they lie: `InFront` only for the front vehicle."""
-    marks: list[tuple[float, Mark]] = [(geometry.clear_s, ("cleared", geometry.via))]
+    marks: list[PlacedMark] = [(geometry.clear_s, ("cleared", geometry.via))]
     if ahead == 0:
         marks.append((geometry.approach_s, ("in_front", geometry.to)))
     return marks

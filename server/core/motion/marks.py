@@ -1,0 +1,32 @@
+"""Marks: the places along a released path that the core must hear about (sans-I/O).
+
+A mark is what passing a point means to the core: the vehicle's body has left the node it
+crossed (`Cleared`), the front vehicle is close enough to the node ahead to ask for it
+(`InFront`), or it has entered the station at the end of an "enter" grant (`Arrived`). The
+GoTo legs end at marks (their DONE reports them), the VDA 5050 order's waypoints carry them,
+and WAREHOUSim's vehicles pass them on their track; each turns them into core events here.
+"""
+
+from __future__ import annotations
+
+from server.core import events as ev
+
+Mark = tuple[str, str]
+"""("cleared" | "in_front" | "arrived", node id)."""
+
+PlacedMark = tuple[float, Mark]
+"""A mark and how far along the vehicle's path it lies."""
+
+MarkEvent = ev.Cleared | ev.InFront | ev.Arrived
+
+
+def mark_event(time: float, vehicle: str, mark: Mark) -> MarkEvent:
+    """The core event for `vehicle` passing `mark` at `time`."""
+    kind, node = mark
+    if kind == "cleared":
+        return ev.Cleared(time, vehicle, node)
+    if kind == "in_front":
+        return ev.InFront(time, vehicle, node)
+    if kind == "arrived":
+        return ev.Arrived(time, vehicle, node)
+    raise ValueError(f"unknown mark kind {kind!r}")
