@@ -1,5 +1,7 @@
 """Independent checkers: they watch WAREHOUSim's physical vehicles, not the scheduler's beliefs.
 
+They only check: nothing here steers a vehicle (followers follow `server.core.motion.convoy`).
+
 - `LaneOccupancy`: who is physically on each lane (from entry to clearing its end), never
   more than the capacity, never two directions at once.
 - `FootprintChecker`: the 0.762 m x 0.635 m rectangles of two AGVs never overlap (separating
@@ -51,9 +53,6 @@ class LaneOccupancy:
 
     def leave(self, vehicle: str, lane: str) -> None:
         self.on_lane[lane] = [(v, t) for v, t in self.on_lane.get(lane, []) if v != vehicle]
-
-    def occupants(self, lane: str) -> list[str]:
-        return [v for v, _ in self.on_lane.get(lane, [])]
 
 
 @dataclass

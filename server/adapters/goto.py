@@ -1,10 +1,11 @@
 """The GoTo adapter: vehicles that speak the GoTo line protocol (server/fleet.py is its TCP).
 
-A grant becomes GOTO legs (`server.releases`) whose DONEs are core events; lifts and drops are
-LIFT and DROP. Each vehicle has one link at a time, and a new link starts with nothing released:
-what the old one was told is dropped, never resent, and the vehicle's first POSE decides what it
-gets: a known vehicle resumes (its pose checked against its claim, its load settled, the rest of
-its grant released from where it stands), an unknown one joins where it stands.
+A grant becomes GOTO legs (`server.releases`) whose DONEs are core events (the marks of
+`server.core.motion`); lifts and drops are LIFT and DROP. Each vehicle has one link at a time,
+and a new link starts with nothing released: what the old one was told is dropped, never
+resent, and the vehicle's first POSE decides what it gets: a known vehicle resumes (its pose
+checked against its claim, its load settled, the rest of its grant released from where it
+stands), an unknown one joins where it stands.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from protocol.messages import REFUSED, Command, gotos
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.motion.legs import Leg
+from server.core.motion.marks import mark_event
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
 from server.pose_fix import PoseFixer
@@ -300,14 +302,8 @@ class GoToLinks:
         for vehicle, leg in outcome.releases:
             self._queue(vehicle, leg)
         service = self._service
-        for vehicle, (kind, node) in outcome.marks:
-            now = service.now()
-            if kind == "cleared":
-                service.feed(ev.Cleared(now, vehicle, node))
-            elif kind == "in_front":
-                service.feed(ev.InFront(now, vehicle, node))
-            elif kind == "arrived":
-                service.feed(ev.Arrived(now, vehicle, node))
+        for vehicle, mark in outcome.marks:
+            service.feed(mark_event(service.now(), vehicle, mark))
 
     def _queue(self, vehicle: str, item: Item) -> None:
         state = self.states.setdefault(vehicle, LinkState())

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from protocol.vda5050 import Connection, DecodeError, State, decode
 from protocol.vda5050.messages import Error
 from server.core import events as ev
+from server.core.motion.marks import mark_event
 from server.vda5050.order_book import OrderBook
 
 
@@ -110,13 +111,7 @@ class StateTracker:
             if seq > state.last_node_sequence_id or seq in waiting:
                 break
             reached = seq
-            for kind, node in self.book.milestones[seq].marks:
-                if kind == "cleared":
-                    out.append(ev.Cleared(now, self.vehicle, node))
-                elif kind == "in_front":
-                    out.append(ev.InFront(now, self.vehicle, node))
-                else:
-                    out.append(ev.Arrived(now, self.vehicle, node))
+            out += (mark_event(now, self.vehicle, m) for m in self.book.milestones[seq].marks)
         if reached >= 0:
             self.book.passed(reached)
         return out
