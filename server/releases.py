@@ -25,7 +25,16 @@ from shapely.geometry import Point as ShapelyPoint
 
 from server.core import commands as cmd
 from server.core.motion.convoy import Convoy, follow_limit, release_target
-from server.core.motion.legs import EPS, LaneGeometry, Leg, enter_leg, lane_legs, lane_marks, split
+from server.core.motion.legs import (
+    EPS,
+    LaneGeometries,
+    LaneGeometry,
+    Leg,
+    enter_leg,
+    lane_legs,
+    lane_marks,
+    split,
+)
 from server.core.motion.marks import Mark, PlacedMark
 from server.core.scheduling.fleet_state import OnLane, Position
 from warehouse.agv import AgvSpec
@@ -90,14 +99,7 @@ class Releases:
         self.tracks: dict[str, LaneTrack] = {}  # vehicle -> the lane it drives (convoy.lane)
         self.convoy = Convoy()
         self.seen: dict[tuple[str, str], Point] = {}  # (vehicle, lane) -> latest POSE there
-        self._geometries: dict[tuple[str, str], LaneGeometry] = {}
-
-    def geometry(self, lane: str, via: str) -> LaneGeometry:
-        """The lane driven from `via`; built once (the map never changes)."""
-        key = (lane, via)
-        if key not in self._geometries:
-            self._geometries[key] = LaneGeometry.of(self.warehouse, self.agv, lane, via)
-        return self._geometries[key]
+        self.geometry = LaneGeometries(warehouse, agv)
 
     def grant(self, proceed: cmd.Proceed) -> list[Leg]:
         """The legs of one core grant (and the physical bookkeeping that goes with it)."""

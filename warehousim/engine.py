@@ -22,6 +22,7 @@ from server.core import commands as cmd
 from server.core import events as ev
 from server.core.config import SupervisorConfig
 from server.core.motion.convoy import Convoy, follow_limit
+from server.core.motion.legs import LaneGeometries
 from server.core.motion.marks import mark_event
 from server.core.records import event_record, output_record
 from server.core.supervisor import Supervisor
@@ -96,6 +97,7 @@ class Engine:
         self.loading = LoadingOrderChecker()
         self.vehicles: dict[str, SimVehicle] = {}
         self.convoy = Convoy()  # who is on which lane: what the followers follow
+        self.geometry = LaneGeometries(warehouse, self.config.agv)
         self.lane_end_s: dict[tuple[str, str], float] = {}  # (vehicle, lane) -> track distance
         self.now = 0.0
         self._heap: list[tuple[float, int, str]] = []
@@ -318,19 +320,14 @@ class Engine:
 
     def _proceed(self, grant: cmd.Proceed) -> None:
         vehicle = self.vehicles[grant.vehicle]
-        agv = self.config.agv
         if grant.kind == "enter":
-            vehicle.release(self.now, [], 0.0, grant.to, True, None)
+            vehicle.release_station(self.now, grant.to)
             return
         assert grant.lane is not None
-        lane = self.warehouse.lanes[grant.lane]
-        points = list(lane.path_from(grant.via))
-        stop_back = self.warehouse.stop_back_m(lane.id, grant.to, agv.length_m)
-        clear = self.warehouse.clear_m(lane.id, grant.via, agv.length_m)
-        self.convoy.enter(vehicle.id, lane.id)
-        self.occupancy.enter(self.now, vehicle.id, lane.id, grant.to)
-        vehicle.release(self.now, points, stop_back, grant.to, False, (grant.via, clear))
-        self.lane_end_s[(vehicle.id, lane.id)] = vehicle.track.length
+        self.convoy.enter(vehicle.id, grant.lane)
+        self.occupancy.enter(self.now, vehicle.id, grant.lane, grant.to)
+        vehicle.release_lane(self.now, self.geometry(grant.lane, grant.via))
+        self.lane_end_s[(vehicle.id, grant.lane)] = vehicle.track.length
 
     # --- sampling ------------------------------------------------------------------------
     def _sample_until(self, until: float) -> None:

@@ -1,9 +1,11 @@
 """A virtual vehicle of WAREHOUSim: follows released lanes with an exact speed profile.
 
 It drives only what the supervisor released, stops where a differential drive would turn on
-the spot, keeps one slot behind the vehicle ahead on its lane, and tells the engine when it
-passes the marks the supervisor cares about (node cleared, in front of a node, arrived).
-All times are simulation seconds; the engine asks `next_wake()` and calls `wake(t)`.
+the spot, keeps one slot behind the vehicle ahead on its lane (the engine sets how far, from
+the convoy), and tells the engine when it passes the marks the supervisor cares about (node
+cleared, in front of a node, arrived). Where they lie on a lane comes from the lane's
+`LaneGeometry`, as for the live service's legs. All times are simulation seconds; the engine
+asks `next_wake()` and calls `wake(t)`.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from server.core.motion.convoy import release_target
+from server.core.motion.legs import LaneGeometry
 from server.core.motion.marks import Mark, PlacedMark
 from warehouse.agv import AgvSpec, VehicleTiming
 from warehousim.kinematics import Profile
@@ -33,6 +36,7 @@ class SimVehicle:
     release_end: float = 0.0
     release_node: str = ""  # node the released path leads to (stop in front of it / enter it)
     release_enters_station: bool = False
+    release_approach: float = 0.0  # where the front vehicle asks for the node it is released to
     ahead: int = 0  # vehicles physically ahead on the current lane
     leader_limit: float = math.inf  # a slot behind where the vehicle ahead was last seen
     follow_check: float | None = None  # when to look at a moving leader again
@@ -64,27 +68,29 @@ class SimVehicle:
         return x, y, heading
 
     # --- commands ----------------------------------------------------------------------
-    def release(
-        self,
-        t: float,
-        points: list[tuple[float, float]],
-        stop_back: float,
-        node: str,
-        enters_station: bool,
-        cleared: tuple[str, float] | None,
+    def release_lane(self, t: float, geometry: LaneGeometry) -> None:
+        """A grant onto a lane: the track grows by it, released up to its stop point, and its
+        body clears the node it leaves at the clear point."""
+        start = self.track.length
+        self.track.extend(geometry.path.coords)
+        mark = (start + geometry.clear_s, ("cleared", geometry.via))
+        self.release_approach = start + geometry.approach_s
+        self._release(t, start + geometry.stop_s, geometry.to, False, [mark])
+
+    def release_station(self, t: float, station: str) -> None:
+        """An "enter" grant: on to the end of the access lane, the station's centre."""
+        self._release(t, self.track.length, station, True, [])
+
+    def _release(
+        self, t: float, end: float, node: str, enters_station: bool, marks: list[PlacedMark]
     ) -> None:
-        """Extend the track by `points` and release it up to `stop_back` before its end."""
         s_before = self.s(t)
-        start_of_new = self.track.length
-        self.track.extend(points)
-        self.release_end = self.track.length - stop_back
+        self.release_end = end
         self.release_node = node
         self.release_enters_station = enters_station
         self.in_front_sent = enters_station
         self.arrived_sent = not enters_station
-        if cleared is not None:
-            node_id, clear_distance = cleared
-            self.marks.append((start_of_new + clear_distance, ("cleared", node_id)))
+        self.marks += marks
         self.retarget(t, s_before)
 
     def start_action(self, t: float, kind: str) -> None:
@@ -138,7 +144,7 @@ class SimVehicle:
                 times.append(at)
                 break
         if not self.in_front_sent and self.ahead == 0 and not self.marks:
-            approach = self.release_end - self.agv.approach_m
+            approach = self.release_approach
             at = t if self.s(t) >= approach - 1e-6 else self.profile.time_at(approach)
             if at is not None:
                 times.append(at)
@@ -174,7 +180,7 @@ class SimVehicle:
         ):
             self.arrived_sent = True
             out.append(("arrived", self.release_node))
-        close = s_now >= self.release_end - self.agv.approach_m - 1e-6
+        close = s_now >= self.release_approach - 1e-6
         if not self.in_front_sent and self.ahead == 0 and not self.marks and close:
             self.in_front_sent = True
             out.append(("in_front", self.release_node))

@@ -71,6 +71,23 @@ class LaneGeometry:
         return float(self.path.project(ShapelyPoint(point)))
 
 
+class LaneGeometries:
+    """Every lane's geometry in both directions of travel, each built once (the map never
+    changes)."""
+
+    def __init__(self, warehouse: Warehouse, agv: AgvSpec) -> None:
+        self.warehouse = warehouse
+        self.agv = agv
+        self._built: dict[tuple[str, str], LaneGeometry] = {}
+
+    def __call__(self, lane: str, via: str) -> LaneGeometry:
+        """The lane driven from `via`."""
+        key = (lane, via)
+        if key not in self._built:
+            self._built[key] = LaneGeometry.of(self.warehouse, self.agv, lane, via)
+        return self._built[key]
+
+
 def split(
     geometry: LaneGeometry, start: float, end: float, marks: list[PlacedMark]
 ) -> tuple[list[Leg], list[Mark]]:
