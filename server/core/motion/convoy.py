@@ -39,7 +39,8 @@ class Convoy:
 
     def enter(self, vehicle: str, lane: str) -> int:
         """A grant onto `lane`: the vehicle joins it behind everyone there, and the lane it
-        was driving becomes its tail lane. Returns how many vehicles are ahead of it."""
+        was driving becomes its tail lane (one at most: the core grants nothing to a vehicle
+        still clearing the node behind it). Returns how many vehicles are ahead of it."""
         current = self.lane.get(vehicle)
         if current is not None and current != lane:
             self.tail[vehicle] = current
