@@ -19,6 +19,7 @@ from shapely.geometry import LineString
 from shapely.geometry import Point as ShapelyPoint
 from shapely.ops import substring
 
+from server.core.motion.convoy import release_target
 from server.core.motion.marks import Mark, PlacedMark
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
@@ -125,7 +126,7 @@ def lane_legs(
     """The legs of a "depart" or "cross" grant, released up to the vehicle's slot but no
     further than `limit`; marks beyond that wait for a later leg. `from_node` (crossing an
     intersection) starts the first leg at the node centre; a departing vehicle stands there."""
-    end = max(0.0, min(geometry.slot_s(ahead, slot_m), limit))
+    end = release_target(0.0, geometry.slot_s(ahead, slot_m), limit)
     marks = [(s, mark) for s, mark in lane_marks(geometry, ahead) if s <= end + EPS]
     legs, _ = split(geometry, 0.0, end, marks)
     if from_node and legs:
