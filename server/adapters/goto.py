@@ -23,6 +23,7 @@ from server.core.motion.legs import Leg
 from server.core.motion.marks import mark_event
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
+from server.liveness import Liveness
 from server.pose_fix import PoseFixer
 from server.recorder import Note
 from server.releases import Claim, HeldLane, Misplaced, Outcome, Releases
@@ -68,7 +69,6 @@ class LinkState:
     link: Link | None = None
     undone: list[Item] = field(default_factory=list)
     by_seq: dict[int, Item] = field(default_factory=dict)
-    last_heard: float = 0.0
     contacts: int = 0
     # a new connection: the vehicle has forgotten what it was released, and its first POSE
     # says where it really is
@@ -83,6 +83,7 @@ class GoToLinks:
         self.releases = Releases(service.warehouse, service.agv)
         self._pose_fixer = PoseFixer(service.warehouse, self.releases.geometry)
         self.states: dict[str, LinkState] = {}
+        self.liveness = Liveness(service.settings.lost_after_s)
 
     # --- the adapter interface -------------------------------------------------------------
     async def start(self) -> None:
@@ -126,9 +127,8 @@ class GoToLinks:
 
     def check_silence(self, wall: float) -> None:
         service = self._service
-        for vehicle, state in self.states.items():
-            silent = wall - state.last_heard >= service.settings.lost_after_s
-            if silent and vehicle in service.core.vehicles:
+        for vehicle in self.liveness.silent(wall):
+            if vehicle in service.core.vehicles:
                 service.vehicle_lost(vehicle)
 
     def halt(self) -> None:
@@ -165,8 +165,9 @@ class GoToLinks:
         """A new connection starts with nothing released: what the old one was told is
         dropped, never resent; the vehicle's first POSE decides what it gets."""
         state = self.states.setdefault(vehicle, LinkState())
-        state.link, state.by_seq, state.last_heard = link, {}, self._service.wall()
+        state.link, state.by_seq = link, {}
         state.undone, state.awaiting_pose = [], True
+        self.liveness.heard(vehicle, self._service.wall())
         self._service.connections_changed()
 
     def disconnected(self, vehicle: str, link: Link) -> None:
@@ -179,6 +180,7 @@ class GoToLinks:
         if vehicle not in service.core.vehicles:
             service.docks.owners.pop(vehicle, None)  # it never joined: its claim goes
             del self.states[vehicle]
+            self.liveness.forget(vehicle)
         else:
             service.vehicle_lost(vehicle)
 
@@ -186,7 +188,7 @@ class GoToLinks:
         state = self.states.get(vehicle)
         if state is None:
             return
-        state.last_heard = self._service.wall()
+        self.liveness.heard(vehicle, self._service.wall())
         if not state.awaiting_pose:
             self._service.vehicle_back(vehicle)
 

@@ -30,6 +30,7 @@ from server.core import commands as cmd
 from server.core import events as ev
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
+from server.liveness import Liveness
 from server.recorder import Note
 from server.releases import HeldLane
 from server.vda5050 import Fault, Layout, OrderBook, StateTracker, Unreadable
@@ -58,7 +59,7 @@ class VdaVehicles:
         self.books: dict[str, OrderBook] = {}
         self.trackers: dict[AgvId, StateTracker] = {}
         self._ahead: dict[str, int] = {}  # vehicle -> vehicles ahead on the lane it was sent
-        self._heard: dict[str, float] = {}
+        self.liveness = Liveness(settings.lost_after_s)
         self._outbox: asyncio.Queue[Outgoing] = asyncio.Queue()
         self._stack = contextlib.AsyncExitStack()
         self._link: MqttLink | None = None
@@ -144,9 +145,8 @@ class VdaVehicles:
         pass  # books start when the vehicles speak again: see _resume
 
     def check_silence(self, wall: float) -> None:
-        for vehicle, heard in self._heard.items():
-            if wall - heard >= self._service.settings.lost_after_s:
-                self._service.vehicle_lost(vehicle)
+        for vehicle in self.liveness.silent(wall):
+            self._service.vehicle_lost(vehicle)
 
     def halt(self) -> None:
         for book in self.books.values():
@@ -177,7 +177,7 @@ class VdaVehicles:
             self._discover(topic, payload)
             return
         vehicle = tracker.vehicle
-        self._heard[vehicle] = service.wall()
+        self.liveness.heard(vehicle, service.wall())
         for out in tracker.receive(topic.subtopic, payload, service.now()):
             self._handle(vehicle, out)
         self._show_pose(vehicle, tracker.state)
@@ -233,7 +233,7 @@ class VdaVehicles:
         self._start_book(vehicle, topic.agv, dock)
         service.feed(ev.VehicleRegistered(service.now(), vehicle, dock))
         service.docks.keep(vehicle)
-        self._heard[vehicle] = service.wall()
+        self.liveness.heard(vehicle, service.wall())
         self._show_pose(vehicle, state)
 
     def _resume(self, vehicle: str, agv: AgvId, state: State) -> None:
@@ -254,7 +254,7 @@ class VdaVehicles:
         load = state.loads[0].get("loadId", "pallet") if state.loads else None
         service.lost.discard(vehicle)
         service.feed(ev.VehicleResumed(service.now(), vehicle, load))
-        self._heard[vehicle] = service.wall()
+        self.liveness.heard(vehicle, service.wall())
 
     def _start_book(self, vehicle: str, agv: AgvId, at: str) -> None:
         book = OrderBook(
