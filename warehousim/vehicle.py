@@ -35,7 +35,6 @@ class SimVehicle:
     profile: Profile = field(init=False)
     release_end: float = 0.0
     release_node: str = ""  # node the released path leads to (stop in front of it / enter it)
-    release_enters_station: bool = False
     release_approach: float = 0.0  # where the front vehicle asks for the node it is released to
     ahead: int = 0  # vehicles physically ahead on the current lane
     leader_limit: float = math.inf  # a slot behind where the vehicle ahead was last seen
@@ -46,7 +45,6 @@ class SimVehicle:
     action: tuple[str, float] | None = None  # ("lift" | "drop", end time)
     in_front_sent: bool = True
     arrived_sent: bool = True
-    carrying: bool = False
     settled: bool = True  # the end of the current profile has been dealt with
 
     def __post_init__(self) -> None:
@@ -87,7 +85,6 @@ class SimVehicle:
         s_before = self.s(t)
         self.release_end = end
         self.release_node = node
-        self.release_enters_station = enters_station
         self.in_front_sent = enters_station
         self.arrived_sent = not enters_station
         self.marks += marks
@@ -160,7 +157,6 @@ class SimVehicle:
         if self.action is not None and self.action[1] <= t + 1e-9:
             kind, _ = self.action
             self.action = None
-            self.carrying = kind == "lift"
             out.append("lifted" if kind == "lift" else "dropped")
         if self.turning is not None and self.turning[1] <= t + 1e-9:
             self.turning = None
