@@ -9,6 +9,7 @@ The scheduler decides which candidate is safe; this module only proposes them, s
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from functools import lru_cache
 from itertools import islice
 
@@ -24,6 +25,7 @@ class Router:
         self.warehouse = warehouse
         self.k = k
         self._lengths = lru_cache(maxsize=None)(self._lengths_from)
+        self._shortest = lru_cache(maxsize=4096)(self._shortest_uncached)
         self._k_shortest = lru_cache(maxsize=4096)(self._k_shortest_uncached)
 
     def _lengths_from(self, source: str) -> dict[str, float]:
@@ -34,15 +36,24 @@ class Router:
         return self._lengths(source).get(target, float("inf"))
 
     def shortest_path(self, source: str, target: str) -> Route:
-        return self._k_shortest(source, target)[0]
+        return self._shortest(source, target)
+
+    def _shortest_uncached(self, source: str, target: str) -> Route:
+        """The first of Yen's paths, without the spur searches for the others: the same route
+        `candidates` tries first, at the cost of one search (on a large grid the others cost
+        a hundred)."""
+        return next(self._simple_paths(source, target))
 
     def _k_shortest_uncached(self, source: str, target: str) -> tuple[Route, ...]:
+        return tuple(islice(self._simple_paths(source, target), self.k))
+
+    def _simple_paths(self, source: str, target: str) -> Iterator[Route]:
         if source == target:
-            return ((source,),)
+            return iter(((source,),))
         paths = nx.shortest_simple_paths(
             self.warehouse.drive_graph, source, target, weight="weight"
         )
-        return tuple(tuple(p) for p in islice(paths, self.k))
+        return (tuple(p) for p in paths)
 
     def candidates(self, head: str, goal: str, dock: str) -> list[Route]:
         """Routes head -> goal -> dock, the k shortest ways to the goal first."""
