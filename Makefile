@@ -23,7 +23,7 @@ demo: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/mypy server protocol warehouse warehousim
+	$(BIN)/mypy server protocol warehouse warehousim runrecord
 
 test: $(STAMP) lint
 	$(BIN)/python -m pytest -q -p no:cacheprovider

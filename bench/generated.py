@@ -20,11 +20,12 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+from runrecord.result import is_clean
 from warehouse.errors import InputError, MapError
 from warehouse.generator import SMALL, HallOptions, generate_hall, write_hall
 from warehouse.mapfile import load_map
 from warehouse.quality import quality_report
-from warehousim.runner import is_clean, run_simulation
+from warehousim.runner import run_simulation
 
 MAX_VEHICLES = 24
 

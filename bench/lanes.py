@@ -13,9 +13,10 @@ import json
 import statistics
 from typing import Any
 
+from runrecord.result import is_clean
 from warehouse.mapfile import load_map
 from warehouse.oneway import LaneLayout, one_way_share
-from warehousim.runner import SCENARIOS, is_clean, run_scenario, scenario_files
+from warehousim.runner import SCENARIOS, run_scenario, scenario_files
 
 KEYS = ("makespan_s", "distance_m", "waiting_pct", "idle_pct")
 

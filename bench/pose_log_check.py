@@ -37,7 +37,7 @@ TOLERANCE_M = 1e-3
 
 
 @dataclass(frozen=True)
-class Track:
+class PoseTrack:
     """One vehicle's logged poses, sorted by wall time (arrays of equal length)."""
 
     wall: np.ndarray
@@ -91,8 +91,8 @@ class Report:
         }
 
 
-def read_track(path: Path, clock: str = "wall") -> Track | None:
-    """A pose log as a Track on `clock` ("wall" or "paced", see `agents.pose_log`); None if
+def read_track(path: Path, clock: str = "wall") -> PoseTrack | None:
+    """A pose log as a PoseTrack on `clock` ("wall" or "paced", see `agents.pose_log`); None if
     it holds no pose. A torn last line is skipped."""
     rows: list[dict[str, object]] = []
     for line in path.read_text(encoding="utf-8").splitlines():
@@ -109,10 +109,14 @@ def read_track(path: Path, clock: str = "wall") -> Track | None:
     lifts = sum(1 for a, b in itertools.pairwise(loads) if a is None and b is not None)
     drops = sum(1 for a, b in itertools.pairwise(loads) if a is not None and b is None)
     column = {k: np.array([float(r[k]) for r in rows]) for k in ("at", "x", "y", "theta")}  # type: ignore[arg-type]
-    return Track(column["at"], column["x"], column["y"], np.unwrap(column["theta"]), lifts, drops)
+    return PoseTrack(
+        column["at"], column["x"], column["y"], np.unwrap(column["theta"]), lifts, drops
+    )
 
 
-def check(tracks: Mapping[str, Track], period_s: float = PERIOD_S, agv: AgvSpec = AGV) -> Report:
+def check(
+    tracks: Mapping[str, PoseTrack], period_s: float = PERIOD_S, agv: AgvSpec = AGV
+) -> Report:
     """Sample all tracks at common wall times and test every pair's footprints."""
     names = sorted(tracks)
     report = Report(names, 0)
@@ -157,7 +161,7 @@ def check(tracks: Mapping[str, Track], period_s: float = PERIOD_S, agv: AgvSpec 
 
 
 def _sample(
-    track: Track, times: np.ndarray
+    track: PoseTrack, times: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """x, y, heading at `times` and whether the vehicle is there yet (its log has begun)."""
     present = times >= track.wall[0]

@@ -16,9 +16,10 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from runrecord.result import is_clean
 from server.core.planning import PLANNER_NAMES
 from server.core.scheduling.policies import POLICY_NAMES
-from warehousim.runner import SCENARIOS, is_clean, run_scenario
+from warehousim.runner import SCENARIOS, run_scenario
 
 PLANNERS = PLANNER_NAMES
 POLICIES = tuple(p for p in POLICY_NAMES if p != "mutex")  # mutex deadlocks by design

@@ -14,7 +14,8 @@ import json
 import statistics
 import time
 
-from warehousim.runner import is_clean, run_scenario
+from runrecord.result import is_clean
+from warehousim.runner import run_scenario
 
 PAPER_WHSIM = {
     "s1": {"distance_m": 818, "makespan_s": 6 * 60 + 51, "idle_pct": 0.0, "waiting_pct": 11.64},

@@ -30,7 +30,7 @@ _COMMANDS = {
     "agent": "agents.command",
     "demo": "loadmaster.demo",
     "replay": "server.replay",
-    "report": "warehousim.report",
+    "report": "runrecord.report",
 }
 
 

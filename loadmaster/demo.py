@@ -30,10 +30,11 @@ from typing import Any, TextIO
 
 import httpx
 
+from runrecord import table
+from runrecord.result import status_of
 from warehouse.errors import InputError
 from warehouse.mif import read_floorplan
 from warehouse.model import NodeKind
-from warehousim import table
 from warehousim.runner import run_scenario, scenario_files
 
 HOST = "127.0.0.1"
@@ -51,7 +52,7 @@ class ChildFailed(Exception):
 
 
 @dataclass(frozen=True)
-class Service:
+class ServiceAddress:
     url: str  # http://host:port, no trailing slash
     tcp: str  # host:port for the agents
 
@@ -74,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
             if not args.exit_when_done:
                 print("loadmaster demo: still serving; Ctrl-C to stop", flush=True)
                 _serve_until_interrupted(stack.children)
-            return 0 if table.status_of(as_result(live)) == "ok" else 1
+            return 0 if status_of(as_result(live)) == "ok" else 1
     except ChildFailed as failed:
         print(f"loadmaster demo: {failed}", file=sys.stderr)
         return 1
@@ -87,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
 class LiveStack:
     """A running supervisor with one agent per dock, for one scenario of the reference map."""
 
-    service: Service
+    service: ServiceAddress
     children: _Children
     order_paths: list[Path]
 
@@ -114,7 +115,7 @@ def live_stack(
         yield LiveStack(service, children, order_paths)
 
 
-def _wait_for_vehicles(service: Service, children: _Children, vehicles: list[str]) -> None:
+def _wait_for_vehicles(service: ServiceAddress, children: _Children, vehicles: list[str]) -> None:
     """Until every agent is registered, so the orders' clock does not start on an empty floor."""
     deadline = time.monotonic() + READY_TIMEOUT_S
     with httpx.Client(base_url=service.url, timeout=10) as client:
@@ -232,7 +233,7 @@ def _loadmaster(*arguments: str) -> list[str]:
 
 def _start_service(
     children: _Children, map_path: Path, speed: float, http_port: int, tcp_port: int, tmp: Path
-) -> Service:
+) -> ServiceAddress:
     argv = _loadmaster(
         "serve",
         "--map",
@@ -253,13 +254,13 @@ def _start_service(
     while time.monotonic() < deadline:
         match = READY.search(children.log_path("serve").read_text(errors="replace"))
         if match:
-            return Service(match["url"].rstrip("/"), match["tcp"])
+            return ServiceAddress(match["url"].rstrip("/"), match["tcp"])
         children.check()
         time.sleep(0.1)
     raise ChildFailed(f"loadmaster serve did not say it was ready within {READY_TIMEOUT_S:.0f} s")
 
 
-def _agent_argv(vehicle: str, dock: str, service: Service, map_path: Path) -> list[str]:
+def _agent_argv(vehicle: str, dock: str, service: ServiceAddress, map_path: Path) -> list[str]:
     return _loadmaster(
         "agent",
         "--id",
@@ -273,7 +274,7 @@ def _agent_argv(vehicle: str, dock: str, service: Service, map_path: Path) -> li
     )
 
 
-def post_orders(service: Service, order_paths: list[Path]) -> float:
+def post_orders(service: ServiceAddress, order_paths: list[Path]) -> float:
     """POST each truck order file to the service; the service's simulated time just before.
 
     ChildFailed if the service refuses one.

@@ -8,11 +8,12 @@ counts for /metrics. None of them decides anything, and the service knows none o
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, Protocol, TextIO
 
+from runrecord.schema import Family
+from runrecord.writer import RecordWriter
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.records import event_record, fields_of, output_record
@@ -62,26 +63,24 @@ class Recorder:
             observer.note(note, record)
 
 
-@dataclass
 class RunLogWriter:
-    """The --log file: core events and outputs, poses and safety findings, one JSON a line."""
+    """The --log file: core events and outputs, poses and safety findings, written by the run
+    record's writer (`runrecord.writer`), as WAREHOUSim writes its log."""
 
-    stream: TextIO
+    def __init__(self, stream: TextIO) -> None:
+        self._writer = RecordWriter(stream)
 
     def event(self, event: ev.Event, record: dict[str, Any]) -> None:
-        self._write(record)
+        self._writer.record(record)
 
     def output(self, output: cmd.Output, record: dict[str, Any]) -> None:
-        self._write(record)
+        self._writer.record(record)
 
     def note(self, note: Note, record: dict[str, Any]) -> None:
         if note is Note.POSES:
-            self._write(record)
+            self._writer.record(record)
         elif note in (Note.ENCOUNTER, Note.LANE, Note.ALARM, Note.HALTED, Note.RESUMED):
-            self._write({**record, "note": str(note)})
-
-    def _write(self, record: dict[str, Any]) -> None:
-        self.stream.write(json.dumps(record) + "\n")
+            self._writer.record({**record, Family.NOTE: str(note)})
 
 
 @dataclass

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from protocol import Pose
+from runrecord.writer import RecordWriter
 from server.adapters import VehicleAdapter, make_adapter
 from server.adapters.goto import GoToLinks
 from server.clock import SimClock
@@ -399,5 +400,5 @@ def open_log(path: Path | None, header: dict[str, Any]) -> TextIO | None:
         return None
     stream = path.open("a", encoding="utf-8", buffering=1)
     if stream.tell() == 0:
-        stream.write(json.dumps({"header": "loadmaster-run", **header}) + "\n")
+        RecordWriter(stream).header(**header)
     return stream

@@ -4,19 +4,21 @@ from __future__ import annotations
 
 from typing import Any
 
+from runrecord.result import LiveStatus
 from server.core.scheduling.fleet_state import Position
 from server.runtime import Service
 
 
 def status(service: Service) -> dict[str, Any]:
-    """The keys of `loadmaster sim --json`, measured live, plus `live: true`."""
+    """The keys of `loadmaster sim --json`, measured live, plus `live: true` (built as the
+    typed `LiveStatus`, served as plain JSON)."""
     core = service.core
     metrics = core.metrics
     finished = core.book.all_done and metrics.pallets_delivered > 0
     # a finished run is measured to its last delivery, as WAREHOUSim measures it
     span = metrics.makespan_s if finished else metrics.elapsed_s(core.now)
     row = metrics.table_row(span, at_last_delivery=finished)
-    return {
+    figures: LiveStatus = {
         "map": service.map_name,
         "orders": sorted(service.desk.orders),
         "vehicles": len(core.vehicles),
@@ -46,6 +48,7 @@ def status(service: Service) -> dict[str, Any]:
         "sim_s": round(service.now(), 3),
         "live": True,
     }
+    return dict(figures)
 
 
 def vehicle_view(service: Service, vehicle: str) -> dict[str, Any]:

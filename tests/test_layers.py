@@ -1,7 +1,8 @@
 """The arrows point one way: each layer imports only the layers below it.
 
-warehouse/ (the model) is at the bottom; protocol/ and the core (server/core/) sit on it;
-WAREHOUSim and the live service stand side by side on the core and never import each other;
+warehouse/ (the model) is at the bottom; protocol/ and the core (server/core/) sit on it; the
+run record (runrecord/: the log's schema, writer, reader, folds, reports) sits on the core;
+WAREHOUSim and the live service stand side by side on it and never import each other;
 the vehicle side (agents/, sim2d/) needs only the model and the protocol; the CLI and the demo
 (loadmaster/) are at the top. Checked from the source, import statements included where they
 are nested in functions or under TYPE_CHECKING.
@@ -17,18 +18,41 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 FORBIDDEN: dict[str, tuple[str, ...]] = {
-    "warehouse": ("server", "warehousim", "agents", "sim2d", "protocol", "loadmaster", "bench"),
-    "protocol": ("server", "warehousim", "agents", "sim2d", "loadmaster", "bench"),
-    "server.core": ("server.", "warehousim", "agents", "sim2d", "protocol", "loadmaster", "bench"),
+    "warehouse": (
+        "server",
+        "warehousim",
+        "agents",
+        "sim2d",
+        "protocol",
+        "loadmaster",
+        "bench",
+        "runrecord",
+    ),
+    "protocol": ("server", "warehousim", "agents", "sim2d", "loadmaster", "bench", "runrecord"),
+    "server.core": (
+        "server.",
+        "warehousim",
+        "agents",
+        "sim2d",
+        "protocol",
+        "loadmaster",
+        "bench",
+        "runrecord",
+    ),
+    "runrecord": ("server.", "warehousim", "agents", "sim2d", "protocol", "loadmaster", "bench"),
     "server": ("warehousim", "agents", "sim2d", "loadmaster", "bench"),
     "warehousim": ("server.", "agents", "sim2d", "protocol", "loadmaster", "bench"),
-    "agents": ("server", "warehousim", "loadmaster", "bench"),
-    "sim2d": ("server", "warehousim", "agents", "protocol", "loadmaster", "bench"),
+    "agents": ("server", "warehousim", "loadmaster", "bench", "runrecord"),
+    "sim2d": ("server", "warehousim", "agents", "protocol", "loadmaster", "bench", "runrecord"),
 }
 """Package -> imports it must not make. "server." forbids the service but not server.core
-(warehousim and the core itself may use the core)."""
+(warehousim, the run record and the core itself may use the core)."""
 
-ALLOWED = {("server.core", "server.core"), ("warehousim", "server.core")}
+ALLOWED = {
+    ("server.core", "server.core"),
+    ("warehousim", "server.core"),
+    ("runrecord", "server.core"),
+}
 
 
 def _module_name(path: Path) -> str:
@@ -93,3 +117,8 @@ def test_the_rules_catch_an_upward_import() -> None:
     assert _breaks("server.core", "server.runtime")
     assert not _breaks("server.core", "server.core.events")
     assert _breaks("warehouse", "server.core")
+    assert _breaks("runrecord", "server.runtime")
+    assert _breaks("runrecord", "warehousim.engine")
+    assert not _breaks("runrecord", "server.core.supervisor")
+    assert not _breaks("server", "runrecord.reader")
+    assert not _breaks("warehousim", "runrecord.writer")

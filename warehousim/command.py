@@ -13,10 +13,11 @@ import json
 import sys
 from pathlib import Path
 
+from runrecord import table
+from runrecord.result import is_clean, is_safe
 from warehouse.errors import InputError
-from warehousim import table
 from warehousim.lifelong_run import run_lifelong
-from warehousim.runner import is_clean, is_safe, run_simulation, scenario_files
+from warehousim.runner import run_simulation, scenario_files
 
 
 def run(args: argparse.Namespace) -> int:

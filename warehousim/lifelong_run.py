@@ -12,6 +12,7 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
+from runrecord.writer import RecordWriter
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
@@ -19,7 +20,7 @@ from warehouse.oneway import LaneLayout
 from warehousim.arrivals import Arrival, StreamMix, random_stream, read_arrivals
 from warehousim.engine import Engine, SimConfig
 from warehousim.lifelong import FleetTotals, WindowStats
-from warehousim.runner import _jsonable, _line_writer, check_strategy_names
+from warehousim.runner import check_strategy_names
 
 
 def _arrivals(
@@ -70,20 +71,18 @@ def run_lifelong(
         supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
         max_time_s=max(config.max_time_s, horizon_s),
     )
-    writer = _line_writer(log) if log else None
+    writer = RecordWriter(log) if log else None
     if writer:
-        writer(
-            {
-                "header": "loadmaster-run",
-                "source": "warehousim",
-                "map": str(map_path),
-                "arrivals": source,
-                "vehicles": count,
-                "lanes": str(lanes),
-                "config": _jsonable(asdict(config)),
-            }
+        writer.header(
+            source="warehousim",
+            map=str(map_path),
+            arrivals=source,
+            vehicles=count,
+            lanes=str(lanes),
+            config=asdict(config),
         )
-    engine = Engine(warehouse, [], docks[:count], config, writer, arrivals, horizon_s, warmup_s)
+    sink = writer.record if writer else None
+    engine = Engine(warehouse, [], docks[:count], config, sink, arrivals, horizon_s, warmup_s)
     outcome = engine.run()
     metrics = engine.supervisor.metrics
     start = engine.window_start or FleetTotals.of(metrics, warmup_s)
@@ -115,5 +114,5 @@ def run_lifelong(
         "timing": asdict(config.timing),
     }
     if writer:
-        writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
+        writer.result(outcome.end_s, result)
     return result

@@ -7,13 +7,14 @@ parameters), policy, seed and the simulator's timing assumptions.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
+from runrecord.result import RunResult
+from runrecord.writer import RecordWriter
 from server.core.planning import PLANNER_NAMES
 from server.core.scheduling.policies import POLICY_NAMES
 from warehouse.assets import REFERENCE_MAP, SCENARIOS, scenario_orders
@@ -23,7 +24,7 @@ from warehouse.model import Warehouse
 from warehouse.oneway import LaneLayout
 from warehouse.orders import plan_missions, read_order_file
 from warehousim.bounds import distance_bound, makespan_bound
-from warehousim.engine import Engine, LogSink, SimConfig, SimOrder
+from warehousim.engine import Engine, SimConfig, SimOrder
 from warehousim.leg_times import LegTimes
 
 
@@ -78,7 +79,7 @@ def run_simulation(
     log: IO[str] | None = None,
     config: SimConfig | None = None,
     lanes: LaneLayout = LaneLayout.ONE_WAY,
-) -> dict[str, Any]:
+) -> RunResult:
     check_strategy_names(planner, policy)
     bundle = load_map(map_path, lanes)
     warehouse = bundle.warehouse
@@ -94,19 +95,17 @@ def run_simulation(
         config,
         supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
     )
-    writer = _line_writer(log) if log else None
-    header = {
-        "header": "loadmaster-run",
-        "source": "warehousim",
-        "map": str(map_path),
-        "orders": [str(p) for p in order_paths],
-        "vehicles": count,
-        "lanes": str(lanes),
-        "config": _jsonable(asdict(config)),
-    }
+    writer = RecordWriter(log) if log else None
     if writer:
-        writer(header)
-    engine = Engine(warehouse, orders, docks[:count], config, log=writer)
+        writer.header(
+            source="warehousim",
+            map=str(map_path),
+            orders=[str(p) for p in order_paths],
+            vehicles=count,
+            lanes=str(lanes),
+            config=asdict(config),
+        )
+    engine = Engine(warehouse, orders, docks[:count], config, log=writer.record if writer else None)
     outcome = engine.run()
     supervisor = engine.supervisor
     metrics = supervisor.metrics
@@ -116,7 +115,7 @@ def run_simulation(
     lower = makespan_bound(groups, docks[:count], legs, config.timing.lift_s, config.timing.drop_s)
     least_m = distance_bound(groups, docks[:count], supervisor.router.distance)
     collisions = [v for v in outcome.violations if v.kind == "collision"]
-    result: dict[str, Any] = {
+    result: RunResult = {
         "map": str(map_path),
         "orders": [str(p) for p in order_paths],
         "vehicles": count,
@@ -124,7 +123,10 @@ def run_simulation(
         "planner": planner,
         "policy": policy,
         "seed": seed,
-        **row,
+        "distance_m": row["distance_m"],
+        "makespan_s": row["makespan_s"],
+        "idle_pct": row["idle_pct"],
+        "waiting_pct": row["waiting_pct"],
         "pallets_delivered": metrics.pallets_delivered,
         "pallets_ordered": supervisor.book.pallets_ordered,
         "collisions": len(collisions),
@@ -153,30 +155,15 @@ def run_simulation(
         "timing": asdict(config.timing),
     }
     if writer:
-        writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
+        writer.result(outcome.end_s, result)
     return result
 
 
-def run_scenario(name: str, **kwargs: Any) -> dict[str, Any]:
+def run_scenario(name: str, **kwargs: Any) -> RunResult:
     map_path, order_paths = scenario_files(name)
     result = run_simulation(map_path, order_paths, **kwargs)
     result["scenario"] = name
     return result
-
-
-def is_clean(result: dict[str, Any]) -> bool:
-    """Every pallet delivered, in order, without a collision, deadlock or other violation."""
-    return is_safe(result) and result["pallets_delivered"] == result["pallets_ordered"]
-
-
-def is_safe(result: dict[str, Any]) -> bool:
-    """No collision, deadlock or loading-order violation (a lifelong run may end with orders
-    still open at its horizon)."""
-    return (
-        not result["deadlock"]
-        and not result["safety_violations"]
-        and result["order_violations"] == 0
-    )
 
 
 def _rounded(bound: float) -> float | None:
@@ -189,14 +176,3 @@ def _gap_pct(observed: float, bound: float) -> float | None:
     if not (math.isfinite(bound) and bound > 0 and observed):
         return None
     return round(100 * (observed / bound - 1), 2)
-
-
-def _line_writer(stream: IO[str]) -> LogSink:
-    def write(record: dict[str, Any]) -> None:
-        stream.write(json.dumps(record) + "\n")
-
-    return write
-
-
-def _jsonable(value: Any) -> Any:
-    return json.loads(json.dumps(value, default=str))

@@ -1,15 +1,16 @@
 // Loadmaster live page: draws the lane graph and the fleet, folds the /events stream (records
 // shaped like the run log: {"t", "event"|"output"|"poses"|"snapshot"|"clock"}) into vehicle
-// state, polls /status and /orders, uploads truck orders and drives the replay clock.
+// state (the core's phases, server/core/supervisor.py Phase, as runrecord/fold.py folds them),
+// polls /status and /orders, uploads truck orders and drives the replay clock.
 // Pose updates are only stored when they arrive; each animation frame applies the newest pose
 // per vehicle and interpolates towards it, so 50 vehicles at 10 Hz cost one redraw per frame.
 "use strict";
 
 const AGV = { length: 0.762, width: 0.635 };
 const CAPACITY_COLOURS = ["#e6550d", "#fdae6b", "#74c476", "#31a354", "#006d2c"];
-const STATE_COLOURS = {
-  idle: "#9aa0a6", moving: "#1a73e8", held: "#d93025", lifting: "#8e44ad",
-  dropping: "#8e44ad", lost: "#3c4043",
+const PHASE_COLOURS = {
+  parked: "#9aa0a6", to_pickup: "#1a73e8", loading: "#8e44ad", to_drop: "#1a73e8",
+  unloading: "#8e44ad", homing: "#1a73e8", held: "#d93025", lost: "#3c4043",
 };
 const PALLET_COLOURS = ["#f29900", "#188038", "#12b5cb", "#e52592", "#a142f4", "#795548"];
 const STATION_STYLE = {
@@ -251,19 +252,19 @@ function updateHover(sx, sy) {
   tip.replaceChildren(el("div", {},
     el("strong", {}, best.id), ` ${describeState(best)}`,
     best.mission ? el("div", {}, `mission ${best.mission}`) : null,
-    best.state === "held" && best.reason ? el("div", {}, `held: ${best.reason}`) : null,
+    best.held ? el("div", {}, `held: ${best.held}`) : null,
   ));
   tip.style.left = `${sx + 14}px`;
   tip.style.top = `${sy + 10}px`;
   tip.hidden = false;
 }
 
-// --- vehicle state from records -----------------------------------------------------------
+// --- vehicle state from records: the rules of runrecord/fold.py -----------------------------
 function vehicle(id) {
   let v = app.vehicles.get(id);
   if (!v) {
     v = {
-      id, dock: null, index: app.vehicles.size, state: "idle", reason: null, mission: null,
+      id, dock: null, index: app.vehicles.size, phase: "parked", held: null, mission: null,
       route: [], routeIndex: 0, grants: [], carrying: null, lost: false,
       x: 0, y: 0, h: 0, from: null, to: null, t0: 0, dur: 0, lastPose: 0, placed: false,
     };
@@ -291,7 +292,10 @@ const HANDLERS = {
   VehicleRegistered(r) {
     const v = vehicle(r.vehicle);
     v.dock = r.dock;
-    Object.assign(v, { state: "idle", mission: null, route: [], grants: [], carrying: null });
+    const atDock = !r.position || (r.position.AtStation && r.position.AtStation.node === r.dock);
+    const carrying = r.carrying ? palletOfMission(r.mission) || "" : null;
+    const phase = atDock ? "parked" : carrying !== null ? "to_drop" : r.mission ? "to_pickup" : "homing";
+    Object.assign(v, { phase, held: null, mission: r.mission ?? null, route: [], grants: [], carrying });
     const node = app.nodes.get(r.dock);
     if (node && !v.placed) placeAt(v, node.x, node.y, 0);
   },
@@ -300,46 +304,44 @@ const HANDLERS = {
     v.mission = r.mission;
     v.route = r.route || [];
     v.routeIndex = 0;
-    if (v.state === "idle") v.state = "moving";
+    if (v.phase === "parked" || v.phase === "homing") v.phase = "to_pickup";
   },
   Rerouted(r) {
     const v = vehicle(r.vehicle);
     v.route = r.route || [];
     v.routeIndex = 0;
+    if (v.phase === "parked") v.phase = v.mission ? "to_pickup" : "homing";
   },
   Proceed(r) {
     const v = vehicle(r.vehicle);
     v.grants.push({ via: r.via, lane: r.lane, to: r.to });
     advanceRoute(v, r.to);
-    v.state = "moving";
-    v.reason = null;
+    v.held = null;
   },
-  Hold(r) {
-    const v = vehicle(r.vehicle);
-    v.state = "held";
-    v.reason = r.reason;
-  },
+  Hold(r) { vehicle(r.vehicle).held = r.reason || "held"; },
   Cleared(r) {
     const v = vehicle(r.vehicle);
     const at = v.grants.findIndex((g) => g.to === r.node);
     if (at >= 0) v.grants.splice(0, at + 1);
   },
-  Arrived(r) { vehicle(r.vehicle).grants = []; },
-  Lift(r) { vehicle(r.vehicle).state = "lifting"; },
+  Arrived(r) {
+    const v = vehicle(r.vehicle);
+    v.grants = [];
+    if (v.carrying !== null) v.phase = "unloading";
+    else if (v.mission) v.phase = "loading";
+  },
   Lifted(r) {
     const v = vehicle(r.vehicle);
-    v.state = "moving";
-    v.carrying = palletOfMission(v.mission);
+    v.phase = "to_drop";
+    v.carrying = palletOfMission(v.mission) || "";
   },
-  Drop(r) { vehicle(r.vehicle).state = "dropping"; },
   Dropped(r) {
     const v = vehicle(r.vehicle);
-    v.state = "moving";
-    v.carrying = null;
+    Object.assign(v, { phase: "homing", carrying: null, mission: null });
   },
   Parked(r) {
     const v = vehicle(r.vehicle);
-    Object.assign(v, { state: "idle", reason: null, mission: null, route: [], grants: [] });
+    Object.assign(v, { phase: "parked", held: null, mission: null, carrying: null, route: [], grants: [] });
   },
   VehicleLost(r) { vehicle(r.vehicle).lost = true; },
   VehicleBack(r) { vehicle(r.vehicle).lost = false; },
@@ -359,8 +361,8 @@ function applyVehicleList(list) {
     const v = vehicle(item.id);
     seen.add(item.id);
     v.dock = item.dock ?? v.dock;
-    v.state = item.state || stateOfPhase(item);
-    v.reason = item.held ?? item.reason ?? null;
+    v.phase = item.phase || "parked";
+    v.held = item.held ?? null;
     v.mission = item.mission ?? null;
     v.route = item.route || [];
     v.routeIndex = 0;
@@ -378,16 +380,6 @@ function applyVehicleList(list) {
   app.pending.clear();
   app.dirty = true;
   app.listDirty = true;
-}
-
-// The live service's phases (server/core/supervisor.py Phase) as the page's drawing states.
-function stateOfPhase(item) {
-  if (item.held) return "held";
-  const phase = item.phase || "parked";
-  if (phase === "parked") return "idle";
-  if (phase === "loading") return "lifting";
-  if (phase === "unloading") return "dropping";
-  return "moving";
 }
 
 function handleRecord(record) {
@@ -580,8 +572,9 @@ function drawStations() {
 }
 
 function stateColour(v) {
-  if (v.lost) return STATE_COLOURS.lost;
-  return STATE_COLOURS[v.state] || STATE_COLOURS.moving;
+  if (v.lost) return PHASE_COLOURS.lost;
+  if (v.held) return PHASE_COLOURS.held;
+  return PHASE_COLOURS[v.phase] || PHASE_COLOURS.to_pickup;
 }
 
 function drawVehicles() {
@@ -641,7 +634,8 @@ function draw(now) {
 // --- panels ---------------------------------------------------------------------------------
 function describeState(v) {
   if (v.lost) return "lost";
-  return v.carrying ? `${v.state}, carrying ${v.carrying}` : v.state;
+  const state = v.held ? "held" : v.phase.replace("_", " ");
+  return v.carrying ? `${state}, carrying ${v.carrying}` : state;
 }
 
 function renderVehicleList() {
@@ -649,20 +643,20 @@ function renderVehicleList() {
   app.listDirty = false;
   const items = [...app.vehicles.values()].sort((a, b) => a.id.localeCompare(b.id, undefined, { numeric: true }));
   $("vehicles").replaceChildren(...items.map((v) => el("li", {
-    "data-vehicle": v.id, "data-state": v.state, style: `border-left-color:hsl(${vehicleHue(v)}, 70%, 45%)`,
+    "data-vehicle": v.id, "data-phase": v.phase, "data-held": v.held ? "yes" : "no", style: `border-left-color:hsl(${vehicleHue(v)}, 70%, 45%)`,
   },
     el("span", { class: "dot", style: `background:${stateColour(v)}` }),
     el("strong", {}, v.id),
     el("span", { class: "state" }, describeState(v)),
     v.mission ? el("span", { class: "state mono" }, ` ${v.mission}`) : null,
-    v.state === "held" && v.reason ? el("div", { class: "reason" }, `held: ${v.reason}`) : null,
+    v.held ? el("div", { class: "reason" }, `held: ${v.held}`) : null,
   )));
 }
 
 function renderLegend() {
   const entries = [
-    ["idle", STATE_COLOURS.idle], ["moving", STATE_COLOURS.moving], ["held", STATE_COLOURS.held],
-    ["lift/drop", STATE_COLOURS.lifting],
+    ["parked", PHASE_COLOURS.parked], ["driving", PHASE_COLOURS.to_pickup], ["held", PHASE_COLOURS.held],
+    ["loading/unloading", PHASE_COLOURS.loading],
     ...[...app.nodes.values()].filter((n) => n.kind === "loading" && n.pallet)
       .map((n) => n.pallet).sort().map((p) => [`pallet ${p}`, palletColour(p)]),
     ...CAPACITY_COLOURS.map((c, i) => [`lane cap ${i + 1}${i === CAPACITY_COLOURS.length - 1 ? "+" : ""}`, c]),

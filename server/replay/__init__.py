@@ -7,29 +7,23 @@ into what the live service's endpoints report (vehicles, orders, Table III statu
 `/events` streams the records as they come due, as the live service does. After a seek the
 stream first sends a `snapshot` record so the page can start over from the folded state.
 
-One job per module: `log` reads the file, `maps` loads the map its header names, `state`
-folds records, `clock` keeps replay time, `session` ties the three together, `stream` and
-`app` serve them, and `command` is the CLI entry point (`loadmaster.cli` calls `run`).
+The run record reads the log (`runrecord.reader`) and folds it (`runrecord.views`); here
+`maps` loads the map its header names, `clock` keeps replay time, `session` ties the three
+together, `stream` and `app` serve them, and `command` is the CLI entry point
+(`loadmaster.cli` calls `run`).
 """
 
 from server.replay.app import ReplayControl, build_app
 from server.replay.clock import ReplayClock
 from server.replay.command import run
-from server.replay.log import RunLog, read_log
 from server.replay.maps import load_replay_map
 from server.replay.session import Replay
-from server.replay.state import OrderView, ReplayState, VehicleView
 
 __all__ = [
-    "OrderView",
     "Replay",
     "ReplayClock",
     "ReplayControl",
-    "ReplayState",
-    "RunLog",
-    "VehicleView",
     "build_app",
     "load_replay_map",
-    "read_log",
     "run",
 ]

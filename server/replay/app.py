@@ -12,9 +12,9 @@ from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
+from runrecord.views import ReplayState
 from server.api.problems import problem_response
 from server.replay.session import Replay
-from server.replay.state import ReplayState
 from server.replay.stream import event_stream
 from server.web import mount_web
 
@@ -65,7 +65,7 @@ def build_app(replay: Replay) -> FastAPI:
 
     @app.get("/replay")
     async def replay_status() -> dict[str, Any]:
-        return replay.clock.as_json() | {"log": replay.log.source}
+        return replay.clock.as_json() | {"log": str(replay.log.path)}
 
     @app.post("/replay")
     async def replay_control(control: ReplayControl) -> dict[str, Any]:

@@ -12,8 +12,8 @@ import webbrowser
 
 import uvicorn
 
+from runrecord.reader import read_run_log
 from server.replay.app import build_app
-from server.replay.log import read_log
 from server.replay.maps import load_replay_map
 from server.replay.session import Replay
 from warehouse.errors import InputError
@@ -21,9 +21,11 @@ from warehouse.errors import InputError
 
 def run(args: argparse.Namespace) -> int:
     """Serve until interrupted; a bad log, map or port is an `InputError` for the CLI."""
-    log = read_log(args.log)
+    log = read_run_log(args.log)
     warehouse, floorplan = load_replay_map(log)
-    app = build_app(Replay(log, warehouse, floorplan))
+    replay = Replay(log, warehouse, floorplan)
+    replay.state_at(log.end_s)  # the whole log folds, or its first bad line is refused now
+    app = build_app(replay)
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     try:

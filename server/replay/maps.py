@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from server.replay.log import RunLog
+from runrecord.reader import RunLog
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
@@ -28,10 +28,10 @@ def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
     """
     name = log.header.get("map")
     if not isinstance(name, str) or not name:
-        raise InputError(f"{log.source}:1", "the header names no map")
-    path = _find_map(Path(name), Path(log.source).parent)
+        raise InputError(f"{log.path}:1", "the header names no map")
+    path = _find_map(Path(name), log.path.parent)
     if path is None:
-        raise InputError(f"{log.source}:1", f"map {name} not found")
+        raise InputError(f"{log.path}:1", f"map {name} not found")
     if path.suffix.lower() in (".geojson", ".json"):
         try:
             data = json.loads(path.read_text(encoding="utf-8"))

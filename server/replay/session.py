@@ -9,9 +9,9 @@ from __future__ import annotations
 import bisect
 from typing import Any
 
+from runrecord.reader import RunLog
+from runrecord.views import ReplayState
 from server.replay.clock import ReplayClock
-from server.replay.log import RunLog
-from server.replay.state import ReplayState
 from warehouse.model import Warehouse
 
 
@@ -22,9 +22,9 @@ class Replay:
         self.log = log
         self.warehouse = warehouse
         self.floorplan = floorplan
-        self.times = [float(r["t"]) for r in log.records]
+        self.times = [r.t for r in log.records]
         self.clock = ReplayClock(log.end_s)
-        self._state = ReplayState(warehouse)
+        self._state = self._fresh()
         self._applied = 0
 
     def due(self, t: float) -> int:
@@ -35,9 +35,12 @@ class Replay:
         """The folded state at `t`; the same object is advanced and returned until a rewind."""
         target = self.due(t)
         if target < self._applied or t < self._state.now:
-            self._state, self._applied = ReplayState(self.warehouse), 0
+            self._state, self._applied = self._fresh(), 0
         for record in self.log.records[self._applied : target]:
             self._state.apply(record)
         self._applied = target
         self._state.advance(t)
         return self._state
+
+    def _fresh(self) -> ReplayState:
+        return ReplayState(self.warehouse, str(self.log.path))

@@ -33,7 +33,7 @@ async def event_stream(replay: Replay, request: Request) -> AsyncIterator[str]:
             yield _sse({"t": round(t, 3), "snapshot": {"vehicles": state.vehicles_json()}})
         else:
             for record in replay.log.records[sent:target]:
-                yield _sse(record)
+                yield _sse(record.data)
         sent = target
         yield _sse({"t": round(t, 3), "clock": clock.as_json()})
         await asyncio.sleep(STREAM_PERIOD_S)

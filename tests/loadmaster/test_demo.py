@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from loadmaster import demo
-from warehousim import table
+from runrecord import table
 
 REPO = Path(__file__).resolve().parents[2]
 STATUS = {

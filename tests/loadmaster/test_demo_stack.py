@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 
 from loadmaster.demo import as_result, follow, live_stack, post_orders
-from warehousim import table
+from runrecord.result import status_of
 
 REPO = Path(__file__).resolve().parents[2]
 SPEED = 25.0
@@ -54,4 +54,4 @@ def test_live_s1_agents_report_no_wall_contact(
     touching = {name: text for name, text in logs.items() if "wall contact" in text}
     assert not touching, "\n".join(f"{n}:\n{t}" for n, t in touching.items())
     assert status["collisions"] == 0
-    assert table.status_of(as_result(status)) == "ok"
+    assert status_of(as_result(status)) == "ok"

@@ -9,12 +9,13 @@ from pathlib import Path
 import networkx as nx
 import pytest
 
+from runrecord.result import is_clean
 from warehouse.floorplan import Floorplan
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.orders import Stop, TruckOrder, order_to_xml
 from warehouse.quality import all_reachable
-from warehousim.runner import is_clean, run_simulation
+from warehousim.runner import run_simulation
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 Problems = Callable[[Warehouse, Floorplan], list[str]]

@@ -13,6 +13,7 @@ import networkx as nx
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from runrecord.result import is_clean
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan
 from warehouse.generator import SMALL, generate_hall, write_hall
@@ -20,7 +21,7 @@ from warehouse.mapfile import load_map
 from warehouse.mif import read_floorplan
 from warehouse.model import Warehouse
 from warehouse.quality import all_reachable
-from warehousim.runner import is_clean, run_simulation
+from warehousim.runner import run_simulation
 
 Problems = Callable[[Warehouse, Floorplan], list[str]]
 ACTIONABLE = re.compile(r"object \d+: station \S+ at \([^)]*\) .*; .*(move|widen|set the station)")

@@ -1,4 +1,5 @@
-"""Fixtures for the browser tests: a run log, real `loadmaster` servers, headless chromium.
+"""Fixtures for the browser tests: real `loadmaster` servers, headless chromium (the run log
+they replay is `run_log`, from tests/conftest.py).
 
 Servers run as real processes on ephemeral loopback ports (`--http-port 0`); the address comes
 from the line they print. Chromium is Debian's (`apt-get install chromium`): without it every
@@ -7,7 +8,6 @@ browser test is skipped with that reason. Screenshots go to artifacts/ (gitignor
 
 from __future__ import annotations
 
-import json
 import re
 import shutil
 import subprocess
@@ -18,10 +18,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-
-from warehouse.orders.missions import Mission
-from warehouse.synthetic import GridSpec, grid_warehouse
-from warehousim.engine import Engine, SimOrder
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "artifacts"
@@ -34,41 +30,6 @@ CHROMIUM_ARGS = [
     "--disable-sync",
 ]
 START_TIMEOUT_S = 60
-
-
-def make_run_log(folder: Path) -> Path:
-    """A WAREHOUSim run on a 4x3 grid (4 AGVs, two trucks), its map saved as GeoJSON."""
-    warehouse = grid_warehouse(GridSpec(columns=4, rows=3, seed=1))
-    map_path = folder / "grid.geojson"
-    map_path.write_text(json.dumps(warehouse.to_geojson()), encoding="utf-8")
-
-    def mission(order: str, truck: str, stop: int, rank: int, pallet: str) -> Mission:
-        station = warehouse.loading_station_for(pallet)
-        assert station is not None
-        return Mission(f"{order}/s{stop}/{pallet}/1", order, truck, stop, rank, pallet, station.id)
-
-    orders = [
-        SimOrder(
-            "T1",
-            (
-                (mission("T1", "Truck-1", 2, 0, "A"), mission("T1", "Truck-1", 2, 0, "B")),
-                (mission("T1", "Truck-1", 1, 1, "C"),),
-            ),
-        ),
-        SimOrder("T2", ((mission("T2", "Truck-2", 1, 0, "A"),),)),
-    ]
-    log_path = folder / "run.jsonl"
-    with log_path.open("w", encoding="utf-8") as out:
-        header = {"header": "loadmaster-run", "source": "warehousim", "map": "grid.geojson"}
-        out.write(json.dumps(header) + "\n")
-        docks = [d.id for d in warehouse.docks]
-
-        def write(record: dict[str, Any]) -> None:
-            out.write(json.dumps(record) + "\n")
-
-        engine = Engine(warehouse, orders, docks, log=write)
-        assert engine.run().finished
-    return log_path
 
 
 def start_server(args: list[str], pattern: str) -> tuple[subprocess.Popen[str], re.Match[str]]:
@@ -118,11 +79,6 @@ def chromium() -> Iterator[Any]:
             yield browser
         finally:
             browser.close()
-
-
-@pytest.fixture(scope="session")
-def run_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return make_run_log(tmp_path_factory.mktemp("replay"))
 
 
 @pytest.fixture(scope="session")

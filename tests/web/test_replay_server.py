@@ -1,4 +1,5 @@
-"""`loadmaster replay`'s server side: reading logs, folding records, the clock, the endpoints."""
+"""`loadmaster replay`'s server side: the map, the clock, the endpoints, the event stream (the
+log's reader and the views' fold are the run record's: tests/runrecord)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import httpx
 import pytest
 
 from loadmaster.cli import main
+from runrecord.reader import read_run_log
 from server import replay as rp
 from server.replay import clock as replay_clock
 from warehouse.errors import InputError
@@ -24,7 +26,7 @@ def log_path(run_log: Path) -> Path:
 
 @pytest.fixture
 def replay(log_path: Path) -> rp.Replay:
-    log = rp.read_log(log_path)
+    log = read_run_log(log_path)
     warehouse, floorplan = rp.load_replay_map(log)
     return rp.Replay(log, warehouse, floorplan)
 
@@ -33,29 +35,11 @@ def kind_of(record: dict[str, Any]) -> str:
     return next((k for k in ("snapshot", "clock", "poses") if k in record), "notice")
 
 
-def records(path: Path) -> list[dict[str, Any]]:
-    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()]
-
-
-def test_log_line_that_is_not_json_is_rejected_with_file_and_line(tmp_path: Path) -> None:
-    bad = tmp_path / "bad.jsonl"
-    bad.write_text('{"header": "loadmaster-run", "map": "m.geojson"}\n{"t": 1, oops\n')
-    with pytest.raises(InputError, match=r"bad\.jsonl:2: not JSON"):
-        rp.read_log(bad)
-
-
-def test_log_without_header_is_rejected(tmp_path: Path) -> None:
-    bad = tmp_path / "plain.jsonl"
-    bad.write_text('{"t": 0, "event": "Tick"}\n')
-    with pytest.raises(InputError, match=r"plain\.jsonl:1: not a loadmaster run log"):
-        rp.read_log(bad)
-
-
 def test_header_naming_a_missing_map_is_an_input_error(tmp_path: Path) -> None:
     log = tmp_path / "run.jsonl"
     log.write_text('{"header": "loadmaster-run", "map": "nowhere.mif"}\n')
     with pytest.raises(InputError, match="map nowhere.mif not found"):
-        rp.load_replay_map(rp.read_log(log))
+        rp.load_replay_map(read_run_log(log))
 
 
 def test_replay_command_with_a_bad_log_exits_2_with_one_line(
@@ -66,57 +50,6 @@ def test_replay_command_with_a_bad_log_exits_2_with_one_line(
     assert main(["replay", str(bad), "--no-browser", "--http-port", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("loadmaster replay: ") and "bad.jsonl:1" in err and "\n" not in err
-
-
-def test_whole_log_folds_to_every_pallet_loaded_and_every_vehicle_parked(
-    replay: rp.Replay,
-) -> None:
-    state = replay.state_at(replay.log.end_s)
-    status = state.status_json()
-    assert status["pallets_delivered"] == status["pallets_ordered"] == 4
-    assert {v["phase"] for v in state.vehicles_json()} == {"parked"}
-    assert all(not v["released"] for v in state.vehicles_json())
-    orders = {o["id"]: o for o in state.orders_json()}
-    assert orders["T1"]["state"] == "completed"
-    assert [d["stop"] for d in orders["T1"]["loaded"]] == [2, 2, 1]  # last stop loaded first
-    assert [d["sequence"] for d in orders["T1"]["loaded"]] == [1, 2, 3]
-
-
-def test_distance_counts_granted_lanes_as_the_supervisor_does(
-    replay: rp.Replay, log_path: Path
-) -> None:
-    granted = [
-        r["lane"] for r in records(log_path) if r.get("output") == "Proceed" and r.get("lane")
-    ]
-    expected = sum(replay.warehouse.lanes[lane].length_m for lane in granted)
-    status = replay.state_at(replay.log.end_s).status_json()
-    assert status["distance_m"] == pytest.approx(expected, abs=0.01)
-
-
-def test_vehicle_at_a_hold_reports_the_reason_until_it_may_proceed(
-    replay: rp.Replay, log_path: Path
-) -> None:
-    hold = next(r for r in records(log_path) if r.get("output") == "Hold")
-    view = {v["id"]: v for v in replay.state_at(hold["t"]).vehicles_json()}[hold["vehicle"]]
-    assert view["state"] == "held" and view["held"] == hold["reason"]
-    assert replay.state_at(hold["t"]).status_json()["held"] >= 1
-
-
-def test_released_lanes_are_freed_when_the_vehicle_clears_the_node_ahead(
-    replay: rp.Replay, log_path: Path
-) -> None:
-    log = records(log_path)
-    grant = next(r for r in log if r.get("output") == "Proceed" and r["kind"] == "cross")
-    vehicle = grant["vehicle"]
-    cleared = next(
-        r
-        for r in log
-        if r.get("event") == "Cleared" and r["vehicle"] == vehicle and r["node"] == grant["to"]
-    )
-    held = {v["id"]: v for v in replay.state_at(grant["t"]).vehicles_json()}[vehicle]
-    assert grant["lane"] in held["released"]
-    later = {v["id"]: v for v in replay.state_at(cleared["t"]).vehicles_json()}[vehicle]
-    assert grant["lane"] not in later["released"]
 
 
 def test_clock_pauses_seeks_and_changes_speed(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -178,7 +111,7 @@ def test_floorplan_of_a_mif_map_becomes_floor_and_obstacle_polygons(tmp_path: Pa
     reference = REPO / "maps" / "vmac2011.mif"
     log = tmp_path / "run.jsonl"
     log.write_text(json.dumps({"header": "loadmaster-run", "map": str(reference)}) + "\n")
-    warehouse, floorplan = rp.load_replay_map(rp.read_log(log))
+    warehouse, floorplan = rp.load_replay_map(read_run_log(log))
     kinds = {f["properties"]["kind"] for f in floorplan["features"]}
     assert kinds == {"floor", "obstacles"}
     assert warehouse.docks

@@ -10,23 +10,19 @@ with the supervisor's definitions, and the report says so.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
+from runrecord import plots
+from runrecord.fold import fold
+from runrecord.measures import computed_metrics, distance_from_lanes, distance_from_poses
+from runrecord.page import RunPage, render_page
+from runrecord.reader import RunLog, read_run_log
+from runrecord.result import RunResult, status_of
 from warehouse.errors import InputError
 from warehouse.floorplan import Floorplan
 from warehouse.model import Warehouse
-from warehousim import report_plots as plots
-from warehousim import table
-from warehousim.report_html import RunPage, render_page
-from warehousim.report_log import RunLog, read_run_log
-from warehousim.report_timeline import (
-    build_timeline,
-    computed_metrics,
-    distance_from_lanes,
-    distance_from_poses,
-)
 
 
 class MapLike(Protocol):
@@ -82,7 +78,7 @@ def _labels(runs: Sequence[RunLog]) -> list[str]:
 
 
 def _run_page(index: int, label: str, log: RunLog, out: Path, load_map: MapLoader) -> RunPage:
-    timeline = build_timeline(log)
+    timeline = fold(log.records, log.end_s, str(log.path))
     bundle, map_note = _find_map(log, load_map)
     notes = [map_note] if map_note else []
     if bundle is not None:
@@ -91,7 +87,8 @@ def _run_page(index: int, label: str, log: RunLog, out: Path, load_map: MapLoade
         distance, distance_source = distance_from_poses(log, timeline), "poses"
     computed = computed_metrics(timeline, distance, log.end_s)
     if log.result is not None:
-        figures = {key: float(log.result[key]) for key in computed}
+        written: Mapping[str, Any] = log.result
+        figures = {key: float(written[key]) for key in computed}
         source = "are the run's own metrics (its result line)"
         notes += _disagreements(figures, computed, distance_source)
         notes += _status(log.result)
@@ -138,12 +135,12 @@ def _disagreements(
     ]
 
 
-def _status(result: dict[str, Any]) -> list[str]:
+def _status(result: RunResult) -> list[str]:
     needed = ("deadlock", "collisions", "safety_violations", "order_violations", "pallets_ordered")
     if not all(key in result for key in needed):
         return []
     detail = f" ({result['deadlock_detail']})" if result.get("deadlock_detail") else ""
-    return [f"Run status: {table.status_of(result)}{detail}."]
+    return [f"Run status: {status_of(result)}{detail}."]
 
 
 def _find_map(log: RunLog, load_map: MapLoader) -> tuple[MapLike | None, str]:
@@ -171,7 +168,7 @@ def _pallets_ordered(log: RunLog) -> int | None:
 
 def _reproduce(log: RunLog) -> dict[str, Any]:
     """Strategy, policy, seed, map, orders: from the result line, else from the header."""
-    source: dict[str, Any] = log.result or {}
+    source: Mapping[str, Any] = log.result or {}
     config = log.header.get("config")
     supervisor = config.get("supervisor", {}) if isinstance(config, dict) else {}
     keys = ("planner", "policy", "seed")

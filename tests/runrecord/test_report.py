@@ -1,4 +1,4 @@
-"""`loadmaster report`: plots and figures for WAREHOUSim run logs, and refusal of bad logs."""
+"""`loadmaster report`: plots and figures for run logs, and refusal of bad logs."""
 
 from __future__ import annotations
 
@@ -14,7 +14,12 @@ import pytest
 import shapely
 from shapely.geometry import box
 
+from runrecord.fold import fold
+from runrecord.measures import computed_metrics, distance_from_lanes
+from runrecord.reader import read_run_log
+from runrecord.report import run, write_report
 from server.core.config import SupervisorConfig
+from server.core.supervisor import Phase
 from warehouse.assets import REFERENCE_MAP
 from warehouse.errors import InputError
 from warehouse.floorplan import Floorplan
@@ -24,9 +29,6 @@ from warehouse.orders.model import Stop
 from warehouse.orders.model import TruckOrder as OrderFile
 from warehouse.synthetic import GridSpec, grid_warehouse
 from warehousim.engine import Engine, SimConfig, SimOrder
-from warehousim.report import run, write_report
-from warehousim.report_log import read_run_log
-from warehousim.report_timeline import build_timeline, computed_metrics, distance_from_lanes
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 REPO = Path(__file__).resolve().parents[2]
@@ -180,7 +182,7 @@ def test_figures_computed_from_records_equal_the_supervisors_metrics(
     runs: dict[str, Any], policy: str
 ) -> None:
     log = read_run_log(runs["folder"] / f"{policy}.jsonl")
-    timeline = build_timeline(log)
+    timeline = fold(log.records, log.end_s, str(log.path))
     distance = distance_from_lanes(log, timeline, runs["bundle"].warehouse)
     computed = computed_metrics(timeline, distance, log.end_s)
     result = runs["results"][policy]
@@ -188,14 +190,15 @@ def test_figures_computed_from_records_equal_the_supervisors_metrics(
         assert value == pytest.approx(result[key], abs=0.011), key
 
 
-def test_gantt_states_cover_each_vehicle_without_overlap(runs: dict[str, Any]) -> None:
+def test_gantt_phases_cover_each_vehicle_without_overlap(runs: dict[str, Any]) -> None:
     log = read_run_log(runs["folder"] / "bankers.jsonl")
-    timeline = build_timeline(log)
+    timeline = fold(log.records, log.end_s, str(log.path))
     for vehicle in timeline.vehicles:
         spans = sorted((s for s in timeline.spans if s.vehicle == vehicle), key=lambda s: s.start)
-        assert spans[0].start == 0.0
+        assert spans[0].start == 0.0 and spans[-1].end == log.end_s
         assert all(a.end == b.start for a, b in zip(spans, spans[1:], strict=False))
-        assert {"driving", "loading", "carrying", "unloading"} <= {s.state for s in spans}
+        phases = {Phase.TO_PICKUP, Phase.LOADING, Phase.TO_DROP, Phase.UNLOADING, Phase.HOMING}
+        assert phases <= {s.phase for s in spans}
 
 
 def test_log_without_result_gets_computed_figures_and_says_so(
@@ -237,7 +240,8 @@ def test_several_logs_give_a_comparison_table_row_per_log(
     ("text", "line", "what"),
     [
         ('{"header": "loadmaster-run"}\n{"t": 1, "event": "Arrived"\n', 2, "not JSON"),
-        ('{"t": 0, "event": "Tick"}\n', 1, "no run-log header"),
+        ('{"t": 0, "event": "Tick"}\n', 1, "not a loadmaster run log"),
+        ('{"header": "loadmaster-run", "version": 99}\n', 1, "version 99"),
         ('{"header": "loadmaster-run"}\n\n{"event": "Tick"}\n', 3, "numeric time"),
         ('{"header": "loadmaster-run"}\n{"t": 1, "output": "Hold", "vehicle": "a"}\n', 2, "node"),
         ('{"header": "loadmaster-run"}\n{"t": 1, "result": {"makespan_s": 3}}\n', 2, "distance_m"),

@@ -1,9 +1,10 @@
-"""The paper's Table III as text: one row per run, times as m:ss."""
+"""The paper's Table III as text: one row per run (simulated or live), times as m:ss."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+
+from runrecord.result import Figures, status_of
 
 COLUMNS = ("run", "distance", "time", "pallets", "idle", "waiting", "bound", "held", "status")
 
@@ -13,19 +14,7 @@ def clock(seconds: float) -> str:
     return f"{minutes}:{rest:02d}"
 
 
-def status_of(result: dict[str, Any]) -> str:
-    if result["deadlock"]:
-        return "DEADLOCK"
-    if result["collisions"] or result["safety_violations"]:
-        return "UNSAFE"
-    if result["order_violations"]:
-        return "OUT OF ORDER"
-    if result["pallets_delivered"] < result["pallets_ordered"]:
-        return "INCOMPLETE"
-    return "ok"
-
-
-def row(label: str, result: dict[str, Any]) -> tuple[str, ...]:
+def row(label: str, result: Figures) -> tuple[str, ...]:
     return (
         label,
         f"{result['distance_m']:.0f} m",
@@ -33,7 +22,7 @@ def row(label: str, result: dict[str, Any]) -> tuple[str, ...]:
         f"{result['pallets_delivered']}/{result['pallets_ordered']}",
         f"{result['idle_pct']:.2f}%",
         f"{result['waiting_pct']:.2f}%",
-        clock(result["lower_bound_s"]) if result.get("lower_bound_s") else "-",
+        clock(bound) if (bound := result["lower_bound_s"]) else "-",
         str(result["moves_held"]),
         status_of(result),
     )

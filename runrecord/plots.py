@@ -21,25 +21,30 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from shapely.geometry.base import BaseGeometry  # noqa: E402
 
+from runrecord.fold import Timeline  # noqa: E402
+from server.core.supervisor import Phase  # noqa: E402
 from warehouse.floorplan import Floorplan  # noqa: E402
 from warehouse.model import Warehouse  # noqa: E402
-from warehousim.report_timeline import STATES, Timeline  # noqa: E402
 
-STATE_COLOURS = {
-    "parked": "#bdbdbd",
-    "driving": "#6baed6",
-    "held": "#e6550d",
-    "loading": "#74c476",
-    "carrying": "#08519c",
-    "unloading": "#9e9ac8",
+HELD = "held"
+"""The Gantt chart's bar for time held by the scheduler, whatever the phase."""
+COLOURS = {
+    Phase.PARKED: "#bdbdbd",
+    Phase.TO_PICKUP: "#6baed6",
+    Phase.LOADING: "#74c476",
+    Phase.TO_DROP: "#08519c",
+    Phase.UNLOADING: "#9e9ac8",
+    Phase.HOMING: "#c6dbef",
+    HELD: "#e6550d",
 }
 _LABELS = {
-    "parked": "parked (idle)",
-    "driving": "driving (empty)",
-    "held": "held by scheduler",
-    "loading": "at loading (waiting/lifting)",
-    "carrying": "carrying a pallet",
-    "unloading": "unloading at truck",
+    Phase.PARKED: "parked (idle)",
+    Phase.TO_PICKUP: "to pickup (empty)",
+    Phase.LOADING: "loading (waiting/lifting)",
+    Phase.TO_DROP: "to drop (carrying a pallet)",
+    Phase.UNLOADING: "unloading at truck",
+    Phase.HOMING: "homing (empty, no mission)",
+    HELD: "held by scheduler",
 }
 _DPI = 100
 
@@ -53,17 +58,19 @@ def _save(fig: Figure, out: Path) -> None:
 
 
 def gantt(timeline: Timeline, makespan_s: float, title: str, out: Path) -> None:
-    """One row per vehicle, coloured by state; a dashed line at the last delivery."""
-    rows = timeline.vehicles
+    """One row per vehicle, coloured by phase (held time on top); a dashed line at the last
+    delivery."""
+    rows = list(timeline.vehicles)
     fig, ax = plt.subplots(figsize=(12, min(20.0, 1.6 + 0.45 * len(rows))))
     bars: dict[tuple[str, str], list[tuple[float, float]]] = defaultdict(list)
     for span in timeline.spans:
-        bars[(span.vehicle, span.state)].append((span.start, span.end - span.start))
+        shown = HELD if span.held else span.phase
+        bars[(span.vehicle, shown)].append((span.start, span.end - span.start))
     for index, vehicle in enumerate(rows):
-        for state in STATES:
-            if bars.get((vehicle, state)):
+        for shown in COLOURS:
+            if bars.get((vehicle, shown)):
                 ax.broken_barh(
-                    bars[(vehicle, state)], (index - 0.4, 0.8), facecolors=STATE_COLOURS[state]
+                    bars[(vehicle, shown)], (index - 0.4, 0.8), facecolors=COLOURS[shown]
                 )
     ax.axvline(makespan_s, color="black", linestyle="--", linewidth=1)
     ax.set_yticks(range(len(rows)), rows)
@@ -71,8 +78,8 @@ def gantt(timeline: Timeline, makespan_s: float, title: str, out: Path) -> None:
     ax.set_xlim(left=0)
     ax.set_xlabel("simulation time (s)")
     ax.set_ylabel("vehicle")
-    ax.set_title(f"{title}: vehicle states over time (dashed: last delivery)")
-    handles = [Patch(color=STATE_COLOURS[s], label=_LABELS[s]) for s in STATES]
+    ax.set_title(f"{title}: vehicle phases over time (dashed: last delivery)")
+    handles = [Patch(color=colour, label=_LABELS[shown]) for shown, colour in COLOURS.items()]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9)
     _save(fig, out)
 

@@ -1,0 +1,113 @@
+"""A run's figures, typed: what WAREHOUSim's `--json` prints, what `/status` answers live, and
+what a log's result line holds, with the one reading of them (clean, safe, status word).
+
+Each is a TypedDict, so the JSON stays exactly the dict that is built (keys in the order
+written) while every module that builds or reads one is checked against the same key names.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, NotRequired, TypedDict
+
+TABLE_III = ("distance_m", "makespan_s", "idle_pct", "waiting_pct", "pallets_delivered")
+"""The figures a result line must carry as numbers (the report's Table III)."""
+
+
+class Figures(TypedDict):
+    """What a Table III row and the run's status read, from a simulated or a live run."""
+
+    distance_m: float
+    makespan_s: float
+    idle_pct: float
+    waiting_pct: float
+    pallets_delivered: int
+    pallets_ordered: int
+    collisions: int
+    deadlock: bool
+    order_violations: int
+    lower_bound_s: float | None
+    moves_held: int
+    safety_violations: NotRequired[list[dict[str, Any]]]
+
+
+class Bounds(TypedDict):
+    work_s: float | None
+    chain_s: float | None
+    longest_mission_s: float | None
+
+
+class RunResult(Figures):
+    """One WAREHOUSim run (`loadmaster sim --json`), with all it needs to be reproduced."""
+
+    map: str
+    orders: list[str]
+    vehicles: int
+    lanes: str
+    planner: str
+    policy: str
+    seed: int
+    deadlock_detail: str | None
+    gap_to_lower_bound_pct: float | None
+    distance_bound_m: float | None
+    gap_to_distance_bound_pct: float | None
+    bounds: Bounds
+    decisions: int
+    missions_handed_over: int
+    pallets_lost: int
+    min_center_distance_m: float
+    simulated_end_s: float
+    wall_s: float
+    parameters: dict[str, Any]
+    timing: dict[str, Any]
+    scenario: NotRequired[str]
+
+
+class LiveStatus(Figures):
+    """The live service's `/status`: the keys of a run result measured so far, `live: true`."""
+
+    map: str
+    orders: list[str]
+    vehicles: int
+    planner: str
+    policy: str
+    seed: int
+    footprint_overlaps: int
+    near_misses: int
+    lane_violations: int
+    halted: str | None
+    recovering: list[str]
+    decisions: int
+    missions_handed_over: int
+    pallets_lost: int
+    wall_s: float
+    sim_s: float
+    live: bool
+
+
+def status_of(result: Figures) -> str:
+    """One word for the run: DEADLOCK, UNSAFE, OUT OF ORDER, INCOMPLETE or ok."""
+    if result["deadlock"]:
+        return "DEADLOCK"
+    if result["collisions"] or result.get("safety_violations"):
+        return "UNSAFE"
+    if result["order_violations"]:
+        return "OUT OF ORDER"
+    if result["pallets_delivered"] < result["pallets_ordered"]:
+        return "INCOMPLETE"
+    return "ok"
+
+
+def is_safe(result: Mapping[str, object]) -> bool:
+    """No collision, deadlock or loading-order violation (a lifelong run, whose result is not
+    a `RunResult`, may end with orders still open at its horizon)."""
+    return (
+        not result["deadlock"]
+        and not result.get("safety_violations")
+        and result["order_violations"] == 0
+    )
+
+
+def is_clean(result: RunResult) -> bool:
+    """Every pallet delivered, in order, without a collision, deadlock or other violation."""
+    return is_safe(result) and result["pallets_delivered"] == result["pallets_ordered"]
