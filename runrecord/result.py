@@ -103,6 +103,7 @@ def is_safe(result: Mapping[str, object]) -> bool:
     a `RunResult`, may end with orders still open at its horizon)."""
     return (
         not result["deadlock"]
+        and not result.get("collisions")
         and not result.get("safety_violations")
         and result["order_violations"] == 0
     )
