@@ -74,7 +74,7 @@ class Fault:
 
 
 @dataclass
-class RunResult:
+class FaultRunOutcome:
     seed: int
     scenario: str
     faults: list[dict[str, Any]] = field(default_factory=list)
@@ -284,14 +284,14 @@ def run_once(
     timeout_s: float,
     span_s: float,
     faults: Sequence[Fault] | None = None,
-) -> RunResult:
+) -> FaultRunOutcome:
     """One run in `folder`: start, post the orders, inject, wait, stop, check.
 
     `faults` replaces the seeded plan (a blackhole or garble always hits the proxied vehicle,
     which the seed chooses).
     """
     rng = random.Random(seed)
-    result = RunResult(seed, scenario, folder=str(folder))
+    result = FaultRunOutcome(seed, scenario, folder=str(folder))
     map_path, order_paths = scenario_files(scenario)
     docks = [s.name for s in read_floorplan(map_path).stations if s.kind is NodeKind.DOCK]
     vehicles = [f"agv-{n}" for n in range(1, len(docks) + 1)]
@@ -346,7 +346,7 @@ def _post_orders(url: str, order_paths: list[Path]) -> int:
         return int(client.get("/status").raise_for_status().json()["pallets_ordered"])
 
 
-def _check_orders(result: RunResult, orders: list[dict[str, Any]]) -> None:
+def _check_orders(result: FaultRunOutcome, orders: list[dict[str, Any]]) -> None:
     """Delivered once each and loaded stop group by stop group, from the supervisor's view."""
     if not orders:
         result.problems.append("no order view at the end")
@@ -366,7 +366,7 @@ def _check_orders(result: RunResult, orders: list[dict[str, Any]]) -> None:
         result.problems.append(f"{result.lost} pallets not delivered")
 
 
-def _check_store(result: RunResult, db: Path) -> None:
+def _check_store(result: FaultRunOutcome, db: Path) -> None:
     """The database's own record: one delivery row and one 'delivered' history entry each."""
     if not db.exists():
         return
@@ -384,7 +384,7 @@ def _check_store(result: RunResult, db: Path) -> None:
         result.problems.append(f"{rows} delivery rows for {result.delivered} pallets delivered")
 
 
-def _check_poses(result: RunResult, logs: list[Path]) -> None:
+def _check_poses(result: FaultRunOutcome, logs: list[Path]) -> None:
     """The agents' own logs: no footprint overlap, and one lift and one drop per pallet."""
     report = check_files([p for p in logs if p.exists()])
     result.overlaps = len(report.overlaps)
@@ -404,13 +404,13 @@ def _check_poses(result: RunResult, logs: list[Path]) -> None:
         )
 
 
-def _check_crashes(result: RunResult, stack: Stack) -> None:
+def _check_crashes(result: FaultRunOutcome, stack: Stack) -> None:
     for log in sorted(stack.folder.glob("*.log")):
         if "Traceback" in log.read_text(errors="replace"):
             result.problems.append(f"a traceback in {log.name}")
 
 
-def summary(results: list[RunResult]) -> dict[str, Any]:
+def summary(results: list[FaultRunOutcome]) -> dict[str, Any]:
     gaps = [r.min_gap_m for r in results if r.min_gap_m is not None]
     return {
         "runs": len(results),
@@ -442,7 +442,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     span_s = args.span if args.span is not None else 400.0 / args.speed
     base = Path(tempfile.mkdtemp(prefix="loadmaster-faults-"))
-    results: list[RunResult] = []
+    results: list[FaultRunOutcome] = []
     for index in range(args.runs):
         seed, scenario = args.seed + index, args.scenarios[index % len(args.scenarios)]
         folder = base / f"run-{index:02d}-{scenario}-seed{seed}"

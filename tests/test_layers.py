@@ -17,28 +17,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
+ABOVE_THE_CORE = ("runrecord", "warehousim", "agents", "sim2d", "loadmaster", "bench")
 FORBIDDEN: dict[str, tuple[str, ...]] = {
-    "warehouse": (
-        "server",
-        "warehousim",
-        "agents",
-        "sim2d",
-        "protocol",
-        "loadmaster",
-        "bench",
-        "runrecord",
-    ),
-    "protocol": ("server", "warehousim", "agents", "sim2d", "loadmaster", "bench", "runrecord"),
-    "server.core": (
-        "server.",
-        "warehousim",
-        "agents",
-        "sim2d",
-        "protocol",
-        "loadmaster",
-        "bench",
-        "runrecord",
-    ),
+    "warehouse": ("server", "protocol", *ABOVE_THE_CORE),
+    "protocol": ("server", *ABOVE_THE_CORE),
+    "server.core": ("server.", "protocol", *ABOVE_THE_CORE),
     "runrecord": ("server.", "warehousim", "agents", "sim2d", "protocol", "loadmaster", "bench"),
     "server": ("warehousim", "agents", "sim2d", "loadmaster", "bench"),
     "warehousim": ("server.", "agents", "sim2d", "protocol", "loadmaster", "bench"),

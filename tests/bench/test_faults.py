@@ -11,21 +11,21 @@ from pathlib import Path
 
 import pytest
 
-from bench.faults import Fault, RunResult, run_once
+from bench.faults import Fault, FaultRunOutcome, run_once
 
 pytestmark = pytest.mark.slow
 SPEED = 30.0
 TIMEOUT_S = 120.0
 
 
-def _run(tmp_path: Path, *faults: Fault) -> RunResult:
+def _run(tmp_path: Path, *faults: Fault) -> FaultRunOutcome:
     result = run_once(1, "s1", SPEED, tmp_path, TIMEOUT_S, 0.0, faults)
     assert result.problems == []
     assert [f["kind"] for f in result.faults] == [f.kind for f in faults]
     return result
 
 
-def _all_loaded_once_in_order_without_overlap(result: RunResult) -> None:
+def _all_loaded_once_in_order_without_overlap(result: FaultRunOutcome) -> None:
     assert (result.delivered, result.expected, result.lost, result.duplicated) == (12, 12, 0, 0)
     assert result.in_order
     assert (result.lifts, result.drops) == (12, 12)
