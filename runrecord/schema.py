@@ -31,16 +31,21 @@ NEEDS: dict[str, tuple[str, ...]] = {
     "Arrived": ("vehicle",),
     "Lifted": ("vehicle",),
     "Dropped": ("vehicle",),
-    "Proceed": ("vehicle", "lane"),
+    "Cleared": ("vehicle", "node"),
+    "Proceed": ("vehicle", "via", "lane", "to"),
     "Hold": ("vehicle", "node"),
-    "MissionAssigned": ("vehicle",),
-    "Rerouted": ("vehicle",),
+    "MissionAssigned": ("vehicle", "mission", "route"),
+    "Rerouted": ("vehicle", "route"),
     "Parked": ("vehicle",),
-    "Delivered": ("vehicle",),
+    "Delivered": ("vehicle", "mission", "order_id"),
     "VehicleLost": ("vehicle",),
     "VehicleBack": ("vehicle",),
+    "OrderAdded": ("order_id", "groups"),
+    "OrderCompleted": ("order_id",),
+    "OrderWithdrawn": ("order_id",),
 }
-"""Fields the folds read from each kind of record; other fields are carried along unread."""
+"""Fields the folds (`fold`, `views`) read from each kind of record; other fields are carried
+along unread."""
 
 
 @dataclass(frozen=True)

@@ -112,9 +112,11 @@ class ReplayState:
             vehicle.distance_m += lane.length_m
 
     def _on_Cleared(self, r: dict[str, Any]) -> None:
-        vehicle = self.vehicles.get(r["vehicle"])
-        ends = [to for _, _, to in vehicle.grants] if vehicle is not None else []
-        if vehicle is not None and r["node"] in ends:
+        vehicle = self.vehicles.get(r["vehicle"])  # Cleared is not the fold's: it may be early
+        if vehicle is None:
+            return
+        ends = [to for _, _, to in vehicle.grants]
+        if r["node"] in ends:
             del vehicle.grants[: ends.index(r["node"]) + 1]
 
     def _on_Arrived(self, r: dict[str, Any]) -> None:
