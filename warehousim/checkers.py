@@ -55,27 +55,50 @@ class LaneOccupancy:
         self.on_lane[lane] = [(v, t) for v, t in self.on_lane.get(lane, []) if v != vehicle]
 
 
+NEAR_M = 5.0
+"""Pairs of AGVs farther apart than this are not looked at: far more than two footprints'
+diagonals, so no overlap is missed, and the closest approach is exact whenever it is nearer."""
+
+
 @dataclass
 class FootprintChecker:
     agv: AgvSpec
     violations: list[Violation] = field(default_factory=list)
-    min_gap_m: float = math.inf  # smallest centre distance seen between two AGVs
+    min_gap_m: float = math.inf  # smallest centre distance seen between two AGVs within NEAR_M
     _reported: set[tuple[str, str]] = field(default_factory=set)
 
     def check(self, time: float, poses: dict[str, Pose]) -> None:
-        names = sorted(poses)
-        for i, a in enumerate(names):
-            for b in names[i + 1 :]:
-                distance = math.dist(poses[a][:2], poses[b][:2])
-                self.min_gap_m = min(self.min_gap_m, distance)
-                if footprints_overlap(poses[a], poses[b], self.agv):
-                    if (a, b) not in self._reported:
-                        self._reported.add((a, b))
-                        self.violations.append(
-                            Violation(time, "collision", f"{a} and {b} overlap at {distance:.2f} m")
-                        )
-                elif (a, b) in self._reported:
-                    self._reported.discard((a, b))
+        near = near_pairs(poses, NEAR_M)
+        for a, b in near:
+            distance = math.dist(poses[a][:2], poses[b][:2])
+            self.min_gap_m = min(self.min_gap_m, distance)
+            if footprints_overlap(poses[a], poses[b], self.agv):
+                if (a, b) not in self._reported:
+                    self._reported.add((a, b))
+                    self.violations.append(
+                        Violation(time, "collision", f"{a} and {b} overlap at {distance:.2f} m")
+                    )
+            else:
+                self._reported.discard((a, b))
+        self._reported.intersection_update(near)
+
+
+def near_pairs(poses: dict[str, Pose], radius: float) -> list[tuple[str, str]]:
+    """Name pairs (sorted, first name first) whose centres may be within `radius`: a grid of
+    `radius` cells, each vehicle against its own and the eight around it, so a fleet of
+    hundreds costs what its neighbourhoods cost rather than every pair."""
+    grid: dict[tuple[int, int], list[str]] = {}
+    for name, (x, y, _) in poses.items():
+        grid.setdefault((math.floor(x / radius), math.floor(y / radius)), []).append(name)
+    pairs = set()
+    for (cx, cy), names in grid.items():
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for a in names:
+                    for b in grid.get((cx + dx, cy + dy), ()):
+                        if a < b:
+                            pairs.add((a, b))
+    return sorted(pairs)
 
 
 @dataclass
