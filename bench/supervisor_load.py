@@ -73,11 +73,14 @@ async def _serve(vehicles: int, db: Path) -> None:
     import uvicorn
 
     from server.api import create_app
+    from server.core.config import SupervisorConfig
     from server.runtime import Service, ServiceSettings
     from server.store import Store
 
     warehouse = docked_grid(vehicles)
-    settings = ServiceSettings(speed=20.0, planner="munkres", lost_after_s=30.0)
+    settings = ServiceSettings(
+        speed=20.0, supervisor=SupervisorConfig(planner="munkres"), lost_after_s=30.0
+    )
     app = create_app(lambda: Service(warehouse, None, Store(db), settings), "127.0.0.1", 0)
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
     task = asyncio.create_task(server.serve())

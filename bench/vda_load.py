@@ -91,13 +91,14 @@ async def _serve(vehicles: int, db: Path, broker: int) -> None:
     import uvicorn
 
     from server.api import create_app
+    from server.core.config import SupervisorConfig
     from server.runtime import Service, ServiceSettings
     from server.store import Store
 
     warehouse = docked_grid(vehicles)
     settings = ServiceSettings(
         speed=20.0,
-        planner="munkres",
+        supervisor=SupervisorConfig(planner="munkres"),
         lost_after_s=30.0,
         adapters=("goto", "vda5050"),  # as `loadmaster serve --mqtt` runs them
         mqtt=("127.0.0.1", broker),

@@ -3,6 +3,10 @@
 Each subcommand's `run(args) -> int` is imported only when that subcommand runs, so
 `loadmaster map` does not pay for FastAPI or pymunk. Exit status: 0 ok, 1 the run found a
 problem (deadlock, safety violation), 2 bad input (one readable line on stderr).
+
+`sim` and `serve` run from one settings tree (`server.core.settings`): a preset (`--preset`),
+then a TOML file's values (`--settings`), then the explicit flags (`--planner`, `--lanes`, ...).
+Both options may come before the subcommand or after it.
 """
 
 from __future__ import annotations
@@ -12,14 +16,22 @@ import importlib
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from warehouse.assets import REFERENCE_MAP, SCENARIOS
 from warehouse.errors import InputError
 from warehouse.oneway import LaneLayout
 
+if TYPE_CHECKING:
+    from server.core.settings import Settings
+
 LANES_HELP = (
     "one-way: contested lanes one-way where the detour is small (default); two-way: as built"
 )
+
+SETTINGS_HELP = "TOML file of settings over the preset (see README, Settings)"
+PRESET_HELP = "named settings: default (today's choices) or paper (the paper's, for Table III)"
+_SETTLED = ("sim", "serve")  # the subcommands that run from a settings tree
 
 # subcommand -> module whose run(args) implements it
 _COMMANDS = {
@@ -36,6 +48,8 @@ _COMMANDS = {
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="loadmaster", description=__doc__.splitlines()[0])
+    parser.add_argument("--settings", type=Path, help=SETTINGS_HELP)
+    parser.add_argument("--preset", help=PRESET_HELP)
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("map", help="build the lane graph of a MIF/MID floorplan and report it")
@@ -55,16 +69,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--map", type=Path)
     p.add_argument("--orders", type=Path, nargs="+")
     p.add_argument("--vehicles", type=int)
-    p.add_argument("--planner", default="munkres_sa")
-    p.add_argument("--policy", default="modified_bankers")
-    p.add_argument("--seed", type=int, default=0)
+    _strategies(p)
     p.add_argument("--json", action="store_true")
     p.add_argument("--log", type=Path, help="write the run's event log (JSON lines)")
     p.add_argument("--stream", type=float, help="lifelong: random orders, ORDERS_PER_HOUR")
     p.add_argument("--arrivals", type=Path, help="lifelong: JSON list of {at, order}")
     p.add_argument("--horizon", type=float, help="lifelong: simulated SECONDS to run")
     p.add_argument("--warmup", type=float, default=0.0, help="lifelong: SECONDS not measured")
-    _lanes(p)
+    _lanes(p, settled=True)
 
     p = sub.add_parser("serve", help="run the supervisor service (REST + TCP)")
     p.add_argument("--map", type=Path, default=REFERENCE_MAP)
@@ -72,10 +84,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--http-port", type=int, default=8000)
     p.add_argument("--tcp-port", type=int, default=7000)
     p.add_argument("--db", type=Path, default=Path("loadmaster.db"))
-    p.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second")
-    p.add_argument("--planner", default="munkres_sa")
-    p.add_argument("--policy", default="modified_bankers")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--speed", type=float, help="simulated seconds per wall second (settings: live.speed, 1)"
+    )
+    _strategies(p)
     p.add_argument("--vehicle-token", help="shared secret vehicles must present (default: off)")
     p.add_argument(
         "--vehicle-token-file",
@@ -103,7 +115,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--vda-interface", default="uagv", help="VDA 5050 topic prefix")
     p.add_argument("--map-id", help="the mapId in VDA 5050 messages (default: the map's stem)")
-    _lanes(p)
+    _lanes(p, settled=True)
 
     p = sub.add_parser("agent", help="run one vehicle agent driving a pymunk AGV")
     p.add_argument("--id", required=True)
@@ -134,13 +146,51 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _lanes(parser: argparse.ArgumentParser) -> None:
+def _lanes(parser: argparse.ArgumentParser, settled: bool = False) -> None:
+    """`--lanes`; where the settings tree decides (`settled`), unset means the tree's value."""
     parser.add_argument(
         "--lanes",
         type=LaneLayout,
         choices=list(LaneLayout),
-        default=LaneLayout.ONE_WAY,
-        help=LANES_HELP,
+        default=None if settled else LaneLayout.ONE_WAY,
+        help=LANES_HELP + (" (settings: layout.lanes)" if settled else ""),
+    )
+
+
+def _strategies(parser: argparse.ArgumentParser) -> None:
+    """The options a settings tree may also give: unset, the tree's value stands. `--settings`
+    and `--preset` are repeated here (suppressed unless given) so they may follow the
+    subcommand."""
+    parser.add_argument("--settings", type=Path, default=argparse.SUPPRESS, help=SETTINGS_HELP)
+    parser.add_argument("--preset", default=argparse.SUPPRESS, help=PRESET_HELP)
+    parser.add_argument("--planner", help="assignment strategy (settings: supervisor.planner)")
+    parser.add_argument("--policy", help="safety policy (settings: supervisor.policy)")
+    parser.add_argument("--seed", type=int, help="planner seed (settings: supervisor.seed)")
+
+
+def settings_from_args(args: argparse.Namespace) -> Settings:
+    """The tree `sim` or `serve` runs: the preset, the file over it, the flags over both.
+
+    Imported here, not at the top, so `loadmaster map` does not load the planners."""
+    from server.core.settings import preset_settings
+    from server.core.settings_file import settings_from_toml
+
+    if args.settings is not None:
+        try:
+            text = args.settings.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            raise InputError(
+                str(args.settings), f"cannot read the settings file: {error}"
+            ) from None
+        settings = settings_from_toml(text, str(args.settings), args.preset)
+    else:
+        settings = preset_settings(args.preset or "default")
+    return settings.overridden(
+        planner=args.planner,
+        policy=args.policy,
+        seed=args.seed,
+        lanes=args.lanes,
+        speed=getattr(args, "speed", None),
     )
 
 
@@ -148,6 +198,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     module = importlib.import_module(_COMMANDS[args.command])
     try:
+        if args.command in _SETTLED:
+            args.tree = settings_from_args(args)
         return int(module.run(args))
     except InputError as error:
         print(f"loadmaster {args.command}: {error}", file=sys.stderr)

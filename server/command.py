@@ -38,12 +38,10 @@ def credentials_from(args: argparse.Namespace) -> Credentials:
 
 
 def settings_from(args: argparse.Namespace, credentials: Credentials) -> ServiceSettings:
+    """The settings tree the command line resolved (`args.tree`) plus the deployment's parts."""
     mqtt = broker_address(args.mqtt) if args.mqtt else None
-    return ServiceSettings(
-        speed=args.speed,
-        planner=args.planner,
-        policy=args.policy,
-        seed=args.seed,
+    return ServiceSettings.derived(
+        args.tree,
         vehicle_token=credentials.vehicle_token,
         api_token=credentials.api_token,
         adapters=("goto", "vda5050") if mqtt else ("goto",),
@@ -63,21 +61,24 @@ def broker_address(text: str) -> tuple[str, int]:
 def run(args: argparse.Namespace) -> int:
     credentials = credentials_from(args)
     check_exposure(args.host, credentials, args.insecure_no_auth)
-    bundle = load_map(args.map, args.lanes)
+    tree = args.tree
+    bundle = load_map(args.map, tree.layout.lanes)
     settings = settings_from(args, credentials)
+    supervisor = settings.supervisor
     log = open_log(
         args.log,
         {
             "source": "live",
             "map": str(args.map),
-            "lanes": str(args.lanes),
+            "lanes": str(tree.layout.lanes),
             "orders": [],
             "config": {
-                "planner": args.planner,
-                "policy": args.policy,
-                "seed": args.seed,
-                "speed": args.speed,
+                "planner": supervisor.planner,
+                "policy": supervisor.policy,
+                "seed": supervisor.seed,
+                "speed": settings.speed,
             },
+            "settings": tree.recorded(),
         },
     )
 
@@ -88,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
             Store(args.db),
             settings,
             map_name=args.map.stem,
+            agv=tree.vehicle,
             log=log,
         )
 

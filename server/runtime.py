@@ -15,7 +15,7 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -27,6 +27,7 @@ from server.core import commands as cmd
 from server.core import events as ev
 from server.core import recovery
 from server.core.config import SupervisorConfig
+from server.core.settings import Settings
 from server.core.supervisor import Supervisor
 from server.docks import DockRegistry
 from server.hub import EventHub
@@ -44,10 +45,11 @@ from warehouse.model import Warehouse
 
 @dataclass(frozen=True)
 class ServiceSettings:
+    """The live service's configuration: `derived` builds it from the settings tree (its
+    `live` section and the core's `supervisor`) plus what only a deployment knows."""
+
     speed: float = 1.0
-    planner: str = "munkres_sa"
-    policy: str = "modified_bankers"
-    seed: int = 0
+    supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
     vehicle_token: str | Mapping[str, str] | None = None  # one for all, or per vehicle
     api_token: str | None = None
     lost_after_s: float = 5.0  # wall seconds of silence before VehicleLost
@@ -63,6 +65,12 @@ class ServiceSettings:
     mqtt: tuple[str, int] | None = None  # the broker VDA 5050 vehicles use (adapter vda5050)
     vda_interface: str = "uagv"
     map_id: str | None = None  # the mapId in VDA 5050 messages (default: the map's name)
+
+    @classmethod
+    def derived(cls, settings: Settings, **deployment: Any) -> ServiceSettings:
+        """From the tree; `deployment`: tokens, adapters, broker and map id (never settings,
+        so a recorded tree carries no secret)."""
+        return cls(supervisor=settings.supervisor, **asdict(settings.live), **deployment)
 
 
 @dataclass
@@ -92,9 +100,7 @@ class Service:
         s = self.settings
         self.warehouse, self.floorplan, self.store, self.agv = warehouse, floorplan, store, agv
         self.map_name = map_name or warehouse.name
-        self.core = Supervisor(
-            warehouse, SupervisorConfig(planner=s.planner, policy=s.policy, seed=s.seed)
-        )
+        self.core = Supervisor(warehouse, s.supervisor)
         self.clock = SimClock(s.speed, store.clock(), wall)
         self.wall = wall
         self.hub = EventHub()

@@ -2,6 +2,7 @@
 
 With `--stream RATE` or `--arrivals FILE` and `--horizon S` it runs lifelong (orders over
 time, trucks coming and going) and reports throughput and lead times after `--warmup`.
+`args.tree` is the settings tree the command line resolved (`loadmaster.cli`).
 Exit status 1 when the run deadlocked, collided or broke the loading order; 2 for bad input.
 """
 
@@ -36,11 +37,8 @@ def run(args: argparse.Namespace) -> int:
             map_path,
             order_paths,
             vehicles=args.vehicles,
-            planner=args.planner,
-            policy=args.policy,
-            seed=args.seed,
             log=log,
-            lanes=args.lanes,
+            settings=args.tree,
         )
     if args.scenario:
         result["scenario"] = args.scenario
@@ -76,11 +74,8 @@ def _run_lifelong(args: argparse.Namespace) -> int:
             arrivals_path=args.arrivals,
             warmup_s=args.warmup,
             vehicles=args.vehicles,
-            planner=args.planner,
-            policy=args.policy,
-            seed=args.seed,
             log=log,
-            lanes=args.lanes,
+            settings=args.tree,
         )
     if args.json:
         json.dump(result, sys.stdout, indent=2)

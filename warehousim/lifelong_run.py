@@ -12,14 +12,15 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
+from server.core.settings import LifelongSettings, Settings
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.oneway import LaneLayout
 from warehousim.arrivals import Arrival, StreamMix, random_stream, read_arrivals
-from warehousim.engine import Engine, SimConfig
+from warehousim.engine import Engine
 from warehousim.lifelong import FleetTotals, WindowStats
-from warehousim.runner import _jsonable, _line_writer, check_strategy_names
+from warehousim.runner import _jsonable, _line_writer, check_strategy_names, sim_config
 
 
 def _arrivals(
@@ -28,13 +29,14 @@ def _arrivals(
     arrivals_path: Path | None,
     horizon_s: float,
     seed: int,
+    lifelong: LifelongSettings,
 ) -> tuple[list[Arrival], dict[str, Any]]:
     if (stream is None) == (arrivals_path is None):
         raise InputError("loadmaster sim", "give one of --stream or --arrivals")
     if arrivals_path is not None:
         return read_arrivals(arrivals_path, warehouse), {"file": str(arrivals_path)}
     assert stream is not None
-    mix = StreamMix()
+    mix = StreamMix(**asdict(lifelong))
     source = {"orders_per_hour": stream, "seed": seed, **asdict(mix)}
     return random_stream(warehouse, stream, horizon_s, seed, mix), source
 
@@ -47,29 +49,32 @@ def run_lifelong(
     arrivals_path: Path | None = None,
     warmup_s: float = 0.0,
     vehicles: int | None = None,
-    planner: str = "munkres_sa",
-    policy: str = "modified_bankers",
-    seed: int = 0,
+    planner: str | None = None,
+    policy: str | None = None,
+    seed: int | None = None,
     log: IO[str] | None = None,
-    config: SimConfig | None = None,
-    lanes: LaneLayout = LaneLayout.ONE_WAY,
+    settings: Settings | None = None,
+    lanes: LaneLayout | None = None,
 ) -> dict[str, Any]:
-    """One lifelong run to `horizon_s`, figures over [`warmup_s`, `horizon_s`]."""
-    check_strategy_names(planner, policy)
+    """One lifelong run of `settings` to `horizon_s`, figures over [`warmup_s`, `horizon_s`];
+    planner, policy, seed and lanes, where given, override the tree's values."""
+    settings = (settings or Settings()).overridden(
+        planner=planner, policy=policy, seed=seed, lanes=lanes
+    )
+    lanes = settings.layout.lanes
+    check_strategy_names(settings.supervisor.planner, settings.supervisor.policy)
     if not 0 <= warmup_s < horizon_s:
         raise InputError("--warmup", f"need 0 <= warm-up < horizon, got {warmup_s}, {horizon_s}")
     warehouse = load_map(map_path, lanes).warehouse
-    arrivals, source = _arrivals(warehouse, stream, arrivals_path, horizon_s, seed)
+    arrivals, source = _arrivals(
+        warehouse, stream, arrivals_path, horizon_s, settings.supervisor.seed, settings.lifelong
+    )
     docks = [d.id for d in warehouse.docks]
     count = len(docks) if vehicles is None else vehicles
     if not 1 <= count <= len(docks):
         raise InputError(str(map_path), f"{count} vehicles asked for, the map has {len(docks)}")
-    config = config or SimConfig()
-    config = replace(
-        config,
-        supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
-        max_time_s=max(config.max_time_s, horizon_s),
-    )
+    config = sim_config(settings)
+    config = replace(config, max_time_s=max(config.max_time_s, horizon_s))
     writer = _line_writer(log) if log else None
     if writer:
         writer(
@@ -95,9 +100,9 @@ def run_lifelong(
         "map": str(map_path),
         "arrivals": source,
         "vehicles": count,
-        "planner": planner,
-        "policy": policy,
-        "seed": seed,
+        "planner": config.supervisor.planner,
+        "policy": config.supervisor.policy,
+        "seed": config.supervisor.seed,
         **window.as_dict(),
         "pallets_delivered": metrics.pallets_delivered,
         "collisions": len(collisions),
@@ -113,6 +118,7 @@ def run_lifelong(
         "wall_s": round(outcome.wall_s, 4),
         "parameters": engine.supervisor.parameters,
         "timing": asdict(config.timing),
+        "settings": settings.recorded(),
     }
     if writer:
         writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})

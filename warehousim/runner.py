@@ -2,7 +2,8 @@
 
 This is what `loadmaster sim`, the benchmarks and the demo's comparison call. The result
 records everything needed to reproduce the run: map, orders, vehicles, planner (with its
-parameters), policy, seed and the simulator's timing assumptions.
+parameters), policy, seed, the simulator's timing assumptions and the whole settings tree
+(`server.core.settings`) that WAREHOUSim's configuration was derived from.
 """
 
 from __future__ import annotations
@@ -10,12 +11,13 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 from typing import IO, Any
 
 from server.core.planning import PLANNER_NAMES
 from server.core.scheduling.policies import POLICY_NAMES
+from server.core.settings import Settings
 from warehouse.assets import REFERENCE_MAP, SCENARIOS, scenario_orders
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
@@ -68,18 +70,34 @@ def check_strategy_names(planner: str, policy: str) -> None:
         )
 
 
+def sim_config(settings: Settings) -> SimConfig:
+    """WAREHOUSim's configuration, derived from the settings tree."""
+    return SimConfig(
+        supervisor=settings.supervisor,
+        timing=settings.timing,
+        agv=settings.vehicle,
+        **asdict(settings.sim),
+    )
+
+
 def run_simulation(
     map_path: Path,
     order_paths: Sequence[Path],
     vehicles: int | None = None,
-    planner: str = "munkres_sa",
-    policy: str = "modified_bankers",
-    seed: int = 0,
+    planner: str | None = None,
+    policy: str | None = None,
+    seed: int | None = None,
     log: IO[str] | None = None,
-    config: SimConfig | None = None,
-    lanes: LaneLayout = LaneLayout.ONE_WAY,
+    settings: Settings | None = None,
+    lanes: LaneLayout | None = None,
 ) -> dict[str, Any]:
-    check_strategy_names(planner, policy)
+    """One run of `settings` (default: the `default` preset); planner, policy, seed and lanes,
+    where given, override the tree's values."""
+    settings = (settings or Settings()).overridden(
+        planner=planner, policy=policy, seed=seed, lanes=lanes
+    )
+    lanes = settings.layout.lanes
+    check_strategy_names(settings.supervisor.planner, settings.supervisor.policy)
     bundle = load_map(map_path, lanes)
     warehouse = bundle.warehouse
     orders = load_truck_orders(order_paths, warehouse)
@@ -89,11 +107,7 @@ def run_simulation(
         raise InputError(
             str(map_path), f"{count} vehicles asked for, the map has {len(docks)} docks"
         )
-    config = config or SimConfig()
-    config = replace(
-        config,
-        supervisor=replace(config.supervisor, planner=planner, policy=policy, seed=seed),
-    )
+    config = sim_config(settings)
     writer = _line_writer(log) if log else None
     header = {
         "header": "loadmaster-run",
@@ -121,9 +135,9 @@ def run_simulation(
         "orders": [str(p) for p in order_paths],
         "vehicles": count,
         "lanes": str(lanes),
-        "planner": planner,
-        "policy": policy,
-        "seed": seed,
+        "planner": config.supervisor.planner,
+        "policy": config.supervisor.policy,
+        "seed": config.supervisor.seed,
         **row,
         "pallets_delivered": metrics.pallets_delivered,
         "pallets_ordered": supervisor.book.pallets_ordered,
@@ -151,6 +165,7 @@ def run_simulation(
         "wall_s": round(outcome.wall_s, 4),
         "parameters": supervisor.parameters,
         "timing": asdict(config.timing),
+        "settings": settings.recorded(),
     }
     if writer:
         writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
