@@ -1,11 +1,15 @@
-"""Paper Table III beside ours: scenarios S1-S3 in WAREHOUSim with the default strategies.
+"""Paper Table III beside ours, for two presets: S1-S3 in WAREHOUSim with `default` (today's
+choices) and with `paper` (the paper's: its annealing parameters, strict stop groups, lanes
+driven both ways; `server.core.settings.PAPER`).
 
 `python -m bench.table3` prints JSON. The paper's WAREHOUSim numbers come from its own layout
 (VMAC 2011, Fig. 1), which was never published; maps/vmac2011.mif is modelled on its description,
-so distances and times are comparable in size, not equal. Ratios are ours / paper's. Beside
-the paper, each scenario shows our lower bounds (warehousim/bounds.py: interference-free makespan,
-least distance) and the gaps to them, and the makespan over seeds 0-4 (the planner's seed), so a
-change of strategy is judged on more than one draw.
+so distances and times are comparable in size, not equal. Ratios are ours / paper's; `ratios`
+puts both presets' side by side, and `paper_preset_within_10pct` says whether the paper preset's
+makespans are within +-10 % of the paper's. Beside the paper, each scenario shows our lower
+bounds (warehousim/bounds.py: interference-free makespan, least distance) and the gaps to them,
+and the makespan over seeds 0-4 (the planner's seed), so a change of strategy is judged on more
+than one draw.
 """
 
 from __future__ import annotations
@@ -13,7 +17,9 @@ from __future__ import annotations
 import json
 import statistics
 import time
+from typing import Any
 
+from server.core.settings import PRESETS, Settings
 from warehousim.runner import is_clean, run_scenario
 
 PAPER_WHSIM = {
@@ -30,6 +36,7 @@ BOUND_KEYS = (
     "bounds",
 )
 SEEDS = range(5)
+SHOWN = ("default", "paper")  # presets, side by side
 
 
 def s1_wall_seconds(repeats: int = 5) -> dict[str, float]:
@@ -43,9 +50,9 @@ def s1_wall_seconds(repeats: int = 5) -> dict[str, float]:
     return {"median_s": round(statistics.median(samples), 4), "max_s": round(max(samples), 4)}
 
 
-def over_seeds(scenario: str) -> dict[str, float | list[float]]:
-    """Makespan of the default strategies for each seed in `SEEDS`, with mean and spread."""
-    spans = [run_scenario(scenario, seed=seed)["makespan_s"] for seed in SEEDS]
+def over_seeds(scenario: str, settings: Settings) -> dict[str, float | list[float]]:
+    """Makespan of `settings` for each planner seed in `SEEDS`, with mean and spread."""
+    spans = [run_scenario(scenario, seed=seed, settings=settings)["makespan_s"] for seed in SEEDS]
     return {
         "seeds": len(spans),
         "mean_s": round(statistics.fmean(spans), 2),
@@ -56,27 +63,39 @@ def over_seeds(scenario: str) -> dict[str, float | list[float]]:
     }
 
 
+def preset_row(scenario: str, settings: Settings) -> dict[str, Any]:
+    """One preset's run of `scenario` beside the paper's row."""
+    ours = run_scenario(scenario, settings=settings)
+    paper = PAPER_WHSIM[scenario]
+    return {
+        "ours": {k: ours[k] for k in (*KEYS, "pallets_delivered", *BOUND_KEYS, "moves_held")},
+        "ratio": {k: round(ours[k] / paper[k], 3) if paper[k] else None for k in KEYS},
+        "makespan_over_seeds": over_seeds(scenario, settings),
+        "clean": is_clean(ours),
+    }
+
+
 def main() -> None:
-    rows = {}
-    for name, paper in PAPER_WHSIM.items():
-        ours = run_scenario(name)
-        rows[name] = {
-            "ours": {k: ours[k] for k in (*KEYS, "pallets_delivered", *BOUND_KEYS, "moves_held")},
-            "makespan_over_seeds": over_seeds(name),
-            "paper": paper,
-            "ratio": {k: round(ours[k] / paper[k], 3) if paper[k] else None for k in KEYS},
-            "clean": is_clean(ours),
-            "parameters": ours["parameters"],
-            "timing": ours["timing"],
-        }
-    s1 = rows["s1"]["ours"]["makespan_s"]
+    rows: dict[str, dict[str, Any]] = {
+        name: {"paper": paper, **{p: preset_row(name, PRESETS[p]) for p in SHOWN}}
+        for name, paper in PAPER_WHSIM.items()
+    }
+    ratios = {
+        name: {key: {p: row[p]["ratio"][key] for p in SHOWN} for key in KEYS}
+        for name, row in rows.items()
+    }
+    within = all(abs(r["makespan_s"]["paper"] - 1) <= 0.10 for r in ratios.values())
+    s1 = rows["s1"]["default"]["ours"]["makespan_s"]
     print(
         json.dumps(
             {
                 "benchmark": "table3",
                 "note": "layouts differ: ours is modelled on the paper's description of Fig. 1",
                 "map": "maps/vmac2011.mif",
+                "ratios": ratios,
+                "paper_preset_within_10pct": within,
                 "scenarios": rows,
+                "settings": {p: PRESETS[p].recorded() for p in SHOWN},
                 "s1_run_wall": s1_wall_seconds(),
                 "s1_simulated_s": s1,
             },

@@ -178,10 +178,10 @@ def settings_from_args(args: argparse.Namespace) -> Settings:
     if args.settings is not None:
         try:
             text = args.settings.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise InputError(
-                str(args.settings), f"cannot read the settings file: {error}"
-            ) from None
+        except OSError as error:
+            raise InputError(str(args.settings), f"cannot read it: {error.strerror}") from None
+        except UnicodeDecodeError:
+            raise InputError(str(args.settings), "cannot read it: not UTF-8 text") from None
         settings = settings_from_toml(text, str(args.settings), args.preset)
     else:
         settings = preset_settings(args.preset or "default")
