@@ -1,13 +1,13 @@
 """Makespan against fleet size, beside the interference-free bound, and where the time went.
 
 `python -m bench.fleet_scaling [--sizes 4 8 16 32] [--order-seed 0] [--hall-seed 25]
-[--stops 3] [--large-only] [--preset default]` prints JSON. Two maps: maps/large (16 docks, loading stations A-F, four
-trucks) and one generated hall (`warehouse.generator`, seed `--hall-seed` drawn with
-`HALL_OPTIONS`: 150 m long, 34 docks, four loading stations, four trucks). On both, the same
-shape of orders: every truck gets twelve pallets (48 in all) in `--stops` stops of equal size
-(three of four by default; one stop is the same work without a loading order), the types
-drawn with `--order-seed` from the map's loading stations; a fleet larger than the map's docks
-is skipped.
+[--stops 3] [--large-only] [--preset default]` prints JSON. Two maps: maps/large (16 docks,
+loading stations A-F, four trucks) and one generated hall (`warehouse.generator`, seed
+`--hall-seed` drawn with `HALL_OPTIONS`: 150 m long, 34 docks, four loading stations, four
+trucks). On both, the same shape of orders: every truck gets twelve pallets (48 in all) in
+`--stops` stops of equal size (three of four by default; one stop is the same work without a
+loading order), the types drawn with `--order-seed` from the map's loading stations; a fleet
+larger than the map's docks is skipped.
 
 Each run gives makespan, waiting and idle (the paper's definitions), the interference-free
 bound (`warehousim.bounds`: work, loading-order chain, longest mission) and the gap to it, and
@@ -62,13 +62,13 @@ def write_orders(map_path: Path, seed: int, directory: Path, stops: int = 3) -> 
     kinds = sorted({n.pallet for n in warehouse.loading_stations if n.pallet})
     paths = []
     for truck in warehouse.trucks:
-        stops = []
+        drawn = []
         for _ in range(stops):
             counts: dict[str, int] = defaultdict(int)
             for _ in range(PALLETS_PER_TRUCK // stops):
                 counts[rng.choice(kinds)] += 1
-            stops.append(Stop(pallets=dict(counts)))
-        order = TruckOrder(id=f"{truck.id}-{seed}", truck=truck.id, stops=stops)
+            drawn.append(Stop(pallets=dict(counts)))
+        order = TruckOrder(id=f"{truck.id}-{seed}", truck=truck.id, stops=drawn)
         path = directory / f"{order.id}.xml"
         path.write_bytes(order_to_xml(order))
         paths.append(path)
@@ -170,7 +170,7 @@ def scaling(
     return {
         "map": label,
         "docks": docks,
-        "pallets": len(orders) * PALLETS_PER_TRUCK // stops * stops,
+        "pallets": len(orders) * (PALLETS_PER_TRUCK // stops) * stops,
         "stops_per_truck": stops,
         "skipped_sizes": [n for n in sizes if n > docks],
         "runs": rows,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -151,3 +152,11 @@ def test_command_line_options_override_only_what_they_name() -> None:
     assert tree.supervisor.planner_params == PAPER.supervisor.planner_params
     assert tree.layout.lanes is LaneLayout.ONE_WAY and tree.live.speed == 20.0
     assert PAPER.overridden() == PAPER
+
+
+def test_the_readmes_example_file_is_valid() -> None:
+    readme = (Path(__file__).resolve().parents[3] / "README.md").read_text(encoding="utf-8")
+    example = readme.split("```toml\n", 1)[1].split("```", 1)[0]
+    settings = settings_from_toml(example, "README.md")
+    assert settings.preset == "paper" and settings.layout.lanes is LaneLayout.ONE_WAY
+    assert settings.supervisor.planner_params == {"T": 1.0, "alpha": 0.6}
