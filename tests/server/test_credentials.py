@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from loadmaster.cli import _parser, main
+from loadmaster.cli import _parser, main, settings_from_args
 from server.command import credentials_from, settings_from
 from server.credentials import (
     API_TOKEN_ENV,
@@ -105,6 +105,7 @@ def test_token_files_reach_the_service_settings_and_the_app(tmp_path: Path) -> N
         ["serve", "--api-token-file", str(tmp_path / "api"), "--read-token", "r"]
         + ["--vehicle-token-file", str(tmp_path / "vehicles")]
     )
+    args.tree = settings_from_args(args)
     credentials = credentials_from(args)
     assert credentials.read_token == "r"
     settings = settings_from(args, credentials)
