@@ -122,8 +122,9 @@ SECTIONS: dict[str, type] = {
 def _strict_stop_groups(config: SupervisorConfig) -> SupervisorConfig:
     """The paper's mission book: a stop group's pallets are fetched only once the group before
     is delivered (`pipeline_depth` 0, where the core has pipelined loading)."""
-    if any(f.name == "pipeline_depth" for f in fields(config)):
-        return replace(config, pipeline_depth=0)  # type: ignore[call-arg]
+    strict: dict[str, Any] = {"pipeline_depth": 0}  # a mapping: typed before and after the field
+    if any(f.name in strict for f in fields(config)):
+        return replace(config, **strict)
     return config
 
 
