@@ -11,8 +11,8 @@ larger than the map's docks is skipped.
 
 Each run gives makespan, waiting and idle (the paper's definitions), the interference-free
 bound (`warehousim.bounds`: work, loading-order chain, longest mission) and the gap to it, and
-from the run log: fleet seconds in each vehicle state up to the makespan
-(`warehousim.report_timeline`), held seconds by cause (the scheduler's Hold reasons with the
+from the run log: fleet seconds in each vehicle phase (not held) and held, up to the makespan
+(`runrecord.fold`), held seconds by cause (the scheduler's Hold reasons with the
 vehicle and lane names taken out), per truck the seconds between one stop group's last drop
 and the next one's first, and the nodes and lanes where vehicles were held longest.
 """
@@ -29,14 +29,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from runrecord.fold import fold
+from runrecord.reader import RunLog, read_run_log
 from server.core.settings import Settings, preset_settings
+from server.core.supervisor import Phase
 from warehouse.assets import maps_dir
 from warehouse.generator import HallOptions, generate_hall
 from warehouse.mapfile import load_map
 from warehouse.mif_writer import write_mif
 from warehouse.orders import Stop, TruckOrder, order_to_xml
-from warehousim.report_log import RunLog, read_run_log
-from warehousim.report_timeline import build_timeline
 from warehousim.runner import run_simulation
 
 SIZES = (4, 8, 16, 32)
@@ -49,7 +50,6 @@ HALL_OPTIONS = HallOptions(
     max_trucks=4,
 )
 """Halls long enough for a row of 32 docks or more (seed 25: 34 docks, 4 loading, 4 trucks)."""
-STATES = ("parked", "driving", "loading", "carrying", "unloading", "held")
 _NAMES = re.compile(r"\b(agv-\d+|l\d+|n\d+|[A-Za-z]+-\d+)\b")
 _LISTS = re.compile(r"\*(, \*)+")
 
@@ -132,8 +132,9 @@ def one_run(
         with open(log_path, "w", encoding="utf-8") as log:
             result = run_simulation(map_path, orders, vehicles=vehicles, log=log, settings=settings)
         log_data = read_run_log(log_path)
-    timeline = build_timeline(log_data)
+    timeline = fold(log_data.records, log_data.end_s, str(log_path))
     makespan = result["makespan_s"]
+    by_phase = {str(p): timeline.time_in(p, makespan) for p in Phase}
     return {
         "vehicles": vehicles,
         "makespan_s": makespan,
@@ -145,7 +146,10 @@ def one_run(
         "clean": result["pallets_delivered"] == result["pallets_ordered"]
         and not result["deadlock"]
         and not result["safety_violations"],
-        "fleet_s_by_state": {s: round(timeline.time_in(s, makespan), 1) for s in STATES},
+        "fleet_s_by_phase": {
+            **{phase: round(seconds, 1) for phase, seconds in by_phase.items()},
+            "held": round(timeline.time_in(None, makespan, held=True), 1),
+        },
         "held_s_by_cause": held_by_cause(log_data),
         "between_stops_s": between_stops(log_data),
         "held_s_at_node": _top(timeline.held_at_node),

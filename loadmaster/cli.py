@@ -42,7 +42,7 @@ _COMMANDS = {
     "agent": "agents.command",
     "demo": "loadmaster.demo",
     "replay": "server.replay",
-    "report": "warehousim.report",
+    "report": "runrecord.report",
 }
 
 

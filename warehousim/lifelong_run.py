@@ -12,6 +12,7 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
+from runrecord.writer import RecordWriter
 from server.core.settings import LifelongSettings, Settings
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
@@ -20,7 +21,7 @@ from warehouse.oneway import LaneLayout
 from warehousim.arrivals import Arrival, StreamMix, random_stream, read_arrivals
 from warehousim.engine import Engine
 from warehousim.lifelong import FleetTotals, WindowStats
-from warehousim.runner import _jsonable, _line_writer, check_strategy_names, sim_config
+from warehousim.runner import check_strategy_names, sim_config
 
 
 def _arrivals(
@@ -75,20 +76,18 @@ def run_lifelong(
         raise InputError(str(map_path), f"{count} vehicles asked for, the map has {len(docks)}")
     config = sim_config(settings)
     config = replace(config, max_time_s=max(config.max_time_s, horizon_s))
-    writer = _line_writer(log) if log else None
+    writer = RecordWriter(log) if log else None
     if writer:
-        writer(
-            {
-                "header": "loadmaster-run",
-                "source": "warehousim",
-                "map": str(map_path),
-                "arrivals": source,
-                "vehicles": count,
-                "lanes": str(lanes),
-                "config": _jsonable(asdict(config)),
-            }
+        writer.header(
+            source="warehousim",
+            map=str(map_path),
+            arrivals=source,
+            vehicles=count,
+            lanes=str(lanes),
+            config=asdict(config),
         )
-    engine = Engine(warehouse, [], docks[:count], config, writer, arrivals, horizon_s, warmup_s)
+    sink = writer.record if writer else None
+    engine = Engine(warehouse, [], docks[:count], config, sink, arrivals, horizon_s, warmup_s)
     outcome = engine.run()
     metrics = engine.supervisor.metrics
     start = engine.window_start or FleetTotals.of(metrics, warmup_s)
@@ -121,5 +120,5 @@ def run_lifelong(
         "settings": settings.recorded(),
     }
     if writer:
-        writer({"t": round(outcome.end_s, 3), "result": _jsonable(result)})
+        writer.result(outcome.end_s, result)
     return result

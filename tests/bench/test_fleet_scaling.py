@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 
 from bench.fleet_scaling import between_stops, held_by_cause, write_orders
+from runrecord.fold import fold
+from runrecord.reader import read_run_log
 from warehouse.assets import REFERENCE_MAP
 from warehouse.orders import read_order_file
-from warehousim.report_log import read_run_log
-from warehousim.report_timeline import build_timeline
 from warehousim.runner import run_scenario
 
 
@@ -38,7 +38,7 @@ def test_held_time_by_cause_adds_up_to_the_timelines_held_time(tmp_path: Path) -
     run_log = read_run_log(path)
     causes = held_by_cause(run_log)
     assert causes and all("agv-" not in cause for cause in causes)
-    held = sum(build_timeline(run_log).held_at_node.values())
+    held = sum(fold(run_log.records, run_log.end_s).held_at_node.values())
     assert sum(causes.values()) == pytest.approx(held, abs=0.1 * len(causes))
     gaps = between_stops(run_log)
     assert {truck: len(g) for truck, g in gaps.items()} == {"Truck-1": 2, "Truck-2": 2}
