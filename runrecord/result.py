@@ -60,6 +60,7 @@ class RunResult(Figures):
     wall_s: float
     parameters: dict[str, Any]
     timing: dict[str, Any]
+    settings: dict[str, Any]  # the whole settings tree (`server.core.settings.Settings.recorded`)
     scenario: NotRequired[str]
 
 
