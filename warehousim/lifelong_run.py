@@ -62,25 +62,53 @@ def run_lifelong(
     settings = (settings or Settings()).overridden(
         planner=planner, policy=policy, seed=seed, lanes=lanes
     )
-    lanes = settings.layout.lanes
     check_strategy_names(settings.supervisor.planner, settings.supervisor.policy)
     if not 0 <= warmup_s < horizon_s:
         raise InputError("--warmup", f"need 0 <= warm-up < horizon, got {warmup_s}, {horizon_s}")
-    warehouse = load_map(map_path, lanes).warehouse
+    warehouse = load_map(map_path, settings.layout.lanes).warehouse
+    return run_lifelong_on(
+        warehouse,
+        str(map_path),
+        horizon_s,
+        stream=stream,
+        arrivals_path=arrivals_path,
+        warmup_s=warmup_s,
+        vehicles=vehicles,
+        log=log,
+        settings=settings,
+    )
+
+
+def run_lifelong_on(
+    warehouse: Warehouse,
+    map_name: str,
+    horizon_s: float,
+    *,
+    stream: float | None = None,
+    arrivals_path: Path | None = None,
+    warmup_s: float = 0.0,
+    vehicles: int | None = None,
+    log: IO[str] | None = None,
+    settings: Settings | None = None,
+) -> dict[str, Any]:
+    """`run_lifelong` on a lane graph already built (a map file's, or one made in code for a
+    benchmark at a scale no drawing in the repository has)."""
+    settings = settings or Settings()
+    lanes = settings.layout.lanes
     arrivals, source = _arrivals(
         warehouse, stream, arrivals_path, horizon_s, settings.supervisor.seed, settings.lifelong
     )
     docks = [d.id for d in warehouse.docks]
     count = len(docks) if vehicles is None else vehicles
     if not 1 <= count <= len(docks):
-        raise InputError(str(map_path), f"{count} vehicles asked for, the map has {len(docks)}")
+        raise InputError(map_name, f"{count} vehicles asked for, the map has {len(docks)}")
     config = sim_config(settings)
     config = replace(config, max_time_s=max(config.max_time_s, horizon_s))
     writer = RecordWriter(log) if log else None
     if writer:
         writer.header(
             source="warehousim",
-            map=str(map_path),
+            map=map_name,
             arrivals=source,
             vehicles=count,
             lanes=str(lanes),
@@ -96,7 +124,7 @@ def run_lifelong(
     )
     collisions = [v for v in outcome.violations if v.kind == "collision"]
     result: dict[str, Any] = {
-        "map": str(map_path),
+        "map": map_name,
         "arrivals": source,
         "vehicles": count,
         "planner": config.supervisor.planner,
