@@ -31,6 +31,7 @@ from server.core import events as ev
 from server.core.config import SupervisorConfig
 from server.core.metrics import FleetMetrics
 from server.core.missions import MissionBook
+from server.core.phases import Phase, check_transition
 from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
 from server.core.planning import planner_parameters as _planner_parameters
 from server.core.routing import Route, Router
@@ -38,15 +39,6 @@ from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Po
 from server.core.scheduling.policies import Verdict, make_policy
 from warehouse.model import NodeKind, Warehouse
 from warehouse.orders.missions import Mission
-
-
-class Phase(StrEnum):
-    PARKED = "parked"  # in its dock, no mission
-    TO_PICKUP = "to_pickup"
-    LOADING = "loading"  # at the loading station: waiting for a pallet or lifting
-    TO_DROP = "to_drop"
-    UNLOADING = "unloading"
-    HOMING = "homing"  # no mission, on its way to the dock
 
 
 @dataclass
@@ -65,6 +57,10 @@ class VehicleRecord:
     lost_since: float | None = None
     lifted_pallet: bool = False  # the mission's pallet was taken from the loading station
     fault: str | None = None  # why it is held whatever the policy says (misplaced)
+
+    def enter(self, phase: Phase) -> None:
+        """Change phase; ValueError for a change `server.core.phases.TRANSITIONS` lacks."""
+        self.phase = check_transition(self.id, self.phase, phase)
 
     @property
     def goal(self) -> str:
@@ -223,13 +219,13 @@ class Supervisor:
         self.vehicles[event.vehicle] = record
         self.metrics.add_vehicle(event.vehicle)
         if out_on_the_floor:
-            record.phase = Phase.HOMING
+            record.enter(Phase.HOMING)
             record.ready = isinstance(event.position, AtStation)
             self.metrics.parked(event.vehicle, False)
         if event.mission is not None:
             mission = self.book.mission(event.mission)
             record.mission, record.needs_route = mission, True
-            record.phase = Phase.TO_DROP if event.carrying else Phase.TO_PICKUP
+            record.enter(Phase.TO_DROP if event.carrying else Phase.TO_PICKUP)
             record.carrying = mission.pallet if event.carrying else None
             record.lifted_pallet = event.carrying
 
@@ -255,10 +251,11 @@ class Supervisor:
             and station == record.mission.loading_station
             and record.phase == Phase.TO_PICKUP
         ):
-            record.phase = Phase.LOADING
+            record.enter(Phase.LOADING)
             self._try_lift(record)
         elif record.mission and station == record.mission.truck and record.phase == Phase.TO_DROP:
-            record.phase, record.busy = Phase.UNLOADING, True
+            record.enter(Phase.UNLOADING)
+            record.busy = True
             self._out.append(cmd.Drop(vehicle, station))
         elif station == record.dock and self.fleet.is_finished(vehicle) and record.mission is None:
             self._park(record)
@@ -279,7 +276,8 @@ class Supervisor:
         record = self.vehicles[vehicle]
         assert record.mission is not None
         record.busy, record.carrying = False, record.mission.pallet
-        record.phase, record.needs_route = Phase.TO_DROP, True
+        record.enter(Phase.TO_DROP)
+        record.needs_route = True
         record.ready, record.ready_since = True, self.now
 
     def _on_dropped(self, vehicle: str) -> None:
@@ -303,7 +301,8 @@ class Supervisor:
         if delivery.order_done:
             self._out.append(cmd.OrderCompleted(mission.order_id))
         record.busy, record.carrying, record.mission = False, None, None
-        record.phase, record.lifted_pallet = Phase.HOMING, False
+        record.enter(Phase.HOMING)
+        record.lifted_pallet = False
         record.ready, record.ready_since = True, self.now
 
     def _on_lost(self, vehicle: str) -> None:
@@ -332,7 +331,8 @@ class Supervisor:
         elif record.carrying is not None and load is None:
             self.metrics.mission_handed_over(True)
             record.mission, record.carrying, record.lifted_pallet = None, None, False
-            record.phase, record.needs_route = Phase.HOMING, True
+            record.enter(Phase.HOMING)
+            record.needs_route = True
         elif record.carrying is None and load is not None:
             self._on_misplaced(record, f"reports pallet {load} on board but should carry none")
 
@@ -345,7 +345,8 @@ class Supervisor:
 
     def _park(self, record: VehicleRecord) -> None:
         self.fleet = self.fleet.without(record.id)
-        record.phase, record.ready = Phase.PARKED, False
+        record.enter(Phase.PARKED)
+        record.ready = False
         self.metrics.parked(record.id, True)
         self._out.append(cmd.Parked(record.id, record.dock))
 
@@ -379,7 +380,8 @@ class Supervisor:
             return
         self.metrics.mission_handed_over(False)
         record.mission, record.carrying = None, None
-        record.phase, record.needs_route = Phase.HOMING, True
+        record.enter(Phase.HOMING)
+        record.needs_route = True
 
     def _advance_clock(self, time: float) -> None:
         for record in self.vehicles.values():
@@ -418,11 +420,8 @@ class Supervisor:
         self._unproductive_plan = None if decision else key
         for vehicle, mission_id in sorted(decision.items()):
             record = self.vehicles[vehicle]
-            record.mission, record.phase, record.needs_route = (
-                by_id[mission_id],
-                Phase.TO_PICKUP,
-                True,
-            )
+            record.mission, record.needs_route = by_id[mission_id], True
+            record.enter(Phase.TO_PICKUP)
 
     def _missions_held(self) -> set[str]:
         return {r.mission.id for r in self.vehicles.values() if r.mission}
