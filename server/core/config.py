@@ -15,6 +15,9 @@ class SupervisorConfig:
     k_routes: int = 3  # candidate routes tried, shortest first, before a vehicle waits
     pallet_respawn_s: float = 5.0  # VMAC rule: a new pallet appears this long after one is taken
     lost_reassign_s: float = 60.0  # a lost vehicle's mission goes to another vehicle after this
+    # how many stop groups behind a truck's current one vehicles may fetch early (0: the
+    # paper's strict stop groups); drops stay in order whatever the depth
+    pipeline_depth: int = 0
 
     def recorded(self) -> dict[str, Any]:
         data = asdict(self)

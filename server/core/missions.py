@@ -1,8 +1,11 @@
 """The mission book: which missions exist, which are active, which are delivered, in what order.
 
-Paper policy ("strict"): a truck's next stop group becomes active only when every pallet of the
-current group has been delivered. That alone guarantees the loading order; the book still
-checks each delivery and counts violations, so a bug elsewhere cannot hide.
+A truck's active group is its first stop group not yet delivered in full. Paper policy
+(pipeline depth 0): only the active group's missions are offered, so the loading order holds by
+itself. Pipelined loading also offers the groups up to `depth` behind it (`missions_at_lead`),
+but a pallet may go onto the truck only when every earlier group is delivered (`may_drop`): the
+drop order stays strict. The book still checks each delivery and counts violations, so a bug
+elsewhere cannot hide.
 """
 
 from __future__ import annotations
@@ -50,6 +53,7 @@ class MissionBook:
     def __init__(self) -> None:
         self.orders: dict[str, OrderProgress] = {}
         self._missions: dict[str, Mission] = {}
+        self._group: dict[str, int] = {}  # mission id -> index of its group in its order
 
     def add(
         self, order_id: str, groups: tuple[tuple[Mission, ...], ...], delivered: frozenset[str]
@@ -58,9 +62,10 @@ class MissionBook:
             raise ValueError(f"order {order_id} exists already")
         groups = tuple(g for g in groups if g)
         progress = OrderProgress(order_id, groups)
-        for group in groups:
+        for index, group in enumerate(groups):
             for mission in group:
                 self._missions[mission.id] = mission
+                self._group[mission.id] = index
                 if mission.id in delivered:
                     progress.delivered.append(mission.id)
         progress.advance_past_completed_groups()
@@ -69,15 +74,26 @@ class MissionBook:
     def mission(self, mission_id: str) -> Mission:
         return self._missions[mission_id]
 
-    def active_missions(self) -> list[Mission]:
-        """Missions of every order's active group not yet delivered or withdrawn."""
+    def missions_at_lead(self, lead: int) -> list[Mission]:
+        """Missions of the group `lead` behind every order's active group (0: the active
+        group) not yet delivered or withdrawn."""
         result: list[Mission] = []
         for progress in self.orders.values():
-            if progress.done:
+            index = progress.active + lead
+            if index >= len(progress.groups):
                 continue
             finished = set(progress.delivered) | progress.withdrawn
-            result.extend(m for m in progress.groups[progress.active] if m.id not in finished)
+            result.extend(m for m in progress.groups[index] if m.id not in finished)
         return result
+
+    def lead(self, mission_id: str) -> int:
+        """How many groups the mission's group is behind its order's active group."""
+        mission = self._missions[mission_id]
+        return self._group[mission_id] - self.orders[mission.order_id].active
+
+    def may_drop(self, mission_id: str) -> bool:
+        """The pallet may go onto the truck: every earlier group of its order is delivered."""
+        return self.lead(mission_id) <= 0
 
     def withdraw(self, order_id: str, started: set[str]) -> list[str]:
         """Withdraw the order's missions that have not started; returns their ids."""
@@ -95,7 +111,7 @@ class MissionBook:
     def deliver(self, mission_id: str) -> DeliveryRecord:
         mission = self._missions[mission_id]
         progress = self.orders[mission.order_id]
-        in_order = not progress.done and mission.rank == progress.active
+        in_order = not progress.done and self._group[mission_id] == progress.active
         progress.delivered.append(mission_id)
         progress.advance_past_completed_groups()
         return DeliveryRecord(

@@ -25,7 +25,7 @@ class Phase(StrEnum):
 
 TRANSITIONS: dict[Phase, frozenset[Phase]] = {
     # a mission assigned; found out on the floor, or with a pallet on board, when it registers
-    Phase.PARKED: frozenset({Phase.TO_PICKUP, Phase.HOMING, Phase.TO_DROP}),
+    Phase.PARKED: frozenset({Phase.TO_PICKUP, Phase.HOMING, Phase.TO_DROP, Phase.WAITING_TO_DROP}),
     # at the loading station; mission handed over (lost) or replaced by a better one
     Phase.TO_PICKUP: frozenset({Phase.LOADING, Phase.HOMING, Phase.TO_PICKUP}),
     # lifted: off to the truck, or to wait for the earlier groups; handed over before lifting
@@ -36,7 +36,7 @@ TRANSITIONS: dict[Phase, frozenset[Phase]] = {
     Phase.TO_DROP: frozenset({Phase.UNLOADING, Phase.HOMING}),
     Phase.UNLOADING: frozenset({Phase.HOMING}),
     # in the dock; a new mission on the way home; a restored vehicle's mission or pallet
-    Phase.HOMING: frozenset({Phase.PARKED, Phase.TO_PICKUP, Phase.TO_DROP}),
+    Phase.HOMING: frozenset({Phase.PARKED, Phase.TO_PICKUP, Phase.TO_DROP, Phase.WAITING_TO_DROP}),
 }
 """Phase -> the phases a vehicle may go to from it."""
 

@@ -8,6 +8,15 @@ Each call runs the same cycle: apply the event, fire due timers, assign missions
 vehicles (planner), find safe routes for vehicles that need one (router + policy), then decide
 every waiting vehicle's next move (policy), oldest request first.
 
+Pipelined loading (`pipeline_depth` > 0): vehicles left idle by a truck's current stop group
+may fetch pallets of the groups behind it, but only a pallet whose earlier groups are all
+delivered goes to the truck (`MissionBook.may_drop`; `_drop` is the one place a Drop is sent).
+A vehicle whose pallet must wait is `WAITING_TO_DROP`: its claim runs to its own dock, which
+nobody else ever needs, so the safety model's "everybody can finish" stays true; it lingers at
+the loading station only while no other vehicle's route or mission names that station, i.e.
+while nobody could be waiting for it. When the earlier groups are in, it takes a new route to
+the truck from wherever it is.
+
 Besides the policy's abstract state the supervisor keeps two transient physical locks that can
 delay but never deadlock: the node a vehicle is crossing (or the station it is leaving), and the
 lane its tail is still on, both freed by `Cleared`.
@@ -104,7 +113,7 @@ class Supervisor:
         self._timers: list[Timer] = []
         self._timer_seq = 0
         self._out: list[cmd.Output] = []
-        self._unproductive_plan: object = None
+        self._unproductive_plans: dict[int, object] = {}  # lead -> last fruitless question
         self._verdicts_for: FleetState | None = None
         self._verdicts: dict[str, Verdict] = {}
         self.recovering: set[str] = set()
@@ -124,6 +133,7 @@ class Supervisor:
                 )
             self._advance_clock(event.time)
             self._apply(event)
+        self._open_drop_gates()
         self._fire_timers()
         if not self.recovering:
             self._assign_missions()
@@ -225,7 +235,10 @@ class Supervisor:
         if event.mission is not None:
             mission = self.book.mission(event.mission)
             record.mission, record.needs_route = mission, True
-            record.enter(Phase.TO_DROP if event.carrying else Phase.TO_PICKUP)
+            if not event.carrying:
+                record.enter(Phase.TO_PICKUP)
+            else:
+                record.enter(self._carrying_phase(mission))
             record.carrying = mission.pallet if event.carrying else None
             record.lifted_pallet = event.carrying
 
@@ -255,8 +268,7 @@ class Supervisor:
             self._try_lift(record)
         elif record.mission and station == record.mission.truck and record.phase == Phase.TO_DROP:
             record.enter(Phase.UNLOADING)
-            record.busy = True
-            self._out.append(cmd.Drop(vehicle, station))
+            self._drop(record)
         elif station == record.dock and self.fleet.is_finished(vehicle) and record.mission is None:
             self._park(record)
         else:
@@ -276,9 +288,32 @@ class Supervisor:
         record = self.vehicles[vehicle]
         assert record.mission is not None
         record.busy, record.carrying = False, record.mission.pallet
-        record.enter(Phase.TO_DROP)
+        record.enter(self._carrying_phase(record.mission))
         record.needs_route = True
         record.ready, record.ready_since = True, self.now
+
+    def _carrying_phase(self, mission: Mission) -> Phase:
+        """With the pallet on board: to the truck, or wait while an earlier group is out."""
+        return Phase.TO_DROP if self.book.may_drop(mission.id) else Phase.WAITING_TO_DROP
+
+    def _open_drop_gates(self) -> None:
+        """Vehicles whose pallet's earlier groups are all delivered now head for the truck."""
+        for record in self.vehicles.values():
+            mission = record.mission
+            if mission is None or record.phase is not Phase.WAITING_TO_DROP:
+                continue
+            if self.book.may_drop(mission.id):
+                record.enter(Phase.TO_DROP)
+                record.needs_route = True
+
+    def _drop(self, record: VehicleRecord) -> None:
+        """The only place a Drop is sent: never before the earlier groups are delivered."""
+        mission = record.mission
+        assert mission is not None
+        if not self.book.may_drop(mission.id):
+            raise RuntimeError(f"{record.id} would drop {mission.id} before its earlier groups")
+        record.busy = True
+        self._out.append(cmd.Drop(record.id, mission.truck))
 
     def _on_dropped(self, vehicle: str) -> None:
         record = self.vehicles[vehicle]
@@ -327,7 +362,7 @@ class Supervisor:
             if load is None:
                 self._on_dropped(record.id)
             else:
-                self._out.append(cmd.Drop(record.id, mission.truck))
+                self._drop(record)
         elif record.carrying is not None and load is None:
             self.metrics.mission_handed_over(True)
             record.mission, record.carrying, record.lifted_pallet = None, None, False
@@ -395,16 +430,24 @@ class Supervisor:
         return record.mission is None and record.lost_since is None
 
     def _assign_missions(self) -> None:
-        if not any(self._available(r) for r in self.vehicles.values()):
-            return
+        """Offer every truck's current group first; pipelined, then each later group in turn
+        to the vehicles still idle."""
         taken = self._missions_held()
-        open_missions = [m for m in self.book.active_missions() if m.id not in taken]
-        if not open_missions:
-            return
+        for lead in range(self.config.pipeline_depth + 1):
+            if not any(self._available(r) for r in self.vehicles.values()):
+                return
+            open_missions = [m for m in self.book.missions_at_lead(lead) if m.id not in taken]
+            if open_missions:
+                self._assign(lead, open_missions)
+
+    def _assign(self, lead: int, open_missions: list[Mission]) -> None:
+        """One planner question: `open_missions` (all `lead` groups behind their truck's
+        current one) for the idle vehicles. A busy vehicle takes part only with a mission no
+        further behind, so a mission is never kept back for a vehicle that waits for it."""
         slots = tuple(
             VehicleSlot(r.id, self._start_node(r), self._available(r))
             for r in sorted(self.vehicles.values(), key=lambda r: r.id)
-            if r.lost_since is None
+            if r.lost_since is None and (r.mission is None or self.book.lead(r.mission.id) <= lead)
         )
         problem = AssignmentProblem(
             vehicles=slots,
@@ -413,11 +456,14 @@ class Supervisor:
             path=self.router.shortest_path,
         )
         key = (slots, problem.missions)
-        if key == self._unproductive_plan:
+        if key == self._unproductive_plans.get(lead):
             return  # same question as last time, and the planner kept every mission back
         by_id = {m.id: m for m in open_missions}
         decision = self.planner.assign(problem)
-        self._unproductive_plan = None if decision else key
+        if decision:
+            self._unproductive_plans.pop(lead, None)
+        else:
+            self._unproductive_plans[lead] = key
         for vehicle, mission_id in sorted(decision.items()):
             record = self.vehicles[vehicle]
             record.mission, record.needs_route = by_id[mission_id], True
@@ -472,6 +518,7 @@ class Supervisor:
             and r.lost_since is None
             and r.fault is None
             and r.id not in clearing
+            and not self._lingers(r)
         ]
         for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):
             if self.fleet.next_step(record.id) is None:
@@ -483,6 +530,30 @@ class Supervisor:
                 self._grant(record, verdict)
             else:
                 self._hold(record, verdict)
+
+    def _lingers(self, record: VehicleRecord) -> bool:
+        """A vehicle waiting to drop stays at the loading station it lifted at while no other
+        vehicle's route or mission names that station. Stations are leaves, so then nobody
+        waits for it (it is in nobody's way in the Banker's sense) and its standing still
+        changes nothing the policy relies on; once somebody needs the station it drives off
+        along its claim, to its own dock."""
+        if record.phase is not Phase.WAITING_TO_DROP:
+            return False
+        position = self.fleet.positions.get(record.id)
+        if not isinstance(position, AtStation):
+            return False
+        station = position.node
+        if self.warehouse.nodes[station].kind is not NodeKind.LOADING:
+            return False
+        for other in self.vehicles.values():
+            if other.id == record.id:
+                continue
+            if station in self.fleet.paths.get(other.id, ()):
+                return False
+            fetching = other.phase in (Phase.TO_PICKUP, Phase.LOADING)
+            if fetching and other.mission and other.mission.loading_station == station:
+                return False
+        return True
 
     def _policy_verdict(self, vehicle: str) -> Verdict:
         """The policy's answer, remembered until the fleet state changes (it is a pure function
