@@ -447,7 +447,7 @@ class Supervisor:
         slots = tuple(
             VehicleSlot(r.id, self._start_node(r), self._available(r))
             for r in sorted(self.vehicles.values(), key=lambda r: r.id)
-            if r.lost_since is None and (r.mission is None or self.book.lead(r.mission.id) <= lead)
+            if r.lost_since is None and self._takes_part(r, lead)
         )
         problem = AssignmentProblem(
             vehicles=slots,
@@ -468,6 +468,21 @@ class Supervisor:
             record = self.vehicles[vehicle]
             record.mission, record.needs_route = by_id[mission_id], True
             record.enter(Phase.TO_PICKUP)
+
+    def _takes_part(self, record: VehicleRecord, lead: int) -> bool:
+        """Does `record` take part in the planner question about the group `lead` behind?
+
+        Idle vehicles always. A busy one takes part with the end of its mission (so a mission
+        it is best placed for is kept for it) only if that mission is no further behind, so a
+        mission is never kept for a vehicle that waits for it; and, pipelined, only in the
+        deepest question: a vehicle idle now should rather take an earlier group's mission
+        than a later one while the earlier is kept for somebody busy (measured with
+        bench.pipelining: S3 at depth 1 396 s keeping earlier missions back, 358 s not)."""
+        if record.mission is None:
+            return True
+        if lead < self.config.pipeline_depth:
+            return False
+        return self.book.lead(record.mission.id) <= lead
 
     def _missions_held(self) -> set[str]:
         return {r.mission.id for r in self.vehicles.values() if r.mission}
