@@ -1,0 +1,244 @@
+"""Pipelined loading: later stop groups are fetched early, but never dropped out of order.
+
+The unit tests drive the supervisor by hand on a star map. The property tests drive it with
+`Driver`, which answers every command with the events a vehicle would report, in a random
+interleaving across vehicles (any timing the lanes allow), on random grids, fleets and orders:
+whatever the depth, every pallet arrives, and in loading order as an independent checker
+(WAREHOUSim's `LoadingOrderChecker`, which never reads the mission book) sees it.
+"""
+
+from __future__ import annotations
+
+import random
+from collections import defaultdict
+from dataclasses import replace
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from server.core import commands as cmd
+from server.core import events as ev
+from server.core.config import SupervisorConfig
+from server.core.phases import Phase
+from server.core.scheduling.fleet_state import AtStation
+from server.core.supervisor import Supervisor
+from warehouse.model import Lane, Node, NodeKind, Warehouse
+from warehouse.orders.missions import Mission, plan_missions
+from warehouse.orders.model import Stop, TruckOrder
+from warehouse.synthetic import GridSpec, grid_warehouse
+from warehousim.checkers import LoadingOrderChecker
+
+
+@pytest.fixture
+def star() -> Warehouse:
+    nodes = {"hub": Node("hub", NodeKind.INTERSECTION, 0.0, 0.0, radius_m=1.0)}
+    spokes = {
+        "Dock-1": (NodeKind.DOCK, None, (-8.0, 0.0)),
+        "Dock-2": (NodeKind.DOCK, None, (0.0, -4.0)),  # nearer the hub than the truck
+        "Loading-A": (NodeKind.LOADING, "A", (8.0, 0.0)),
+        "Loading-B": (NodeKind.LOADING, "B", (6.0, 6.0)),
+        "Truck-1": (NodeKind.UNLOADING, None, (0.0, 8.0)),
+    }
+    lanes = {}
+    for name, (kind, pallet, xy) in spokes.items():
+        nodes[name] = Node(name, kind, *xy, name=name, pallet=pallet)
+        lanes[f"to-{name}"] = Lane(f"to-{name}", name, "hub", (xy, (0.0, 0.0)), 1)
+    return Warehouse(nodes=nodes, lanes=lanes, name="star")
+
+
+def groups_of(
+    warehouse: Warehouse, order_id: str, truck: str, stops: list[dict[str, int]]
+) -> tuple[tuple[Mission, ...], ...]:
+    order = TruckOrder(id=order_id, truck=truck, stops=[Stop(pallets=p) for p in stops])
+    return tuple(tuple(g) for g in plan_missions(order, order_id, warehouse))
+
+
+class Driver:
+    """Plays the vehicles: each command is answered with the events its vehicle reports, one
+    vehicle's events in order, different vehicles' events in an order `rng` picks."""
+
+    def __init__(self, supervisor: Supervisor, rng: random.Random) -> None:
+        self.core, self.rng, self.now = supervisor, rng, 0.0
+        self.pending: dict[str, list[ev.Event]] = defaultdict(list)
+        self.delivered: list[cmd.Delivered] = []
+
+    def feed(self, *events: ev.Event) -> None:
+        for output in self.core.handle_all(events):
+            self._answer(output)
+
+    def run(self, limit: int = 20_000) -> None:
+        """Until nothing is pending and no timer is armed (or `limit` events: a stall)."""
+        for _ in range(limit):
+            movers = sorted(v for v, queue in self.pending.items() if queue)
+            deadline = self.core.next_deadline()
+            if not movers and deadline is None:
+                return
+            self.now += 1.0
+            if movers:
+                event = self.pending[self.rng.choice(movers)].pop(0)
+                self.feed(replace(event, time=self.now))
+            else:
+                self.now = max(self.now, deadline or 0.0)
+                self.feed(ev.Tick(self.now))
+        raise AssertionError("the fleet stalled")
+
+    def _answer(self, output: cmd.Output) -> None:
+        queue = self.pending[getattr(output, "vehicle", "")]
+        match output:
+            case cmd.Proceed(vehicle=v, kind="enter", to=to):
+                queue.append(ev.Arrived(0.0, v, to))
+            case cmd.Proceed(vehicle=v, via=via, to=to):
+                queue += [ev.Cleared(0.0, v, via), ev.InFront(0.0, v, to)]
+            case cmd.Lift(vehicle=v):
+                assert self.core.vehicles[v].phase is Phase.LOADING
+                queue.append(ev.Lifted(0.0, v))
+            case cmd.Drop(vehicle=v):
+                mission = self.core.vehicles[v].mission
+                assert mission is not None and self.core.book.may_drop(mission.id)
+                queue.append(ev.Dropped(0.0, v))
+            case cmd.Delivered():
+                self.delivered.append(output)
+            case _:
+                pass
+
+
+def pipelined(warehouse: Warehouse, depth: int, vehicles: int = 2) -> Supervisor:
+    config = SupervisorConfig(planner="munkres", pipeline_depth=depth)
+    supervisor = Supervisor(warehouse, config)
+    docks = [d.id for d in warehouse.docks][:vehicles]
+    supervisor.handle_all([ev.VehicleRegistered(0.0, f"v{i}", d) for i, d in enumerate(docks)])
+    return supervisor
+
+
+def test_depth_0_offers_only_the_current_group(star: Warehouse) -> None:
+    supervisor = pipelined(star, depth=0)
+    supervisor.handle(
+        ev.OrderAdded(0.0, "T1", groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}]))
+    )
+    held = sorted(r.mission.id for r in supervisor.vehicles.values() if r.mission)
+    assert held == ["T1/s2/B/1"]
+
+
+def test_a_later_groups_pallet_waits_at_its_loading_station_claiming_only_its_dock(
+    star: Warehouse,
+) -> None:
+    supervisor = pipelined(star, depth=1)
+    driver = Driver(supervisor, random.Random(0))
+    driver.feed(ev.OrderAdded(0.0, "T1", groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}])))
+    (early,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 1]
+    (first,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 2]
+    while early.phase is not Phase.WAITING_TO_DROP:  # only the early vehicle moves
+        driver.now += 1.0
+        driver.feed(replace(driver.pending[early.id].pop(0), time=driver.now))
+    assert supervisor.position_of(early.id) == AtStation("Loading-A")
+    assert "Truck-1" not in supervisor.route_of(early.id)
+    assert supervisor.route_of(early.id)[-1] == early.dock
+    assert driver.pending[early.id] == [], "it lingers: nobody else needs Loading-A"
+    driver.run()
+    assert [d.mission for d in driver.delivered] == ["T1/s2/B/1", "T1/s1/A/1"]
+    assert first.phase is Phase.PARKED and early.phase is Phase.PARKED
+
+
+def test_a_waiting_vehicle_leaves_the_loading_station_when_another_needs_it(
+    star: Warehouse,
+) -> None:
+    supervisor = pipelined(star, depth=1)
+    driver = Driver(supervisor, random.Random(0))
+    # group 0: B; group 1: A twice. v? lifts one A early, the other A needs Loading-A too
+    order = groups_of(star, "T1", "Truck-1", [{"A": 2}, {"B": 1}])
+    driver.feed(ev.OrderAdded(0.0, "T1", order))
+    (early,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 1]
+    while early.phase is not Phase.WAITING_TO_DROP:
+        driver.now += 1.0
+        driver.feed(replace(driver.pending[early.id].pop(0), time=driver.now))
+    driver.run()
+    assert [d.pallet for d in driver.delivered] == ["B", "A", "A"]
+
+
+def test_a_restored_vehicle_carrying_a_later_groups_pallet_is_not_sent_to_the_truck(
+    star: Warehouse,
+) -> None:
+    supervisor = Supervisor(star, SupervisorConfig(planner="munkres", pipeline_depth=1))
+    order = groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}])
+    supervisor.handle(ev.OrderAdded(0.0, "T1", order))
+    out = supervisor.handle(
+        ev.VehicleRegistered(0.0, "v1", "Dock-1", mission="T1/s1/A/1", carrying=True)
+    )
+    record = supervisor.vehicles["v1"]
+    assert record.phase is Phase.WAITING_TO_DROP
+    assert not any(isinstance(o, cmd.Drop) for o in out)
+    assert "Truck-1" not in supervisor.route_of("v1")
+
+
+def test_a_drop_before_the_earlier_groups_is_refused(star: Warehouse) -> None:
+    supervisor = Supervisor(star, SupervisorConfig(planner="munkres", pipeline_depth=1))
+    supervisor.handle(
+        ev.OrderAdded(0.0, "T1", groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}]))
+    )
+    assert not supervisor.book.may_drop("T1/s1/A/1")
+    assert supervisor.book.may_drop("T1/s2/B/1")
+    record = supervisor.vehicles.get("v1")
+    assert record is None
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1", mission="T1/s1/A/1", carrying=True))
+    with pytest.raises(ValueError, match="waiting_to_drop to unloading"):
+        supervisor.vehicles["v1"].enter(Phase.UNLOADING)
+
+
+@st.composite
+def runs(
+    draw: st.DrawFn,
+) -> tuple[Warehouse, int, list[tuple[str, tuple[tuple[Mission, ...], ...]]]]:
+    """A random grid, a fleet on it and one random multi-stop order per truck."""
+    vehicles = draw(st.integers(1, 6))
+    columns, rows = draw(st.integers(3, 5)), draw(st.integers(3, 4))
+    while 2 * (columns + rows) - 4 < vehicles + 5:
+        columns += 1
+    spec = GridSpec(
+        columns=columns,
+        rows=rows,
+        spacing_m=8.0,
+        docks=vehicles,
+        loading=3,
+        trucks=2,
+        capacity=draw(st.integers(1, 2)),
+        drop_fraction=draw(st.sampled_from([0.0, 0.25])),
+        seed=draw(st.integers(0, 10_000)),
+    )
+    warehouse = grid_warehouse(spec)
+    kinds = sorted(n.pallet for n in warehouse.loading_stations if n.pallet is not None)
+    orders = []
+    for truck in warehouse.trucks:
+        stops = draw(
+            st.lists(
+                st.dictionaries(st.sampled_from(kinds), st.integers(1, 2), min_size=1, max_size=2),
+                min_size=1,
+                max_size=4,
+            )
+        )
+        order_id = f"O-{truck.id}"
+        orders.append((order_id, groups_of(warehouse, order_id, truck.id, stops)))
+    return warehouse, vehicles, orders
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(run=runs(), depth=st.integers(0, 3), interleaving=st.integers(0, 2**32 - 1))
+def test_any_depth_any_timing_delivers_every_pallet_in_loading_order(
+    run: tuple[Warehouse, int, list[tuple[str, tuple[tuple[Mission, ...], ...]]]],
+    depth: int,
+    interleaving: int,
+) -> None:
+    warehouse, vehicles, orders = run
+    supervisor = pipelined(warehouse, depth, vehicles)
+    driver = Driver(supervisor, random.Random(interleaving))
+    checker = LoadingOrderChecker()
+    for order_id, groups in orders:
+        checker.add_order(order_id, groups)
+    driver.feed(*(ev.OrderAdded(0.0, order_id, groups) for order_id, groups in orders))
+    driver.run()
+    for delivery in driver.delivered:
+        checker.delivered(0.0, delivery.order_id, delivery.pallet)
+    assert checker.violations == []
+    assert all(d.in_order for d in driver.delivered)
+    assert len(driver.delivered) == sum(len(g) for _, groups in orders for g in groups)
+    assert all(r.phase is Phase.PARKED for r in supervisor.vehicles.values())
