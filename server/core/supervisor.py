@@ -41,7 +41,13 @@ from server.core.config import SupervisorConfig
 from server.core.metrics import FleetMetrics
 from server.core.missions import MissionBook
 from server.core.phases import Phase, check_transition
-from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
+from server.core.planning import (
+    AssignmentProblem,
+    CostTable,
+    MissionSlot,
+    VehicleSlot,
+    make_planner,
+)
 from server.core.planning import planner_parameters as _planner_parameters
 from server.core.routing import Route, Router
 from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Position, node_of
@@ -116,6 +122,7 @@ class Supervisor:
         self._unproductive_plans: dict[int, object] = {}  # lead -> last fruitless question
         self._verdicts_for: FleetState | None = None
         self._verdicts: dict[str, Verdict] = {}
+        self._order_arrived = False  # since the last plan: replan missions not yet lifted
         self.recovering: set[str] = set()
         """Restored vehicles holding lanes whose real position nobody has confirmed yet."""
 
@@ -179,6 +186,7 @@ class Supervisor:
             case ev.OrderAdded():
                 self.book.add(event.order_id, event.groups, event.delivered)
                 self.metrics.orders_arrived(self.now)
+                self._order_arrived = True
             case ev.OrderWithdrawn():
                 self.book.withdraw(event.order_id, self._missions_held())
             case ev.VehicleRegistered():
@@ -432,6 +440,9 @@ class Supervisor:
     def _assign_missions(self) -> None:
         """Offer every truck's current group first; pipelined, then each later group in turn
         to the vehicles still idle."""
+        if self._order_arrived:
+            self._order_arrived = False
+            self._replan_unlifted()
         taken = self._missions_held()
         for lead in range(self.config.pipeline_depth + 1):
             if not any(self._available(r) for r in self.vehicles.values()):
@@ -468,6 +479,50 @@ class Supervisor:
             record = self.vehicles[vehicle]
             record.mission, record.needs_route = by_id[mission_id], True
             record.enter(Phase.TO_PICKUP)
+
+    def _replan_unlifted(self) -> None:
+        """A new order: the vehicles still on their way to a pallet of a current group are
+        planned again together with the new missions, and take the new plan where it drives
+        less than their current missions (each keeps a mission; those given up go back to the
+        pool). A lifted pallet, or one being lifted, stays with its vehicle."""
+        movers = [
+            r
+            for r in sorted(self.vehicles.values(), key=lambda r: r.id)
+            if r.phase is Phase.TO_PICKUP
+            and r.lost_since is None
+            and r.mission is not None
+            and self.book.lead(r.mission.id) == 0
+        ]
+        if not movers:
+            return
+        held = {r.mission.id for r in movers if r.mission is not None}
+        taken = self._missions_held() - held
+        missions = tuple(
+            MissionSlot(m.id, m.loading_station, m.truck)
+            for m in self.book.missions_at_lead(0)
+            if m.id not in taken
+        )
+        slots = tuple(VehicleSlot(r.id, self._position_node(r), True) for r in movers)
+        problem = AssignmentProblem(
+            slots, missions, self.router.distance, self.router.shortest_path
+        )
+        decision = self.planner.assign(problem)
+        if len(decision) < len(movers):
+            return
+        table, by_id = CostTable(problem), {m.id: m for m in missions}
+        kept = [(s, by_id[r.mission.id]) for s, r in zip(slots, movers, strict=True) if r.mission]
+        now = sum(table.cost(s, m) for s, m in kept)
+        then = sum(table.cost(s, by_id[decision[s.id]]) for s in slots)
+        if then >= now - 1e-6:
+            return
+        for record in movers:
+            if record.mission is not None and record.mission.id != decision[record.id]:
+                record.mission, record.needs_route = self.book.mission(decision[record.id]), True
+                record.enter(Phase.TO_PICKUP)
+
+    def _position_node(self, record: VehicleRecord) -> str:
+        """Where a vehicle's next route would start: the head of its claim, or its dock."""
+        return self.fleet.head(record.id) if record.id in self.fleet.paths else record.dock
 
     def _takes_part(self, record: VehicleRecord, lead: int) -> bool:
         """Does `record` take part in the planner question about the group `lead` behind?

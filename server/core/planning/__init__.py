@@ -8,7 +8,13 @@ randomness only from a seed. Strategies are picked by name with `make_planner`.
 from server.core.planning.annealing import MunkresSAPlanner
 from server.core.planning.baselines import CyclicPlanner, GreedyPlanner, MostRequestedPlanner
 from server.core.planning.munkres import MunkresPlanner
-from server.core.planning.problem import AssignmentProblem, MissionSlot, Planner, VehicleSlot
+from server.core.planning.problem import (
+    AssignmentProblem,
+    CostTable,
+    MissionSlot,
+    Planner,
+    VehicleSlot,
+)
 from server.core.planning.registry import (
     DEFAULT_PLANNER,
     PLANNER_NAMES,
@@ -23,6 +29,7 @@ __all__ = [
     "PLANNER_NAMES",
     "PRESET_NAMES",
     "AssignmentProblem",
+    "CostTable",
     "CyclicPlanner",
     "GreedyPlanner",
     "MissionSlot",

@@ -138,3 +138,54 @@ def test_orders_handled_together_are_planned_together(star: Warehouse) -> None:
 def _second_order(warehouse: Warehouse) -> tuple[tuple[Mission, ...], ...]:
     order = TruckOrder(id="T2", truck="Truck-1", stops=[Stop(pallets={"B": 1})])
     return tuple(tuple(g) for g in plan_missions(order, "T2", warehouse))
+
+
+def test_a_new_order_takes_a_vehicle_off_a_pallet_it_has_not_lifted_where_that_drives_less(
+    star: Warehouse,
+) -> None:
+    supervisor = Supervisor(star, SupervisorConfig(planner="munkres"))
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1"))
+    out = supervisor.handle(order_added(star, [{"B": 1}]))
+    assert assigned(out) == {"v1": "T1/s1/B/1"}
+    supervisor.handle(ev.InFront(1.0, "v1", "hub"))
+    # T2's A pallet is on a shorter way from the hub to the truck than T1's B
+    out = supervisor.handle(ev.OrderAdded(2.0, "T2", _order(star, "T2", "A")))
+    assert supervisor.vehicles["v1"].mission is not None
+    assert supervisor.vehicles["v1"].mission.id == "T2/s1/A/1"
+    assert assigned(out) == {"v1": "T2/s1/A/1"}
+    assert supervisor.book.missions_at_lead(0)[0].id == "T1/s1/B/1"  # back in the pool
+
+
+def test_a_new_order_leaves_a_vehicle_its_mission_where_that_is_the_shorter_drive(
+    star: Warehouse,
+) -> None:
+    supervisor = Supervisor(star, SupervisorConfig(planner="munkres"))
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1"))
+    supervisor.handle(order_added(star, [{"A": 1}]))
+    out = supervisor.handle(ev.OrderAdded(2.0, "T2", _order(star, "T2", "B")))
+    assert assigned(out) == {}
+    assert supervisor.vehicles["v1"].mission is not None
+    assert supervisor.vehicles["v1"].mission.id == "T1/s1/A/1"
+
+
+def test_a_new_order_never_takes_a_lifted_pallet_away(star: Warehouse) -> None:
+    supervisor = Supervisor(star, SupervisorConfig(planner="munkres"))
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1", mission=None))
+    supervisor.handle(order_added(star, [{"B": 1}]))
+    for event in (
+        ev.InFront(1.0, "v1", "hub"),
+        ev.Cleared(2.0, "v1", "Dock-1"),
+        ev.Cleared(3.0, "v1", "hub"),
+        ev.InFront(4.0, "v1", "Loading-B"),
+        ev.Arrived(5.0, "v1", "Loading-B"),
+    ):
+        supervisor.handle(event)
+    assert supervisor.vehicles["v1"].phase == Phase.LOADING
+    supervisor.handle(ev.OrderAdded(6.0, "T2", _order(star, "T2", "A")))
+    assert supervisor.vehicles["v1"].mission is not None
+    assert supervisor.vehicles["v1"].mission.id == "T1/s1/B/1"
+
+
+def _order(warehouse: Warehouse, order_id: str, pallet: str) -> tuple[tuple[Mission, ...], ...]:
+    order = TruckOrder(id=order_id, truck="Truck-1", stops=[Stop(pallets={pallet: 1})])
+    return tuple(tuple(g) for g in plan_missions(order, order_id, warehouse))
