@@ -41,13 +41,7 @@ from server.core.config import SupervisorConfig
 from server.core.metrics import FleetMetrics
 from server.core.missions import MissionBook
 from server.core.phases import Phase, check_transition
-from server.core.planning import (
-    AssignmentProblem,
-    CostTable,
-    MissionSlot,
-    VehicleSlot,
-    make_planner,
-)
+from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
 from server.core.planning import planner_parameters as _planner_parameters
 from server.core.routing import Route, Router
 from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Position, node_of
@@ -440,16 +434,16 @@ class Supervisor:
     def _assign_missions(self) -> None:
         """Offer every truck's current group first; pipelined, then each later group in turn
         to the vehicles still idle."""
-        if self._order_arrived:
-            self._order_arrived = False
-            self._replan_unlifted()
+        released = self._release_unlifted() if self._order_arrived else {}
+        self._order_arrived = False
         taken = self._missions_held()
         for lead in range(self.config.pipeline_depth + 1):
             if not any(self._available(r) for r in self.vehicles.values()):
-                return
+                break
             open_missions = [m for m in self.book.missions_at_lead(lead) if m.id not in taken]
             if open_missions:
                 self._assign(lead, open_missions)
+        self._settle_released(released)
 
     def _assign(self, lead: int, open_missions: list[Mission]) -> None:
         """One planner question: `open_missions` (all `lead` groups behind their truck's
@@ -480,49 +474,31 @@ class Supervisor:
             record.mission, record.needs_route = by_id[mission_id], True
             record.enter(Phase.TO_PICKUP)
 
-    def _replan_unlifted(self) -> None:
-        """A new order: the vehicles still on their way to a pallet of a current group are
-        planned again together with the new missions, and take the new plan where it drives
-        less than their current missions (each keeps a mission; those given up go back to the
-        pool). A lifted pallet, or one being lifted, stays with its vehicle."""
-        movers = [
-            r
-            for r in sorted(self.vehicles.values(), key=lambda r: r.id)
-            if r.phase is Phase.TO_PICKUP
-            and r.lost_since is None
-            and r.mission is not None
-            and self.book.lead(r.mission.id) == 0
-        ]
-        if not movers:
-            return
-        held = {r.mission.id for r in movers if r.mission is not None}
-        taken = self._missions_held() - held
-        missions = tuple(
-            MissionSlot(m.id, m.loading_station, m.truck)
-            for m in self.book.missions_at_lead(0)
-            if m.id not in taken
-        )
-        slots = tuple(VehicleSlot(r.id, self._position_node(r), True) for r in movers)
-        problem = AssignmentProblem(
-            slots, missions, self.router.distance, self.router.shortest_path
-        )
-        decision = self.planner.assign(problem)
-        if len(decision) < len(movers):
-            return
-        table, by_id = CostTable(problem), {m.id: m for m in missions}
-        kept = [(s, by_id[r.mission.id]) for s, r in zip(slots, movers, strict=True) if r.mission]
-        now = sum(table.cost(s, m) for s, m in kept)
-        then = sum(table.cost(s, by_id[decision[s.id]]) for s in slots)
-        if then >= now - 1e-6:
-            return
-        for record in movers:
-            if record.mission is not None and record.mission.id != decision[record.id]:
-                record.mission, record.needs_route = self.book.mission(decision[record.id]), True
-                record.enter(Phase.TO_PICKUP)
+    def _release_unlifted(self) -> dict[str, tuple[Mission, bool]]:
+        """A new order: the vehicles still on their way to a pallet give their missions back
+        for this plan, so the planner answers as if it had known the new order when it gave
+        them out. A pallet being lifted or lifted stays with its vehicle. Returns vehicle ->
+        (the mission it gave back, whether it still needed a route)."""
+        released: dict[str, tuple[Mission, bool]] = {}
+        for record in self.vehicles.values():
+            if record.phase is Phase.TO_PICKUP and record.lost_since is None and record.mission:
+                released[record.id] = (record.mission, record.needs_route)
+                record.mission = None
+        return released
 
-    def _position_node(self, record: VehicleRecord) -> str:
-        """Where a vehicle's next route would start: the head of its claim, or its dock."""
-        return self.fleet.head(record.id) if record.id in self.fleet.paths else record.dock
+    def _settle_released(self, released: dict[str, tuple[Mission, bool]]) -> None:
+        """Keep the new plan's answer where it differs; a vehicle it gave the same mission, or
+        none while its mission is still free, carries on as it was."""
+        held = self._missions_held()
+        for vehicle, (mission, needed_route) in sorted(released.items()):
+            record = self.vehicles[vehicle]
+            if record.mission is None and mission.id not in held:
+                record.mission = mission
+            if record.mission is not None and record.mission.id == mission.id:
+                record.needs_route = needed_route
+            elif record.mission is None:
+                record.enter(Phase.HOMING)
+                record.needs_route = True
 
     def _takes_part(self, record: VehicleRecord, lead: int) -> bool:
         """Does `record` take part in the planner question about the group `lead` behind?
