@@ -91,6 +91,17 @@ class MissionBook:
         mission = self._missions[mission_id]
         return self._group[mission_id] - self.orders[mission.order_id].active
 
+    def earlier_open(self, mission_id: str) -> set[str]:
+        """Missions of the earlier groups of the mission's order not yet delivered."""
+        progress = self.orders[self._missions[mission_id].order_id]
+        finished = set(progress.delivered) | progress.withdrawn
+        return {
+            m.id
+            for group in progress.groups[progress.active : self._group[mission_id]]
+            for m in group
+            if m.id not in finished
+        }
+
     def may_drop(self, mission_id: str) -> bool:
         """The pallet may go onto the truck: every earlier group of its order is delivered."""
         return self.lead(mission_id) <= 0

@@ -296,7 +296,24 @@ class Supervisor:
 
     def _carrying_phase(self, mission: Mission) -> Phase:
         """With the pallet on board: to the truck, or wait while an earlier group is out."""
-        return Phase.TO_DROP if self.book.may_drop(mission.id) else Phase.WAITING_TO_DROP
+        return Phase.TO_DROP if self._may_head_for_truck(mission) else Phase.WAITING_TO_DROP
+
+    def _may_head_for_truck(self, mission: Mission) -> bool:
+        """Every earlier group is delivered, but for a pallet being dropped at the truck now:
+        the truck station holds one vehicle, which leaves it only once its drop is done, so
+        this vehicle still drops after it (`_drop` checks)."""
+        earlier = self.book.earlier_open(mission.id)
+        if not earlier:
+            return True
+        dropping = {
+            r.mission.id
+            for r in self.vehicles.values()
+            if r.phase is Phase.UNLOADING
+            and r.busy
+            and r.mission
+            and r.mission.truck == mission.truck
+        }
+        return earlier <= dropping
 
     def _open_drop_gates(self) -> None:
         """Vehicles whose pallet's earlier groups are all delivered now head for the truck."""
@@ -304,7 +321,7 @@ class Supervisor:
             mission = record.mission
             if mission is None or record.phase is not Phase.WAITING_TO_DROP:
                 continue
-            if self.book.may_drop(mission.id):
+            if self._may_head_for_truck(mission):
                 record.enter(Phase.TO_DROP)
                 record.needs_route = True
 
