@@ -9,13 +9,17 @@ vehicles (planner), find safe routes for vehicles that need one (router + policy
 every waiting vehicle's next move (policy), oldest request first.
 
 Pipelined loading (`pipeline_depth` > 0): vehicles left idle by a truck's current stop group
-may fetch pallets of the groups behind it, but only a pallet whose earlier groups are all
-delivered goes to the truck (`MissionBook.may_drop`; `_drop` is the one place a Drop is sent).
-A vehicle whose pallet must wait is `WAITING_TO_DROP`: its claim runs to its own dock, which
-nobody else ever needs, so the safety model's "everybody can finish" stays true; it lingers at
-the loading station only while no other vehicle's route or mission names that station, i.e.
-while nobody could be waiting for it. When the earlier groups are in, it takes a new route to
-the truck from wherever it is.
+may fetch pallets of the groups behind it, but a pallet is dropped only once every earlier
+group is delivered (`MissionBook.may_drop`; `_drop` is the one place a Drop is sent), and it
+heads for the truck only then, or while the last earlier pallet is being dropped there (the
+truck station holds one vehicle at a time). Until then its vehicle is `WAITING_TO_DROP`: its
+claim runs to its own dock, which nobody else ever needs, so the safety model's "everybody can
+finish" stays true; it lingers at the loading station only while no other vehicle's route or
+mission names that station, i.e. while it is in nobody's way. Once its gate opens it takes a
+new route to the truck from wherever it is.
+
+A new order replans the vehicles still on their way to a pallet together with the new missions
+(`_release_unlifted`), so orders that arrive one after another are planned as if together.
 
 Besides the policy's abstract state the supervisor keeps two transient physical locks that can
 delay but never deadlock: the node a vehicle is crossing (or the station it is leaving), and the

@@ -1,7 +1,8 @@
 """Pipelined loading: later stop groups are fetched early, but never dropped out of order.
 
-The unit tests drive the supervisor by hand on a star map. The property tests drive it with
-`Driver`, which answers every command with the events a vehicle would report, in a random
+The unit tests drive the supervisor by hand on the star of test_supervisor_missions (depth 2,
+so no later mission is kept for a busy vehicle). The property tests drive it with `Driver`,
+which answers every command with the events a vehicle would report, in a random
 interleaving across vehicles (any timing the lanes allow), on random grids, fleets and orders:
 whatever the depth, every pallet arrives, and in loading order as an independent checker
 (WAREHOUSim's `LoadingOrderChecker`, which never reads the mission book) sees it.
@@ -23,28 +24,14 @@ from server.core.config import SupervisorConfig
 from server.core.phases import Phase
 from server.core.scheduling.fleet_state import AtStation
 from server.core.supervisor import Supervisor
+from tests.server.core.test_supervisor_missions import star
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehouse.orders.missions import Mission, plan_missions
 from warehouse.orders.model import Stop, TruckOrder
 from warehouse.synthetic import GridSpec, grid_warehouse
 from warehousim.checkers import LoadingOrderChecker
 
-
-@pytest.fixture
-def star() -> Warehouse:
-    nodes = {"hub": Node("hub", NodeKind.INTERSECTION, 0.0, 0.0, radius_m=1.0)}
-    spokes = {
-        "Dock-1": (NodeKind.DOCK, None, (-8.0, 0.0)),
-        "Dock-2": (NodeKind.DOCK, None, (0.0, -4.0)),  # nearer the hub than the truck
-        "Loading-A": (NodeKind.LOADING, "A", (8.0, 0.0)),
-        "Loading-B": (NodeKind.LOADING, "B", (6.0, 6.0)),
-        "Truck-1": (NodeKind.UNLOADING, None, (0.0, 8.0)),
-    }
-    lanes = {}
-    for name, (kind, pallet, xy) in spokes.items():
-        nodes[name] = Node(name, kind, *xy, name=name, pallet=pallet)
-        lanes[f"to-{name}"] = Lane(f"to-{name}", name, "hub", (xy, (0.0, 0.0)), 1)
-    return Warehouse(nodes=nodes, lanes=lanes, name="star")
+__all__ = ["star"]
 
 
 def groups_of(
@@ -62,6 +49,7 @@ class Driver:
         self.core, self.rng, self.now = supervisor, rng, 0.0
         self.pending: dict[str, list[ev.Event]] = defaultdict(list)
         self.delivered: list[cmd.Delivered] = []
+        self.entered: dict[str, list[str]] = defaultdict(list)  # stations, in order
 
     def feed(self, *events: ev.Event) -> None:
         for output in self.core.handle_all(events):
@@ -87,6 +75,7 @@ class Driver:
         queue = self.pending[getattr(output, "vehicle", "")]
         match output:
             case cmd.Proceed(vehicle=v, kind="enter", to=to):
+                self.entered[v].append(to)
                 queue.append(ev.Arrived(0.0, v, to))
             case cmd.Proceed(vehicle=v, via=via, to=to):
                 queue += [ev.Cleared(0.0, v, via), ev.InFront(0.0, v, to)]
@@ -123,7 +112,7 @@ def test_depth_0_offers_only_the_current_group(star: Warehouse) -> None:
 def test_a_later_groups_pallet_waits_at_its_loading_station_claiming_only_its_dock(
     star: Warehouse,
 ) -> None:
-    supervisor = pipelined(star, depth=1)
+    supervisor = pipelined(star, depth=2)
     driver = Driver(supervisor, random.Random(0))
     driver.feed(ev.OrderAdded(0.0, "T1", groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}])))
     (early,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 1]
@@ -140,20 +129,25 @@ def test_a_later_groups_pallet_waits_at_its_loading_station_claiming_only_its_do
     assert first.phase is Phase.PARKED and early.phase is Phase.PARKED
 
 
-def test_a_waiting_vehicle_leaves_the_loading_station_when_another_needs_it(
+def test_a_waiting_vehicle_waits_in_its_dock_when_another_needs_its_loading_station(
     star: Warehouse,
 ) -> None:
-    supervisor = pipelined(star, depth=1)
+    nodes, lanes = dict(star.nodes), dict(star.lanes)
+    nodes["Dock-3"] = Node("Dock-3", NodeKind.DOCK, -3.0, -3.0, name="Dock-3")  # near the hub
+    lanes["to-Dock-3"] = Lane("to-Dock-3", "Dock-3", "hub", ((-3.0, -3.0), (0.0, 0.0)), 1)
+    three_docks = Warehouse(nodes=nodes, lanes=lanes, name="star with three docks")
+    supervisor = pipelined(three_docks, depth=3, vehicles=3)  # nothing kept for the busy
     driver = Driver(supervisor, random.Random(0))
-    # group 0: B; group 1: A twice. v? lifts one A early, the other A needs Loading-A too
-    order = groups_of(star, "T1", "Truck-1", [{"A": 2}, {"B": 1}])
+    # loaded first: B, then one A, then another A: all three vehicles set off at once
+    order = groups_of(three_docks, "T1", "Truck-1", [{"A": 1}, {"A": 1}, {"B": 1}])
     driver.feed(ev.OrderAdded(0.0, "T1", order))
-    (early,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 1]
-    while early.phase is not Phase.WAITING_TO_DROP:
+    (early,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 2]
+    while early.phase is not Phase.WAITING_TO_DROP:  # the vehicle for the second group
         driver.now += 1.0
         driver.feed(replace(driver.pending[early.id].pop(0), time=driver.now))
     driver.run()
     assert [d.pallet for d in driver.delivered] == ["B", "A", "A"]
+    assert driver.entered[early.id] == ["Loading-A", early.dock, "Truck-1", early.dock]
 
 
 def test_a_restored_vehicle_carrying_a_later_groups_pallet_is_not_sent_to_the_truck(
