@@ -120,7 +120,7 @@ class Supervisor:
         self._unproductive_plans: dict[int, object] = {}  # lead -> last fruitless question
         self._verdicts_for: FleetState | None = None
         self._verdicts: dict[str, Verdict] = {}
-        self._order_arrived = False  # since the last plan: replan missions not yet lifted
+        self._replan_due = False  # an order came or a mission was handed over: replan unlifted
         self.recovering: set[str] = set()
         """Restored vehicles holding lanes whose real position nobody has confirmed yet."""
 
@@ -184,7 +184,7 @@ class Supervisor:
             case ev.OrderAdded():
                 self.book.add(event.order_id, event.groups, event.delivered)
                 self.metrics.orders_arrived(self.now)
-                self._order_arrived = True
+                self._replan_due = True
             case ev.OrderWithdrawn():
                 self.book.withdraw(event.order_id, self._missions_held())
             case ev.VehicleRegistered():
@@ -440,6 +440,7 @@ class Supervisor:
         record.mission, record.carrying = None, None
         record.enter(Phase.HOMING)
         record.needs_route = True
+        self._replan_due = True  # a vehicle fetching a later group's pallet may take it
 
     def _advance_clock(self, time: float) -> None:
         for record in self.vehicles.values():
@@ -455,8 +456,8 @@ class Supervisor:
     def _assign_missions(self) -> None:
         """Offer every truck's current group first; pipelined, then each later group in turn
         to the vehicles still idle."""
-        released = self._release_unlifted() if self._order_arrived else {}
-        self._order_arrived = False
+        released = self._release_unlifted() if self._replan_due else {}
+        self._replan_due = False
         taken = self._missions_held()
         for lead in range(self.config.pipeline_depth + 1):
             if not any(self._available(r) for r in self.vehicles.values()):
@@ -496,10 +497,11 @@ class Supervisor:
             record.enter(Phase.TO_PICKUP)
 
     def _release_unlifted(self) -> dict[str, tuple[Mission, bool]]:
-        """A new order: the vehicles still on their way to a pallet give their missions back
-        for this plan, so the planner answers as if it had known the new order when it gave
-        them out. A pallet being lifted or lifted stays with its vehicle. Returns vehicle ->
-        (the mission it gave back, whether it still needed a route)."""
+        """A new order, or a mission handed over: the vehicles still on their way to a pallet
+        give their missions back for this plan, so the planner answers as if it had known the
+        new missions when it gave them out (a current group's before later ones). A pallet
+        being lifted or lifted stays with its vehicle. Returns vehicle -> (the mission it gave
+        back, whether it still needed a route)."""
         released: dict[str, tuple[Mission, bool]] = {}
         for record in self.vehicles.values():
             if record.phase is Phase.TO_PICKUP and record.lost_since is None and record.mission:

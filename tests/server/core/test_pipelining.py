@@ -236,3 +236,25 @@ def test_any_depth_any_timing_delivers_every_pallet_in_loading_order(
     assert all(d.in_order for d in driver.delivered)
     assert len(driver.delivered) == sum(len(g) for _, groups in orders for g in groups)
     assert all(r.phase is Phase.PARKED for r in supervisor.vehicles.values())
+
+
+def test_a_handed_over_current_mission_goes_before_a_later_one_not_yet_lifted(
+    star: Warehouse,
+) -> None:
+    config = SupervisorConfig(planner="munkres", pipeline_depth=2, lost_reassign_s=30.0)
+    supervisor = Supervisor(star, config)
+    supervisor.handle_all(
+        [ev.VehicleRegistered(0.0, "v1", "Dock-1"), ev.VehicleRegistered(0.0, "v2", "Dock-2")]
+    )
+    supervisor.handle(
+        ev.OrderAdded(0.0, "T1", groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}]))
+    )
+    missions = {v: r.mission.id for v, r in supervisor.vehicles.items() if r.mission}
+    assert sorted(missions.values()) == ["T1/s1/A/1", "T1/s2/B/1"]
+    (current,) = [v for v, m in missions.items() if m == "T1/s2/B/1"]
+    (later,) = [v for v in missions if v != current]
+    supervisor.handle(ev.VehicleLost(1.0, current))
+    supervisor.handle(ev.Tick(31.0))
+    record = supervisor.vehicles[later]
+    assert record.mission is not None and record.mission.id == "T1/s2/B/1"
+    assert record.phase is Phase.TO_PICKUP
