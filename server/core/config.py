@@ -17,7 +17,7 @@ class SupervisorConfig:
     lost_reassign_s: float = 60.0  # a lost vehicle's mission goes to another vehicle after this
     # how many stop groups behind a truck's current one vehicles may fetch early (0: the
     # paper's strict stop groups); drops stay in order whatever the depth
-    pipeline_depth: int = 1  # bench.pipelining: S1-S3 352/411/376 s at 0, 350/376/358 s at 1
+    pipeline_depth: int = 2  # bench.pipelining: S1-S3 352/411/376 s at 0, 350/373/350 s at 2
 
     def recorded(self) -> dict[str, Any]:
         data = asdict(self)

@@ -101,6 +101,8 @@ class Supervisor:
     def __init__(self, warehouse: Warehouse, config: SupervisorConfig | None = None) -> None:
         self.warehouse = warehouse
         self.config = config or SupervisorConfig()
+        if self.config.pipeline_depth < 0:
+            raise ValueError(f"pipeline_depth must be >= 0, got {self.config.pipeline_depth}")
         self.router = Router(warehouse, k=self.config.k_routes)
         self.policy = make_policy(self.config.policy)
         self.planner = make_planner(

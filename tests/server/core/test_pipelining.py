@@ -258,3 +258,8 @@ def test_a_handed_over_current_mission_goes_before_a_later_one_not_yet_lifted(
     record = supervisor.vehicles[later]
     assert record.mission is not None and record.mission.id == "T1/s2/B/1"
     assert record.phase is Phase.TO_PICKUP
+
+
+def test_a_negative_depth_is_refused(star: Warehouse) -> None:
+    with pytest.raises(ValueError, match="pipeline_depth must be >= 0"):
+        Supervisor(star, SupervisorConfig(pipeline_depth=-1))
