@@ -6,15 +6,15 @@ Map: the star of test_supervisor_missions (docks, loading stations and a truck a
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
 from server.core import commands as cmd
 from server.core import events as ev
-from server.core.config import SupervisorConfig
 from server.core.recovery import restore, snapshot
 from server.core.supervisor import Phase, Supervisor
-from tests.server.core.test_supervisor_missions import fleet, order_added, star
+from tests.server.core.test_supervisor_missions import STRICT, fleet, order_added, star
 from warehouse.model import Warehouse
 
 __all__ = ["star"]
@@ -33,7 +33,7 @@ def _under_way(warehouse: Warehouse) -> Supervisor:
 
 def _restored(warehouse: Warehouse, before: Supervisor) -> Supervisor:
     stored = json.loads(json.dumps(snapshot(before)))  # through JSON, as the store keeps it
-    after = Supervisor(warehouse, SupervisorConfig(planner="munkres"))
+    after = Supervisor(warehouse, STRICT)
     after.handle(order_added(warehouse, [{"A": 1}, {"B": 1}], at=0.0))
     restore(after, stored)
     return after
@@ -120,14 +120,14 @@ def test_an_owed_lift_is_asked_for_again_or_counted_done(star: Warehouse, load: 
 
 
 def _restored_single(warehouse: Warehouse, before: Supervisor) -> Supervisor:
-    after = Supervisor(warehouse, SupervisorConfig(planner="munkres"))
+    after = Supervisor(warehouse, STRICT)
     after.handle(order_added(warehouse, [{"A": 1}]))
     restore(after, json.loads(json.dumps(snapshot(before))))
     return after
 
 
 def test_a_carried_pallet_stays_with_its_lost_vehicle(star: Warehouse) -> None:
-    supervisor = fleet(star, SupervisorConfig(planner="munkres", lost_reassign_s=1.0))
+    supervisor = fleet(star, replace(STRICT, lost_reassign_s=1.0))
     supervisor.handle(order_added(star, [{"A": 1}]))
     (record,) = [r for r in supervisor.vehicles.values() if r.mission]
     for event in (

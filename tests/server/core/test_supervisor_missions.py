@@ -45,8 +45,12 @@ def assigned(outputs: list[cmd.Output]) -> dict[str, str]:
     return {o.vehicle: o.mission for o in outputs if isinstance(o, cmd.MissionAssigned)}
 
 
+STRICT = SupervisorConfig(planner="munkres", pipeline_depth=0)
+"""The paper's strict stop groups: only a truck's current group is fetched."""
+
+
 def fleet(warehouse: Warehouse, config: SupervisorConfig | None = None) -> Supervisor:
-    supervisor = Supervisor(warehouse, config or SupervisorConfig(planner="munkres"))
+    supervisor = Supervisor(warehouse, config or STRICT)
     supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1"))
     supervisor.handle(ev.VehicleRegistered(0.0, "v2", "Dock-2"))
     return supervisor
