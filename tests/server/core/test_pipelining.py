@@ -10,6 +10,7 @@ whatever the depth, every pallet arrives, and in loading order as an independent
 
 from __future__ import annotations
 
+import json
 import random
 from collections import defaultdict
 from dataclasses import replace
@@ -22,6 +23,7 @@ from server.core import commands as cmd
 from server.core import events as ev
 from server.core.config import SupervisorConfig
 from server.core.phases import Phase
+from server.core.recovery import restore, snapshot
 from server.core.scheduling.fleet_state import AtStation
 from server.core.supervisor import Supervisor
 from tests.server.core.test_supervisor_missions import star
@@ -263,3 +265,22 @@ def test_a_handed_over_current_mission_goes_before_a_later_one_not_yet_lifted(
 def test_a_negative_depth_is_refused(star: Warehouse) -> None:
     with pytest.raises(ValueError, match="pipeline_depth must be >= 0"):
         Supervisor(star, SupervisorConfig(pipeline_depth=-1))
+
+
+def test_a_waiting_vehicle_survives_a_restart_still_waiting(star: Warehouse) -> None:
+    supervisor = pipelined(star, depth=2)
+    driver = Driver(supervisor, random.Random(0))
+    order = groups_of(star, "T1", "Truck-1", [{"A": 1}, {"B": 1}])
+    driver.feed(ev.OrderAdded(0.0, "T1", order))
+    (early,) = [r for r in supervisor.vehicles.values() if r.mission and r.mission.stop == 1]
+    while early.phase is not Phase.WAITING_TO_DROP:
+        driver.now += 1.0
+        driver.feed(replace(driver.pending[early.id].pop(0), time=driver.now))
+    stored = json.loads(json.dumps(snapshot(supervisor)))
+    after = Supervisor(star, SupervisorConfig(planner="munkres", pipeline_depth=2))
+    after.handle(ev.OrderAdded(0.0, "T1", order))
+    restore(after, stored)
+    out = after.handle(ev.VehicleResumed(driver.now + 1.0, early.id, "A"))
+    assert after.vehicles[early.id].phase is Phase.WAITING_TO_DROP
+    assert not any(isinstance(o, cmd.Drop) for o in out)
+    assert "Truck-1" not in after.route_of(early.id)
