@@ -72,6 +72,24 @@ class Delivered:
 
 
 @dataclass(frozen=True)
+class WaitingToDrop:
+    """Notice: the vehicle carries `mission`'s pallet, but an earlier stop group of its truck
+    is still out; it waits (at its loading station, else in its dock) until `DropReleased`."""
+
+    vehicle: str
+    mission: str
+
+
+@dataclass(frozen=True)
+class DropReleased:
+    """Notice: the earlier groups are in (or the last is being dropped); the vehicle now
+    heads for the truck with `mission`'s pallet."""
+
+    vehicle: str
+    mission: str
+
+
+@dataclass(frozen=True)
 class OrderCompleted:
     order_id: str
 
@@ -83,5 +101,14 @@ class Parked:
 
 
 Command = Proceed | Lift | Drop
-Notice = Hold | MissionAssigned | Rerouted | Delivered | OrderCompleted | Parked
+Notice = (
+    Hold
+    | MissionAssigned
+    | Rerouted
+    | Delivered
+    | WaitingToDrop
+    | DropReleased
+    | OrderCompleted
+    | Parked
+)
 Output = Command | Notice

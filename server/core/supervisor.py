@@ -246,7 +246,7 @@ class Supervisor:
             if not event.carrying:
                 record.enter(Phase.TO_PICKUP)
             else:
-                record.enter(self._carrying_phase(mission))
+                self._enter_carrying(record, mission)
             record.carrying = mission.pallet if event.carrying else None
             record.lifted_pallet = event.carrying
 
@@ -296,13 +296,17 @@ class Supervisor:
         record = self.vehicles[vehicle]
         assert record.mission is not None
         record.busy, record.carrying = False, record.mission.pallet
-        record.enter(self._carrying_phase(record.mission))
+        self._enter_carrying(record, record.mission)
         record.needs_route = True
         record.ready, record.ready_since = True, self.now
 
-    def _carrying_phase(self, mission: Mission) -> Phase:
+    def _enter_carrying(self, record: VehicleRecord, mission: Mission) -> None:
         """With the pallet on board: to the truck, or wait while an earlier group is out."""
-        return Phase.TO_DROP if self._may_head_for_truck(mission) else Phase.WAITING_TO_DROP
+        if self._may_head_for_truck(mission):
+            record.enter(Phase.TO_DROP)
+        else:
+            record.enter(Phase.WAITING_TO_DROP)
+            self._out.append(cmd.WaitingToDrop(record.id, mission.id))
 
     def _may_head_for_truck(self, mission: Mission) -> bool:
         """Every earlier group is delivered, but for a pallet being dropped at the truck now:
@@ -330,6 +334,7 @@ class Supervisor:
             if self._may_head_for_truck(mission):
                 record.enter(Phase.TO_DROP)
                 record.needs_route = True
+                self._out.append(cmd.DropReleased(record.id, mission.id))
 
     def _drop(self, record: VehicleRecord) -> None:
         """The only place a Drop is sent: never before the earlier groups are delivered."""

@@ -51,10 +51,12 @@ class Driver:
         self.core, self.rng, self.now = supervisor, rng, 0.0
         self.pending: dict[str, list[ev.Event]] = defaultdict(list)
         self.delivered: list[cmd.Delivered] = []
+        self.outputs: list[cmd.Output] = []
         self.entered: dict[str, list[str]] = defaultdict(list)  # stations, in order
 
     def feed(self, *events: ev.Event) -> None:
         for output in self.core.handle_all(events):
+            self.outputs.append(output)
             self._answer(output)
 
     def run(self, limit: int = 20_000) -> None:
@@ -129,6 +131,11 @@ def test_a_later_groups_pallet_waits_at_its_loading_station_claiming_only_its_do
     driver.run()
     assert [d.mission for d in driver.delivered] == ["T1/s2/B/1", "T1/s1/A/1"]
     assert first.phase is Phase.PARKED and early.phase is Phase.PARKED
+    told = [o for o in driver.outputs if isinstance(o, cmd.WaitingToDrop | cmd.DropReleased)]
+    assert told == [
+        cmd.WaitingToDrop(early.id, "T1/s1/A/1"),
+        cmd.DropReleased(early.id, "T1/s1/A/1"),
+    ]
 
 
 def test_a_waiting_vehicle_waits_in_its_dock_when_another_needs_its_loading_station(
