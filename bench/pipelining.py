@@ -19,6 +19,7 @@ import statistics
 from dataclasses import replace
 from typing import Any
 
+from runrecord.result import RunResult, is_clean
 from server.core.config import SupervisorConfig
 from warehouse.assets import maps_dir
 from warehouse.mapfile import load_map
@@ -27,14 +28,14 @@ from warehouse.oneway import LaneLayout
 from warehouse.orders import plan_missions
 from warehouse.orders.model import Stop, TruckOrder
 from warehousim.engine import Engine, SimConfig, SimOrder
-from warehousim.runner import SCENARIOS, is_clean, run_scenario
+from warehousim.runner import SCENARIOS, run_scenario
 
 DEPTHS = (0, 1, 2)
 MAPS = ("vmac2011", "narrow", "large")
 KEYS = ("makespan_s", "waiting_pct", "idle_pct", "distance_m", "moves_held")
 
 
-def run(scenario: str, depth: int, seed: int) -> dict[str, Any]:
+def run(scenario: str, depth: int, seed: int) -> RunResult:
     """One default-strategy run of `scenario` with the given pipeline depth."""
     config = SimConfig(supervisor=replace(SupervisorConfig(), pipeline_depth=depth))
     return run_scenario(scenario, seed=seed, config=config)
@@ -44,8 +45,9 @@ def compare(scenario: str, seeds: int) -> dict[str, Any]:
     rows: dict[str, Any] = {}
     for depth in DEPTHS:
         results = [run(scenario, depth, seed) for seed in range(seeds)]
+        first: dict[str, Any] = dict(results[0])
         rows[str(depth)] = {
-            **{k: results[0][k] for k in KEYS},
+            **{k: first[k] for k in KEYS},
             "makespan_mean_s": round(statistics.fmean(r["makespan_s"] for r in results), 2),
             "clean": sum(is_clean(r) for r in results),
             "runs": len(results),
