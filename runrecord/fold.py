@@ -180,6 +180,8 @@ class Timeline:
         v.phase, v.mission, v.carrying, v.lane = Phase.PARKED, None, None, None
 
     def _arrived(self, vehicle_id: str, v: VehicleState, record: Record) -> None:
+        if v.phase == Phase.WAITING_TO_DROP:
+            return  # waiting with its pallet in its dock: arriving there is no drop
         if v.carrying is not None:
             v.phase = Phase.UNLOADING
         elif v.mission is not None:
@@ -187,6 +189,10 @@ class Timeline:
 
     def _lifted(self, vehicle_id: str, v: VehicleState, record: Record) -> None:
         v.phase, v.carrying = Phase.TO_DROP, pallet_of(v.mission) or ""
+
+    def _waiting(self, vehicle_id: str, v: VehicleState, record: Record) -> None:
+        """Pipelined loading: the pallet is on board, an earlier stop group is still out."""
+        v.phase = Phase.WAITING_TO_DROP if record.kind == "WaitingToDrop" else Phase.TO_DROP
 
     def _dropped(self, vehicle_id: str, v: VehicleState, record: Record) -> None:
         v.phase, v.carrying, v.mission = Phase.HOMING, None, None
@@ -210,6 +216,8 @@ _HANDLERS: dict[str, _Handler] = {
     "Arrived": Timeline._arrived,
     "Lifted": Timeline._lifted,
     "Dropped": Timeline._dropped,
+    "WaitingToDrop": Timeline._waiting,
+    "DropReleased": Timeline._waiting,
     "Delivered": Timeline._delivered,
     "VehicleLost": Timeline._lost,
     "VehicleBack": Timeline._lost,

@@ -31,6 +31,8 @@ NEEDS: dict[str, tuple[str, ...]] = {
     "Arrived": ("vehicle",),
     "Lifted": ("vehicle",),
     "Dropped": ("vehicle",),
+    "WaitingToDrop": ("vehicle", "mission"),
+    "DropReleased": ("vehicle", "mission"),
     "Cleared": ("vehicle", "node"),
     "Proceed": ("vehicle", "via", "lane", "to"),
     "Hold": ("vehicle", "node"),

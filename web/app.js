@@ -10,7 +10,7 @@ const AGV = { length: 0.762, width: 0.635 };
 const CAPACITY_COLOURS = ["#e6550d", "#fdae6b", "#74c476", "#31a354", "#006d2c"];
 const PHASE_COLOURS = {
   parked: "#9aa0a6", to_pickup: "#1a73e8", loading: "#8e44ad", to_drop: "#1a73e8",
-  unloading: "#8e44ad", homing: "#1a73e8", held: "#d93025", lost: "#3c4043",
+  unloading: "#8e44ad", homing: "#1a73e8", waiting_to_drop: "#f29900", held: "#d93025", lost: "#3c4043",
 };
 const PALLET_COLOURS = ["#f29900", "#188038", "#12b5cb", "#e52592", "#a142f4", "#795548"];
 const STATION_STYLE = {
@@ -327,6 +327,7 @@ const HANDLERS = {
   Arrived(r) {
     const v = vehicle(r.vehicle);
     v.grants = [];
+    if (v.phase === "waiting_to_drop") return;
     if (v.carrying !== null) v.phase = "unloading";
     else if (v.mission) v.phase = "loading";
   },
@@ -335,6 +336,8 @@ const HANDLERS = {
     v.phase = "to_drop";
     v.carrying = palletOfMission(v.mission) || "";
   },
+  WaitingToDrop(r) { vehicle(r.vehicle).phase = "waiting_to_drop"; },
+  DropReleased(r) { vehicle(r.vehicle).phase = "to_drop"; },
   Dropped(r) {
     const v = vehicle(r.vehicle);
     Object.assign(v, { phase: "homing", carrying: null, mission: null });

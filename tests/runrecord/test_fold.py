@@ -209,3 +209,20 @@ def test_the_fold_of_a_written_then_read_stream_is_the_fold_of_the_records(
         spans = [s for s in timeline.spans if s.vehicle == vehicle]
         assert all(a.end == b.start for a, b in zip(spans, spans[1:], strict=False))
         assert sum(s.end - s.start for s in spans) == pytest.approx(end_s)
+
+
+def test_a_pipelined_pallet_waits_in_its_dock_and_then_goes_to_the_truck() -> None:
+    waiting = records(
+        registered(),
+        (2.0, "output:MissionAssigned", {"vehicle": "a", "mission": MISSION, "route": []}),
+        (5.0, "event:Arrived", {"vehicle": "a", "station": "L"}),
+        (7.0, "event:Lifted", {"vehicle": "a"}),
+        (7.0, "output:WaitingToDrop", {"vehicle": "a", "mission": MISSION}),
+        (10.0, "event:Arrived", {"vehicle": "a", "station": "D"}),
+        (15.0, "output:DropReleased", {"vehicle": "a", "mission": MISSION}),
+        (19.0, "event:Arrived", {"vehicle": "a", "station": "T"}),
+    )
+    timeline = fold(waiting, 20.0)
+    assert timeline.time_in(Phase.WAITING_TO_DROP, 20.0) == 8.0
+    assert timeline.time_in(Phase.TO_DROP, 20.0) == 4.0
+    assert timeline.time_in(Phase.UNLOADING, 20.0) == 1.0

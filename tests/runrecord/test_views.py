@@ -116,4 +116,5 @@ def test_a_vehicle_is_loading_from_its_arrival_at_the_loading_station(
         if r.get("event") == "Lifted" and r["vehicle"] == lift["vehicle"] and r["t"] >= lift["t"]
     )
     view = {v["id"]: v for v in state_at(lifted["t"]).vehicles_json()}[lift["vehicle"]]
-    assert view["phase"] == Phase.TO_DROP and view["carrying"] is not None
+    carrying = (Phase.TO_DROP, Phase.WAITING_TO_DROP)  # the latter: an earlier stop is still out
+    assert view["phase"] in carrying and view["carrying"] is not None
