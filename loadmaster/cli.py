@@ -166,6 +166,22 @@ def _strategies(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--planner", help="assignment strategy (settings: supervisor.planner)")
     parser.add_argument("--policy", help="safety policy (settings: supervisor.policy)")
     parser.add_argument("--seed", type=int, help="planner seed (settings: supervisor.seed)")
+    parser.add_argument(
+        "--pipeline-depth",
+        type=_depth,
+        help="how many stop groups ahead pallets may be fetched; 0: the paper's strict groups"
+        " (settings: supervisor.pipeline_depth)",
+    )
+
+
+def _depth(text: str) -> int:
+    try:
+        depth = int(text)
+    except ValueError:
+        depth = -1
+    if depth < 0:
+        raise argparse.ArgumentTypeError(f"need a whole number >= 0, got {text!r}")
+    return depth
 
 
 def settings_from_args(args: argparse.Namespace) -> Settings:
@@ -189,6 +205,7 @@ def settings_from_args(args: argparse.Namespace) -> Settings:
         planner=args.planner,
         policy=args.policy,
         seed=args.seed,
+        pipeline_depth=args.pipeline_depth,
         lanes=args.lanes,
         speed=getattr(args, "speed", None),
     )

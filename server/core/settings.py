@@ -86,6 +86,7 @@ class Settings:
         planner: str | None = None,
         policy: str | None = None,
         seed: int | None = None,
+        pipeline_depth: int | None = None,
         lanes: LaneLayout | None = None,
         speed: float | None = None,
     ) -> Settings:
@@ -100,6 +101,8 @@ class Settings:
             supervisor = replace(supervisor, policy=policy)
         if seed is not None:
             supervisor = replace(supervisor, seed=seed)
+        if pipeline_depth is not None:
+            supervisor = replace(supervisor, pipeline_depth=pipeline_depth)
         layout = self.layout if lanes is None else replace(self.layout, lanes=lanes)
         live = self.live if speed is None else replace(self.live, speed=speed)
         return replace(self, supervisor=supervisor, layout=layout, live=live)

@@ -43,6 +43,18 @@ def test_a_settings_file_over_the_preset_and_flags_over_the_file(tmp_path, capsy
     assert isinstance(settings, dict) and settings["preset"] == "paper"
 
 
+def test_pipeline_depth_flag_sets_the_supervisor_and_refuses_a_negative(capsys) -> None:
+    strict = _sim(["sim", "--scenario", "s2", "--pipeline-depth", "0", "--json"], capsys)
+    default = _sim(["sim", "--scenario", "s2", "--json"], capsys)
+    assert strict["settings"]["supervisor"]["pipeline_depth"] == 0  # type: ignore[index]
+    assert default["settings"]["supervisor"]["pipeline_depth"] == 2  # type: ignore[index]
+    assert default["makespan_s"] < strict["makespan_s"]  # type: ignore[operator]
+    with pytest.raises(SystemExit) as refused:
+        main(["sim", "--scenario", "s2", "--pipeline-depth", "-1"])
+    assert refused.value.code == 2
+    assert "--pipeline-depth: need a whole number >= 0" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
