@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.lorr.problem import read_problem
-from bench.lorr.shell import LorrShell
+from bench.lorr.shell import CLAIMS, LorrShell
 
 START_KIT_TASKS_PER_STEP = 5.73  # warehouse_small_200, 1000 steps, start kit v2.1.2 (NOTES.md)
 KIT_TIME_LIMIT_S = 0.1
@@ -43,10 +43,24 @@ def run(
     busy_take_part: bool = True,
     reroute_held: int = 0,
     max_active: int = 0,
+    claims: str = "home",
+    one_way: bool = False,
+    hop: int = 0,
 ) -> dict[str, Any]:
     started = time.perf_counter()
     problem = read_problem(path)
-    shell = LorrShell(problem, planner, policy, seed, busy_take_part, reroute_held, max_active)
+    shell = LorrShell(
+        problem,
+        planner,
+        policy,
+        seed,
+        busy_take_part,
+        reroute_held,
+        max_active,
+        claims=claims,
+        one_way=one_way,
+        hop=hop,
+    )
     setup_s = time.perf_counter() - started
     shell.run(steps)
     referee, stats = shell.referee, shell.stats
@@ -63,6 +77,9 @@ def run(
         "busy_agents_in_assignment": busy_take_part,
         "reroute_held_after": reroute_held,
         "max_active": max_active,
+        "claims_end_at": claims,
+        "one_way": one_way,
+        "hop": hop,
         "tasks_finished": referee.finished,
         "tasks_per_step": round(per_step, 3),
         "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
@@ -114,6 +131,24 @@ def main(argv: list[str] | None = None) -> int:
         metavar="N",
         help="at most N agents out of their docks or busy at once (0: no cap)",
     )
+    parser.add_argument(
+        "--claims",
+        choices=CLAIMS,
+        default="home",
+        help="where a claimed route ends: the agent's own dock, or its task's last errand",
+    )
+    parser.add_argument(
+        "--one-way",
+        action="store_true",
+        help="rows and columns driven one way, alternating (no head-on meetings)",
+    )
+    parser.add_argument(
+        "--hop",
+        type=int,
+        default=0,
+        metavar="H",
+        help="with --claims errand: claim at most H cells ahead at a time (0: the whole way)",
+    )
     args = parser.parse_args(argv)
     result = run(
         args.problem,
@@ -124,6 +159,9 @@ def main(argv: list[str] | None = None) -> int:
         not args.idle_only,
         args.reroute_held,
         args.max_active,
+        args.claims,
+        args.one_way,
+        args.hop,
     )
     json.dump(result, sys.stdout, indent=2)
     print()

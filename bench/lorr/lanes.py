@@ -15,7 +15,7 @@ left stay connected, and `Routes` never routes anyone through another agent's do
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Collection, Iterable
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -146,23 +146,34 @@ def choose_docks(problem: LorrProblem) -> tuple[int, ...]:
 
 class Routes:
     """Shortest routes in cells that pass no dock; a dock can only be a route's first or last
-    cell. Distances from a source are computed once (breadth-first) and kept."""
+    cell. Distances to a target are computed once (breadth-first, backwards) and kept.
 
-    def __init__(self, grid: Grid, docks: Iterable[int]) -> None:
+    `moves` gives each cell the cells one may drive to from it (default: every free
+    neighbour); a one-way layout (`bench.lorr.traffic`) passes fewer."""
+
+    def __init__(
+        self, grid: Grid, docks: Iterable[int], moves: Mapping[int, Sequence[int]] | None = None
+    ) -> None:
         self.grid = grid
         self.docks = frozenset(docks)
+        self.moves = moves or {c: tuple(grid.neighbours(c)) for c in grid.free}
+        comes_from: dict[int, list[int]] = {c: [] for c in grid.free}
+        for cell, targets in self.moves.items():
+            for n in targets:
+                comes_from[n].append(cell)
+        self._comes_from = {c: tuple(sorted(f)) for c, f in comes_from.items()}
         self._trees = lru_cache(maxsize=None)(self._tree)  # targets: errands and docks
 
-    def _tree(self, source: int, avoid: frozenset[int] = frozenset()) -> dict[int, tuple[int, int]]:
-        """(parent, depth) of every cell reachable from `source` (its own parent, depth 0)."""
-        tree = {source: (source, 0)}
-        queue = deque([source])
+    def _tree(self, target: int, avoid: frozenset[int] = frozenset()) -> dict[int, tuple[int, int]]:
+        """(next cell, distance) toward `target` of every cell that can reach it."""
+        tree = {target: (target, 0)}
+        queue = deque([target])
         while queue:
             cell = queue.popleft()
-            if cell != source and cell in self.docks:
+            if cell != target and cell in self.docks:
                 continue  # a dock ends a route
             depth = tree[cell][1] + 1
-            for n in self.grid.neighbours(cell):
+            for n in self._comes_from[cell]:
                 if n not in tree and n not in avoid:
                     tree[n] = (cell, depth)
                     queue.append(n)
@@ -171,10 +182,28 @@ class Routes:
     def distance(self, source: int, target: int) -> float:
         if source == target:
             return 0.0
-        if target in self.grid.neighbours(source):
-            return 1.0
         found = self._trees(target).get(source)
         return float("inf") if found is None else float(found[1])
+
+    def nearest(
+        self, source: int, wanted: Callable[[int], bool], avoid: frozenset[int]
+    ) -> tuple[int, ...] | None:
+        """The shortest route from `source` to a cell `wanted` accepts, through no cell of
+        `avoid` and no dock (breadth-first, forwards); None if there is none."""
+        parent = {source: source}
+        queue = deque([source])
+        while queue:
+            cell = queue.popleft()
+            if cell != source and wanted(cell):
+                path = [cell]
+                while path[-1] != source:
+                    path.append(parent[path[-1]])
+                return tuple(reversed(path))
+            for n in self.moves[cell]:
+                if n not in parent and n not in avoid and n not in self.docks:
+                    parent[n] = cell
+                    queue.append(n)
+        return None
 
     def path(
         self, source: int, target: int, avoid: frozenset[int] = frozenset()

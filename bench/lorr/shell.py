@@ -30,15 +30,19 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
+from bench.lorr.claims import ClaimBook
 from bench.lorr.lanes import Routes, cell_id, cell_of, choose_docks, grid_warehouse
 from bench.lorr.problem import LorrProblem
 from bench.lorr.rules import Action, Pose, Referee, step
+from bench.lorr.traffic import one_way_moves
 from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
 from server.core.scheduling.bankers import is_safe
 from server.core.scheduling.fleet_state import AtStation, FleetState
 from server.core.scheduling.policies import make_policy
 
-__all__ = ["LorrShell", "StepStats"]
+__all__ = ["CLAIMS", "LorrShell", "StepStats"]
+
+CLAIMS = ("home", "errand")  # where a claim ends: the agent's own dock, or its task's end
 
 
 @dataclass
@@ -87,14 +91,28 @@ class LorrShell:
         busy_take_part: bool = True,
         reroute_held: int = 0,
         max_active: int = 0,
+        claims: str = "home",
+        one_way: bool = False,
+        hop: int = 0,
     ) -> None:
+        if claims not in CLAIMS:
+            raise ValueError(f"unknown claims {claims!r}; choose one of {', '.join(CLAIMS)}")
         self.problem = problem
         self.max_active = max_active
         self.busy_take_part = busy_take_part
         self.reroute_held = reroute_held
-        self.docks = choose_docks(problem)
-        self.warehouse = grid_warehouse(problem, self.docks)
-        self.routes = Routes(problem.grid, self.docks)
+        self.claims = claims
+        self.hop = hop if claims == "errand" else 0
+        self.errand_cells = frozenset(c for task in problem.tasks for c in task)
+        moves = one_way_moves(problem.grid) if one_way else None
+        if claims == "home":
+            self.docks = choose_docks(problem)
+            self.warehouse = grid_warehouse(problem, self.docks)
+            self.routes = Routes(problem.grid, self.docks, moves)
+        else:  # every agent starts parked where it stands; its dock moves with its claims
+            self.docks = problem.starts
+            self.warehouse = grid_warehouse(problem, ())
+            self.routes = Routes(problem.grid, (), moves)
         self.planner = make_planner(planner, seed=seed)
         self.policy = make_policy(policy)
         self.referee = Referee(problem)
@@ -112,6 +130,8 @@ class LorrShell:
     # --- setup ---------------------------------------------------------------------------
     def _initial_state(self) -> FleetState:
         """Agents out of their docks claim a way home, around the others where there is one."""
+        if self.claims == "errand":
+            return FleetState.build(self.warehouse, {}, {})
         standing = frozenset(a.pose.location for a in self.agents)
         positions, paths = {}, {}
         for agent in self.agents:
@@ -206,8 +226,74 @@ class LorrShell:
             cells.extend(leg[1:])
         return tuple(cell_id(c) for c in cells)
 
+    def _errand_claim(
+        self, agent: _Agent, avoid: frozenset[int], book: ClaimBook
+    ) -> tuple[str, ...] | None:
+        """Current cell -> errands -> the nearest cell that is no errand location and that
+        nobody else's route passes (the parking spot), through no reserved cell (`ClaimBook`):
+        an agent parked on an errand location would keep others from their tasks."""
+        reserved = book.reserved(agent.id)
+        if reserved.intersection(agent.errands):
+            return None
+        avoid = avoid | reserved
+        stops = (agent.pose.location, *agent.errands)
+        cells: list[int] = [stops[0]]
+        for u, v in zip(stops, stops[1:], strict=False):
+            leg = self.routes.path(u, v, avoid)
+            if leg is None:
+                return None
+            cells.extend(leg[1:])
+
+        def parks(cell: int) -> bool:
+            return cell not in self.errand_cells and book.may_end_at(agent.id, cell)
+
+        if not parks(cells[-1]):
+            tail = self.routes.nearest(cells[-1], parks, avoid)
+            if tail is None:
+                return None
+            cells.extend(tail[1:])
+        return tuple(cell_id(c) for c in cells)
+
+    def _through(self, stops: Sequence[int], avoid: frozenset[int]) -> list[int] | None:
+        """The shortest way through `stops` in order, avoiding `avoid`; None if there is none."""
+        cells: list[int] = [stops[0]]
+        for u, v in zip(stops, stops[1:], strict=False):
+            leg = self.routes.path(u, v, avoid)
+            if leg is None:
+                return None
+            cells.extend(leg[1:])
+        return cells
+
+    def _hop_claim(
+        self, agent: _Agent, avoid: frozenset[int], book: ClaimBook
+    ) -> tuple[str, ...] | None:
+        """The next at most `hop` cells of the way to the errands, ending at the farthest one
+        nobody else's route passes, short of the first reserved cell (`ClaimBook`)."""
+        reserved = book.reserved(agent.id)
+        stops = (agent.pose.location, *agent.errands)
+        cells = self._through(stops, avoid | reserved) or self._through(stops, avoid)
+        if cells is None:
+            return None
+        if len(cells) == 1:
+            return (cell_id(cells[0]),)
+        limit = min(len(cells) - 1, self.hop)
+        for k in range(1, limit + 1):
+            if cells[k] in reserved:
+                limit = k - 1
+                break
+        for k in range(limit, 0, -1):
+            if book.may_end_at(agent.id, cells[k]):
+                return tuple(cell_id(c) for c in cells[: k + 1])
+        return None
+
+    def _book(self) -> ClaimBook:
+        routes = {v: tuple(cell_of(n) for n in p) for v, p in self.state.paths.items()}
+        parked = {a.id: a.pose.location for a in self.agents if a.id not in self.state.positions}
+        return ClaimBook(routes, parked)
+
     def _route(self) -> None:
         standing = frozenset(a.pose.location for a in self.agents)
+        book = self._book() if self.claims == "errand" else None
         for agent in self.agents:
             if not agent.needs_route:
                 continue
@@ -215,7 +301,12 @@ class LorrShell:
             tried: set[tuple[str, ...]] = set()
             around = standing - {agent.pose.location}
             for avoid in (around, frozenset()) if agent.detour else (frozenset(), around):
-                claim = self._claim(agent, avoid)
+                if book is None:
+                    claim = self._claim(agent, avoid)
+                elif self.hop:
+                    claim = self._hop_claim(agent, avoid, book)
+                else:
+                    claim = self._errand_claim(agent, avoid, book)
                 if claim is None or claim in tried:
                     continue
                 tried.add(claim)
@@ -223,6 +314,9 @@ class LorrShell:
                 if self.policy.admits_state(candidate, agent.id).allowed:
                     self.state = candidate
                     agent.needs_route = agent.detour = False
+                    if book is not None:
+                        book.claim(agent.id, tuple(cell_of(n) for n in claim))
+                        agent.dock = cell_of(claim[-1])
                     break
             else:
                 self.stats.routes_refused += 1
@@ -283,7 +377,12 @@ class LorrShell:
                     self.stats.finished_at.append(self.timestep)
                     self.stats.finished_in_place += agent.in_place
             out = agent.id in self.state.positions
-            if out and agent.task is None and self.state.is_finished(agent.id):
+            if not (out and self.state.is_finished(agent.id)):
+                continue
+            if agent.task is None:
                 self.state = self.state.without(agent.id)  # parked in its dock, in nobody's way
+            elif self.hop:  # at the end of a hop: parked there until it claims the next one
+                self.state = self.state.without(agent.id)
+                agent.needs_route = True
         if [a.pose for a in self.agents] != self.referee.poses:
             self.referee.errors.append(f"t={self.timestep}: shell and referee disagree on poses")
