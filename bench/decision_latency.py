@@ -1,18 +1,21 @@
-"""Decision latency of the modified Banker's test on real fleet states, 4 to 100 vehicles.
+"""Decision latency of the modified Banker's test over whole WAREHOUSim runs, 4 to 500 vehicles.
 
-Run `python -m bench.decision_latency`; prints JSON. For each fleet size a WAREHOUSim run on a
-large map records the first `SAMPLES` `admits_move(state, vehicle)` questions the supervisor asks
-(the real states of a fleet at work, with routes, queues and stations taken) and then stops: a
-whole run with 64 vehicles takes too long. Afterwards each recorded question is timed alone,
-best of a few repeats of a fresh policy (cold: the whole waits-for relation computed, as for
-the first question about a state; the supervisor's later questions about it, and about a state
-one move on, derive the relation and cost less), with `time.perf_counter_ns`. The JSON gives the
-median and the 99th percentile in microseconds, and which map was used: `maps/large.mif` when it
-has a dock for every vehicle, otherwise a large synthetic grid (`warehouse.synthetic`).
+Run `python -m bench.decision_latency [--fleets 4,16,64,100,500]`; prints JSON. For each fleet
+size a WAREHOUSim run on a large map goes to the end (every pallet delivered, or the engine's
+deadlock or time limit), and every `admits_move(state, vehicle)` question the supervisor asks is
+timed as it is asked, in CPU time of the thread (`time.thread_time_ns`: on a machine shared
+with other work, wall-clock timing would mostly measure preemption), on the policy the
+supervisor uses: its kept waits-for relations are as warm as in service (a state one or a
+few changes from a kept one derives its relation; the first state of a run computes it
+whole). The JSON gives the median, the 99th percentile and the maximum in microseconds, the
+same for `admits_state` (route choices), the run's outcome and wall time, and which map was
+used: `maps/large.mif` when it has a dock for every vehicle, otherwise a large synthetic grid
+(`warehouse.synthetic`, then `bench.supervisor_load.docked_grid`).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import random
 import statistics
@@ -33,36 +36,36 @@ from warehouse.orders.model import Stop, TruckOrder
 from warehouse.synthetic import GridSpec, grid_warehouse
 from warehousim.engine import Engine, SimConfig, SimOrder
 
-FLEETS = (4, 16, 64, 100)
+FLEETS = (4, 16, 64, 100, 500)
 LARGE_MAP = Path(__file__).resolve().parent.parent / "maps" / "large.mif"
 SYNTHETIC = GridSpec(
     columns=20, rows=17, spacing_m=8.0, docks=64, loading=3, trucks=2, capacity=2, seed=1
 )
 PALLETS_PER_VEHICLE = 2
-SAMPLES = 200
-REPEATS = 3
-
-
-class _Enough(Exception):
-    """Raised by the recorder to end the simulation once it holds enough questions."""
 
 
 @dataclass
 class Recorder:
-    """Stands in for the supervisor's policy and keeps the first SAMPLES move questions."""
+    """Stands in for the supervisor's policy and times every question it passes on."""
 
     policy: ModifiedBankers = field(default_factory=ModifiedBankers)
     name: str = "modified_bankers"
-    asked: list[tuple[FleetState, str]] = field(default_factory=list)
+    move_ns: list[int] = field(default_factory=list)
+    state_ns: list[int] = field(default_factory=list)
+    fleet_sizes: list[int] = field(default_factory=list)
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
-        if len(self.asked) >= SAMPLES:
-            raise _Enough
-        self.asked.append((state, vehicle))
-        return self.policy.admits_move(state, vehicle)
+        started = time.thread_time_ns()
+        verdict = self.policy.admits_move(state, vehicle)
+        self.move_ns.append(time.thread_time_ns() - started)
+        self.fleet_sizes.append(len(state.positions))
+        return verdict
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        return self.policy.admits_state(state, vehicle)
+        started = time.thread_time_ns()
+        verdict = self.policy.admits_state(state, vehicle)
+        self.state_ns.append(time.thread_time_ns() - started)
+        return verdict
 
 
 def pick_map(vehicles: int) -> tuple[Warehouse, str]:
@@ -96,6 +99,7 @@ def orders_for(warehouse: Warehouse, pallets: int, rng: random.Random) -> list[S
 
 
 def record(vehicles: int) -> tuple[Recorder, str, dict[str, Any]]:
+    """One whole run with `vehicles` vehicles, every policy question timed."""
     warehouse, source = pick_map(vehicles)
     orders = orders_for(warehouse, PALLETS_PER_VEHICLE * vehicles, random.Random(vehicles))
     config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers"))
@@ -103,59 +107,56 @@ def record(vehicles: int) -> tuple[Recorder, str, dict[str, Any]]:
     engine = Engine(warehouse, orders, docks, config)
     recorder = Recorder()
     engine.supervisor.policy = recorder
-    try:
-        outcome = engine.run()
-        run = {"finished": outcome.finished, "makespan_s": round(outcome.makespan_s, 1)}
-    except _Enough:
-        run = {
-            "stopped_at_s": round(engine.now, 1),
-            "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
-        }
+    outcome = engine.run()
+    run = {
+        "finished": outcome.finished,
+        "deadlock": outcome.deadlock,
+        "makespan_s": round(outcome.makespan_s, 1),
+        "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
+        "wall_s": round(outcome.wall_s, 1),
+    }
     return recorder, source, run
 
 
-def time_decisions(samples: list[tuple[FleetState, str]]) -> list[float]:
-    """Best-of-REPEATS time of each decision, microseconds, each asked of a fresh policy (the
-    policy keeps the last state's waits-for relation, which would flatter the repeats)."""
-    times: list[float] = []
-    for state, vehicle in samples:
-        best = None
-        for _ in range(REPEATS):
-            policy = ModifiedBankers()
-            started = time.perf_counter_ns()
-            policy.admits_move(state, vehicle)
-            took = time.perf_counter_ns() - started
-            best = took if best is None else min(best, took)
-        assert best is not None
-        times.append(best / 1000.0)
-    return times
-
-
-def case(vehicles: int) -> dict[str, Any]:
-    recorder, source, run = record(vehicles)
-    samples = recorder.asked
-    times = time_decisions(samples)
-    on_the_floor = [len(state.vehicles) for state, _ in samples]
+def spread(times_ns: list[int]) -> dict[str, Any]:
+    """Count, median, 99th percentile and maximum, microseconds."""
+    if len(times_ns) < 2:
+        return {"count": len(times_ns)}
+    times = [t / 1000.0 for t in times_ns]
     return {
-        "vehicles": vehicles,
-        "map": source,
-        "simulation": run,
-        "decisions_timed": len(times),
-        "mean_vehicles_out_of_dock": round(statistics.fmean(on_the_floor), 1),
+        "count": len(times),
         "median_us": round(statistics.median(times), 1),
-        "p99_us": round(statistics.quantiles(times, n=100)[98], 1),
+        "p99_us": round(statistics.quantiles(times, n=100, method="inclusive")[98], 1),
         "max_us": round(max(times), 1),
     }
 
 
-def main() -> None:
+def case(vehicles: int) -> dict[str, Any]:
+    recorder, source, run = record(vehicles)
+    moves = spread(recorder.move_ns)
+    return {
+        "vehicles": vehicles,
+        "map": source,
+        "simulation": run,
+        "mean_vehicles_out_of_dock": round(statistics.fmean(recorder.fleet_sizes), 1),
+        **{k: v for k, v in moves.items() if k != "count"},
+        "admits_move_calls": moves["count"],
+        "admits_state": spread(recorder.state_ns),
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m bench.decision_latency", description=__doc__)
+    parser.add_argument("--fleets", default=",".join(map(str, FLEETS)))
+    args = parser.parse_args(argv)
+    fleets = [int(n) for n in args.fleets.split(",")]
     print(
         json.dumps(
             {
                 "benchmark": "decision_latency",
                 "policy": "modified_bankers",
-                "timing": f"best of {REPEATS} per recorded admits_move call, perf_counter_ns",
-                "cases": [case(n) for n in FLEETS],
+                "timing": "every admits_move of a whole run, as asked; thread CPU time",
+                "cases": [case(n) for n in fleets],
             },
             indent=2,
         )

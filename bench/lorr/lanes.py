@@ -24,7 +24,15 @@ import networkx as nx
 from bench.lorr.problem import Grid, LorrProblem
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 
-__all__ = ["Cell", "GridWarehouse", "Routes", "cell_id", "choose_docks", "grid_warehouse"]
+__all__ = [
+    "Cell",
+    "GridWarehouse",
+    "Routes",
+    "cell_id",
+    "choose_docks",
+    "choose_parking",
+    "grid_warehouse",
+]
 
 
 def cell_id(cell: int) -> str:
@@ -144,6 +152,35 @@ def choose_docks(problem: LorrProblem) -> tuple[int, ...]:
     return tuple(docks[a] for a in range(len(problem.starts)))
 
 
+def choose_parking(problem: LorrProblem) -> tuple[int, ...]:
+    """Parking spots on open floor, which no route will pass (they are docks to `Routes`): free
+    cells whose eight neighbours are all free, that are no errand location and no start, no
+    two side by side, each leaving the other cells connected. Deterministic, row by row."""
+    grid = problem.grid
+    errands = {c for task in problem.tasks for c in task}
+    starts = set(problem.starts)
+    passable = set(grid.free)
+    spots: list[int] = []
+    for cell in sorted(grid.free):
+        if cell in errands or cell in starts:
+            continue
+        row, col = divmod(cell, grid.cols)
+        around = [
+            (row + dr) * grid.cols + col + dc
+            for dr in (-1, 0, 1)
+            for dc in (-1, 0, 1)
+            if (dr or dc) and 0 <= row + dr < grid.rows and 0 <= col + dc < grid.cols
+        ]
+        if len(around) < 8 or any(c not in grid.free for c in around):
+            continue
+        if any(n not in passable for n in grid.neighbours(cell)):
+            continue  # next to another spot
+        if _stays_connected(grid, passable, cell):
+            passable.discard(cell)
+            spots.append(cell)
+    return tuple(spots)
+
+
 class Routes:
     """Shortest routes in cells that pass no dock; a dock can only be a route's first or last
     cell. Distances to a target are computed once (breadth-first, backwards) and kept.
@@ -188,20 +225,22 @@ class Routes:
     def nearest(
         self, source: int, wanted: Callable[[int], bool], avoid: frozenset[int]
     ) -> tuple[int, ...] | None:
-        """The shortest route from `source` to a cell `wanted` accepts, through no cell of
-        `avoid` and no dock (breadth-first, forwards); None if there is none."""
+        """The shortest route from `source` to a cell `wanted` accepts (a dock may be one),
+        through no cell of `avoid` and no dock (breadth-first, forwards); None if none."""
         parent = {source: source}
         queue = deque([source])
         while queue:
             cell = queue.popleft()
-            if cell != source and wanted(cell):
-                path = [cell]
-                while path[-1] != source:
-                    path.append(parent[path[-1]])
-                return tuple(reversed(path))
             for n in self.moves[cell]:
-                if n not in parent and n not in avoid and n not in self.docks:
-                    parent[n] = cell
+                if n in parent or n in avoid:
+                    continue
+                parent[n] = cell
+                if wanted(n):
+                    path = [n]
+                    while path[-1] != source:
+                        path.append(parent[path[-1]])
+                    return tuple(reversed(path))
+                if n not in self.docks:
                     queue.append(n)
         return None
 

@@ -26,12 +26,19 @@ The referee (`bench.lorr.rules`) checks the joint action and counts the finished
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 from bench.lorr.claims import ClaimBook
-from bench.lorr.lanes import Routes, cell_id, cell_of, choose_docks, grid_warehouse
+from bench.lorr.lanes import (
+    Routes,
+    cell_id,
+    cell_of,
+    choose_docks,
+    choose_parking,
+    grid_warehouse,
+)
 from bench.lorr.problem import LorrProblem
 from bench.lorr.rules import Action, Pose, Referee, step
 from bench.lorr.traffic import one_way_moves
@@ -42,7 +49,9 @@ from server.core.scheduling.policies import make_policy
 
 __all__ = ["CLAIMS", "LorrShell", "StepStats"]
 
-CLAIMS = ("home", "errand")  # where a claim ends: the agent's own dock, or its task's end
+# where a claim ends: the agent's own dock; past its task's end, on the nearest cell that is no
+# errand and on nobody's route; or there, on the nearest parking spot (`choose_parking`)
+CLAIMS = ("home", "errand", "parking")
 
 
 @dataclass
@@ -102,17 +111,18 @@ class LorrShell:
         self.busy_take_part = busy_take_part
         self.reroute_held = reroute_held
         self.claims = claims
-        self.hop = hop if claims == "errand" else 0
+        self.hop = hop if claims != "home" else 0
         self.errand_cells = frozenset(c for task in problem.tasks for c in task)
-        moves = one_way_moves(problem.grid) if one_way else None
+        self.parking = frozenset(choose_parking(problem) if claims == "parking" else ())
         if claims == "home":
             self.docks = choose_docks(problem)
-            self.warehouse = grid_warehouse(problem, self.docks)
-            self.routes = Routes(problem.grid, self.docks, moves)
+            dock_cells: Collection[int] = self.docks
         else:  # every agent starts parked where it stands; its dock moves with its claims
             self.docks = problem.starts
-            self.warehouse = grid_warehouse(problem, ())
-            self.routes = Routes(problem.grid, (), moves)
+            dock_cells = self.parking
+        moves = one_way_moves(problem.grid, dock_cells) if one_way else None
+        self.warehouse = grid_warehouse(problem, dock_cells)
+        self.routes = Routes(problem.grid, dock_cells, moves)
         self.planner = make_planner(planner, seed=seed)
         self.policy = make_policy(policy)
         self.referee = Referee(problem)
@@ -130,7 +140,7 @@ class LorrShell:
     # --- setup ---------------------------------------------------------------------------
     def _initial_state(self) -> FleetState:
         """Agents out of their docks claim a way home, around the others where there is one."""
-        if self.claims == "errand":
+        if self.claims != "home":
             return FleetState.build(self.warehouse, {}, {})
         standing = frozenset(a.pose.location for a in self.agents)
         positions, paths = {}, {}
@@ -245,6 +255,8 @@ class LorrShell:
             cells.extend(leg[1:])
 
         def parks(cell: int) -> bool:
+            if self.parking:
+                return cell in self.parking and book.may_end_at(agent.id, cell)
             return cell not in self.errand_cells and book.may_end_at(agent.id, cell)
 
         if not parks(cells[-1]):
@@ -293,7 +305,7 @@ class LorrShell:
 
     def _route(self) -> None:
         standing = frozenset(a.pose.location for a in self.agents)
-        book = self._book() if self.claims == "errand" else None
+        book = self._book() if self.claims != "home" else None
         for agent in self.agents:
             if not agent.needs_route:
                 continue

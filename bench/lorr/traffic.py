@@ -13,7 +13,8 @@ are made two-way until every free cell can reach every other.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
+from dataclasses import replace
 
 import networkx as nx
 
@@ -40,8 +41,20 @@ def _directions(
     return [rank.get(line, line) % 2 == 0 for line in range(lines)]
 
 
-def one_way_moves(grid: Grid) -> dict[int, tuple[int, ...]]:
-    """Each free cell's allowed next cells under the one-way plan (strongly connected)."""
+def one_way_moves(grid: Grid, docks: Collection[int] = ()) -> dict[int, tuple[int, ...]]:
+    """Each free cell's allowed next cells under the one-way plan (strongly connected). A dock
+    is no street: it is entered from and left to any free neighbour."""
+    streets = replace(grid, free=grid.free - frozenset(docks))
+    moves = _streets(streets)
+    for dock in docks:
+        doors = [n for n in grid.neighbours(dock) if n in streets.free]
+        moves[dock] = tuple(doors)
+        for door in doors:
+            moves[door] = tuple(sorted((*moves[door], dock)))
+    return moves
+
+
+def _streets(grid: Grid) -> dict[int, tuple[int, ...]]:
     cols = grid.cols
     # a row is a horizontal line: walled in means the cells above and below are not free
     east = _directions(grid, grid.rows, cols, lambda r, c: r * cols + c)

@@ -83,6 +83,19 @@ def stands_in_way(state: FleetState, mover: str, other: str) -> bool:
     return position.node in stations
 
 
+def on_a_cycle(relation: Mapping[str, set[str]], vehicle: str) -> bool:
+    """Does `vehicle` wait for itself, through the others (is it on a cycle)?"""
+    seen, stack = {vehicle}, list(relation[vehicle])
+    while stack:
+        nxt = stack.pop()
+        if nxt == vehicle:
+            return True
+        if nxt not in seen:
+            seen.add(nxt)
+            stack.extend(relation[nxt])
+    return False
+
+
 def reachability(relation: Mapping[str, set[str]]) -> dict[str, set[str]]:
     """For each vehicle, itself and everybody it waits for, directly or through others."""
     result: dict[str, set[str]] = {}

@@ -75,55 +75,90 @@ class Mutex:
         return GRANTED
 
 
+@dataclass(frozen=True)
+class _Known:
+    """A state's waits-for relation and whether it has a cycle (the state is Banker's-unsafe)."""
+
+    state: FleetState
+    relation: dict[str, set[str]]
+    acyclic: bool
+
+
 class _AvoidsDeadlock:
     """A move is admitted when it is physically possible and leads to an admitted state.
 
-    The supervisor asks about several vehicles' moves from one state in a row, and each new
-    state it keeps is the last one with one vehicle moved or rerouted. So the waits-for relation
-    of the last state asked about is kept, and that of a state one change away is derived from
-    it (`bankers.waits_for_after_move`): the same relation, computed only where the change
-    touched it.
+    The supervisor (and the LoRR shell) asks about several vehicles' moves from one state in a
+    row, and each new state it keeps is made from the last by moving or rerouting one vehicle.
+    So the relations of the last few states asked about are kept, and that of a state a few
+    changes away from one of them is derived (`bankers.waits_for_after_move`): the same
+    relation, computed only where each change touched it. A change alters only edges at the
+    vehicle that changed, so when the kept relation had no cycle, the derived one has one only
+    through that vehicle (`bankers.on_a_cycle`): the common "safe, granted" answer costs no
+    pass over the whole relation.
     """
 
+    KEPT = 4  # states whose relation is kept (the current one and route candidates)
+    CHAIN = 4  # changes a state may be away from a kept one to be derived from it
+
     def __init__(self) -> None:
-        self._known: tuple[FleetState, dict[str, set[str]]] | None = None
+        self._kept: list[_Known] = []
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
         verdict = physical_verdict(state, vehicle)
         if not verdict.allowed:
             return verdict
+        known = self._known(state)
         after = state.advanced(vehicle)
-        relation = bankers.waits_for_after_move(state, self._relation(state), after, vehicle)
-        return self._admits(after, vehicle, relation)
+        return self._admits(after, vehicle, _derive(known, after, vehicle))
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        return self._admits(state, vehicle, self._relation(state, keep=False))
+        return self._admits(state, vehicle, self._known(state))
 
-    def _relation(self, state: FleetState, keep: bool = True) -> dict[str, set[str]]:
-        """The waits-for relation of `state`; `keep` it as the one to derive the next from (a
-        route candidate that may be dropped is not kept)."""
-        known = self._known
-        if known is not None and known[0] is state:
-            return known[1]
-        origin = state.origin()
-        if known is not None and origin is not None and origin[0] is known[0]:
-            relation = bankers.waits_for_after_move(known[0], known[1], state, origin[1])
-        else:
+    def _known(self, state: FleetState) -> _Known:
+        """The relation of `state`: kept, derived from a kept state's, or computed anew."""
+        changes: list[tuple[FleetState, str]] = []
+        current, found = state, self._find(state)
+        while found is None and len(changes) < self.CHAIN:
+            origin = current.origin()
+            if origin is None:
+                break
+            changes.append((current, origin[1]))
+            current = origin[0]
+            found = self._find(current)
+        if found is None:
             relation = bankers.waits_for(state)
-        if keep:
-            self._known = (state, relation)
-        return relation
+            known = _Known(state, relation, not bankers.order_of(relation)[1])
+        else:
+            known = found
+            for child, vehicle in reversed(changes):
+                known = _derive(known, child, vehicle)
+        self._kept = [known, *(k for k in self._kept if k.state is not state)][: self.KEPT]
+        return known
 
-    def _admits(self, state: FleetState, vehicle: str, relation: dict[str, set[str]]) -> Verdict:
+    def _find(self, state: FleetState) -> _Known | None:
+        return next((k for k in self._kept if k.state is state), None)
+
+    def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
         raise NotImplementedError
+
+
+def _derive(known: _Known, after: FleetState, vehicle: str) -> _Known:
+    """The relation of `after`, made from `known.state` by changing only `vehicle`."""
+    relation = bankers.waits_for_after_move(known.state, known.relation, after, vehicle)
+    if known.acyclic:
+        acyclic = vehicle not in relation or not bankers.on_a_cycle(relation, vehicle)
+    else:
+        acyclic = not bankers.order_of(relation)[1]
+    return _Known(after, relation, acyclic)
 
 
 class Bankers(_AvoidsDeadlock):
     name = "bankers"
 
-    def _admits(self, state: FleetState, vehicle: str, relation: dict[str, set[str]]) -> Verdict:
-        stuck = bankers.order_of(relation)[1]
-        return _unsafe(stuck) if stuck else GRANTED
+    def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
+        if known.acyclic:
+            return GRANTED
+        return _unsafe(bankers.order_of(known.relation)[1])
 
 
 def reaches_safe_state_alone(
@@ -159,10 +194,11 @@ def reaches_safe_state_alone(
 class ModifiedBankers(_AvoidsDeadlock):
     name = "modified_bankers"
 
-    def _admits(self, state: FleetState, vehicle: str, relation: dict[str, set[str]]) -> Verdict:
-        groups = bankers.cycles(relation)
-        if not groups:
+    def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
+        if known.acyclic:
             return GRANTED
+        relation = known.relation
+        groups = bankers.cycles(relation)
         # Only a vehicle on every cycle can break them all by moving (the others' edges stay),
         # so with two separate groups of cycles nobody can, and otherwise only their members.
         if len(groups) == 1:
