@@ -24,9 +24,10 @@ __all__ = ["one_way_moves"]
 
 
 def _directions(
-    grid: Grid, lines: int, across: int, cell_at: Callable[[int, int], int]
+    grid: Grid, lines: int, across: int, cell_at: Callable[[int, int], int], first: int
 ) -> list[bool]:
-    """For each line, True if it is driven towards higher indices."""
+    """For each line, True if it is driven towards higher indices (lines `first`, 2 + `first`,
+    ... among each kind)."""
     narrow: list[int] = []
     for line in range(lines):
         for k in range(across):
@@ -38,7 +39,7 @@ def _directions(
                 narrow.append(line)
                 break
     rank = {line: i for i, line in enumerate(narrow)}
-    return [rank.get(line, line) % 2 == 0 for line in range(lines)]
+    return [rank.get(line, line) % 2 == first for line in range(lines)]
 
 
 def one_way_moves(grid: Grid, docks: Collection[int] = ()) -> dict[int, tuple[int, ...]]:
@@ -57,8 +58,10 @@ def one_way_moves(grid: Grid, docks: Collection[int] = ()) -> dict[int, tuple[in
 def _streets(grid: Grid) -> dict[int, tuple[int, ...]]:
     cols = grid.cols
     # a row is a horizontal line: walled in means the cells above and below are not free
-    east = _directions(grid, grid.rows, cols, lambda r, c: r * cols + c)
-    south = _directions(grid, cols, grid.rows, lambda c, r: r * cols + c)
+    # the top row westward, the left column southward: on a rectangle with an even number of
+    # rows and of columns the outer ring is then one loop and every street is on one
+    east = _directions(grid, grid.rows, cols, lambda r, c: r * cols + c, 1)
+    south = _directions(grid, cols, grid.rows, lambda c, r: r * cols + c, 0)
     graph = nx.DiGraph()
     graph.add_nodes_from(grid.free)
     for cell in grid.free:

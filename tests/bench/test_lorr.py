@@ -3,13 +3,16 @@
 import json
 from pathlib import Path
 
+import networkx as nx
 import pytest
 
 from bench.lorr.__main__ import run
-from bench.lorr.lanes import Routes, choose_docks, grid_warehouse
+from bench.lorr.claims import ClaimBook
+from bench.lorr.lanes import Routes, cell_id, choose_docks, choose_parking, grid_warehouse
 from bench.lorr.problem import read_problem
 from bench.lorr.rules import Action, Pose, Referee, joint_action_errors, step
 from bench.lorr.shell import LorrShell
+from bench.lorr.traffic import one_way_moves
 from server.core.scheduling.bankers import is_safe
 
 MAP = """type octile
@@ -183,3 +186,131 @@ def test_a_cap_keeps_the_other_agents_waiting_in_their_docks(tiny):
         active = [a for a in shell.agents if a.task is not None or a.id in shell.state.positions]
         assert len(active) <= 2  # here every agent starts in its dock
     assert shell.referee.valid and shell.finished > 0
+
+
+OPEN_MAP = """type octile
+height 6
+width 8
+map
+E......E
+........
+........
+........
+........
+S......S
+"""
+
+
+def write_open_problem(folder: Path) -> Path:
+    (folder / "maps").mkdir()
+    (folder / "maps" / "open.map").write_text(OPEN_MAP)
+    (folder / "open.agents").write_text("3\n1\n6\n41\n")
+    (folder / "open.tasks").write_text("6\n0\n47\n40\n7\n47\n0\n")
+    problem = {
+        "mapFile": "maps/open.map",
+        "agentFile": "open.agents",
+        "taskFile": "open.tasks",
+        "teamSize": 3,
+        "numTasksReveal": 1,
+    }
+    path = folder / "open.json"
+    path.write_text(json.dumps(problem))
+    return path
+
+
+@pytest.fixture
+def open_floor(tmp_path):
+    return read_problem(write_open_problem(tmp_path))
+
+
+def _reaches_everything(moves) -> bool:
+    graph = nx.DiGraph([(c, n) for c, targets in moves.items() for n in targets])
+    graph.add_nodes_from(moves)
+    return nx.is_strongly_connected(graph)
+
+
+def test_one_way_streets_on_open_floor_never_meet_head_on(open_floor):
+    moves = one_way_moves(open_floor.grid)
+    assert set(moves) == set(open_floor.grid.free)
+    assert _reaches_everything(moves)
+    assert not [(c, n) for c, targets in moves.items() for n in targets if c in moves[n]]
+
+
+def test_one_way_streets_open_up_where_cells_would_be_cut_off(tiny):
+    moves = one_way_moves(tiny.grid)
+    assert _reaches_everything(moves)
+    for cell, targets in moves.items():
+        assert set(targets) <= set(tiny.grid.neighbours(cell))
+
+
+def test_docks_are_doors_off_the_one_way_streets(open_floor):
+    spots = choose_parking(open_floor)
+    moves = one_way_moves(open_floor.grid, spots)
+    assert _reaches_everything(moves)
+    for spot in spots:
+        assert set(moves[spot]) == set(open_floor.grid.neighbours(spot))
+        assert all(spot in moves[n] for n in moves[spot])
+
+
+def test_parking_spots_are_on_open_floor_apart_and_off_errands(open_floor):
+    spots = choose_parking(open_floor)
+    assert spots
+    errands = {c for task in open_floor.tasks for c in task}
+    grid = open_floor.grid
+    for spot in spots:
+        assert spot not in errands and spot not in open_floor.starts
+        assert not set(grid.neighbours(spot)) & set(spots)
+        row, col = divmod(spot, grid.cols)
+        assert 0 < row < grid.rows - 1 and 0 < col < grid.cols - 1
+    routes = Routes(grid, spots)
+    for start in open_floor.starts:
+        for errand in errands:
+            path = routes.path(start, errand)
+            assert path is not None and not set(path) & set(spots)
+
+
+def test_nearest_finds_the_closest_wanted_cell_and_may_end_in_a_dock(open_floor):
+    grid = open_floor.grid
+    routes = Routes(grid, (10,))
+    assert routes.nearest(8, lambda c: c == 10, frozenset()) == (8, 9, 10)
+    assert routes.nearest(8, lambda c: c == 11, frozenset()) == (8, 9, 17, 18, 19, 11)  # no dock
+    around = routes.nearest(8, lambda c: c == 10, frozenset({9, 2, 18}))
+    assert around is not None and around[-2:] == (11, 10) and len(around) == 9
+    assert not set(around) & {9, 2, 18}
+    assert routes.nearest(0, lambda c: c == 47, frozenset({1, 8})) is None
+
+
+def test_a_claim_book_keeps_route_ends_and_parked_cells_to_their_owners():
+    book = ClaimBook({"a": (1, 2, 3)}, {"b": 7})
+    assert book.reserved("c") == {3, 7}
+    assert book.reserved("a") == {7} and book.reserved("b") == {3}
+    assert not book.may_end_at("c", 2)  # a's route passes it
+    assert book.may_end_at("a", 2) and book.may_end_at("b", 7)
+    assert not book.may_end_at("a", 7) and book.may_end_at("c", 9)
+    book.claim("b", (7, 8, 9))  # b leaves its parking spot
+    assert book.reserved("c") == {3, 9}
+    assert not book.may_end_at("a", 8)
+    book.claim("a", (3, 4))
+    assert book.may_end_at("c", 2) and book.reserved("c") == {4, 9}
+
+
+@pytest.mark.parametrize(
+    ("claims", "one_way", "hop"),
+    [("errand", False, 0), ("errand", True, 0), ("errand", True, 2), ("parking", True, 0)],
+)
+def test_claims_that_end_at_the_errand_finish_tasks_validly(open_floor, claims, one_way, hop):
+    options = {"claims": claims, "one_way": one_way, "hop": hop, "busy_take_part": False}
+    shell = LorrShell(open_floor, "munkres", "bankers", **options)
+    assert not shell.state.positions  # every agent starts parked where it stands
+    for _ in range(60):
+        shell.step()
+        if hop == 0:  # whole claims to a parking spot: Banker's-safe throughout
+            assert is_safe(shell.state)
+        ends = [path[-1] for path in shell.state.paths.values()]
+        assert len(ends) == len(set(ends))
+        passed = {n for path in shell.state.paths.values() for n in path}
+        out = shell.state.positions
+        parked = {cell_id(a.pose.location) for a in shell.agents if a.id not in out}
+        assert not parked & passed  # nobody's route passes a parked agent
+    assert shell.referee.valid, shell.referee.errors[:3]
+    assert shell.referee.finished == shell.finished > 0
