@@ -246,13 +246,9 @@ class LorrShell:
         if reserved.intersection(agent.errands):
             return None
         avoid = avoid | reserved
-        stops = (agent.pose.location, *agent.errands)
-        cells: list[int] = [stops[0]]
-        for u, v in zip(stops, stops[1:], strict=False):
-            leg = self.routes.path(u, v, avoid)
-            if leg is None:
-                return None
-            cells.extend(leg[1:])
+        cells = self._through((agent.pose.location, *agent.errands), avoid)
+        if cells is None:
+            return None
 
         def parks(cell: int) -> bool:
             if self.parking:

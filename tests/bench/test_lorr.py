@@ -28,18 +28,25 @@ S.....E
 KIT_PROBLEM = Path("/work/shared/data/lorr-start-kit/warehouse_small_200.json")
 
 
-def write_problem(folder: Path, tasks: list[str], version: str = "") -> Path:
+def write_problem(
+    folder: Path,
+    tasks: list[str],
+    version: str = "",
+    map_text: str = MAP,
+    starts: tuple[int, ...] = (7, 10, 24, 27),
+    reveal: float = 1.5,
+) -> Path:
     (folder / "maps").mkdir()
-    (folder / "maps" / "tiny.map").write_text(MAP)
-    (folder / "tiny.agents").write_text("4\n7\n10\n24\n27\n")
+    (folder / "maps" / "tiny.map").write_text(map_text)
+    (folder / "tiny.agents").write_text(f"{len(starts)}\n" + "".join(f"{s}\n" for s in starts))
     header = f"{version}\n" if version else ""
     (folder / "tiny.tasks").write_text(header + f"{len(tasks)}\n" + "\n".join(tasks) + "\n")
     problem = {
         "mapFile": "maps/tiny.map",
         "agentFile": "tiny.agents",
         "taskFile": "tiny.tasks",
-        "teamSize": 4,
-        "numTasksReveal": 1.5,
+        "teamSize": len(starts),
+        "numTasksReveal": reveal,
     }
     path = folder / "tiny.json"
     path.write_text(json.dumps(problem))
@@ -201,26 +208,10 @@ S......S
 """
 
 
-def write_open_problem(folder: Path) -> Path:
-    (folder / "maps").mkdir()
-    (folder / "maps" / "open.map").write_text(OPEN_MAP)
-    (folder / "open.agents").write_text("3\n1\n6\n41\n")
-    (folder / "open.tasks").write_text("6\n0\n47\n40\n7\n47\n0\n")
-    problem = {
-        "mapFile": "maps/open.map",
-        "agentFile": "open.agents",
-        "taskFile": "open.tasks",
-        "teamSize": 3,
-        "numTasksReveal": 1,
-    }
-    path = folder / "open.json"
-    path.write_text(json.dumps(problem))
-    return path
-
-
 @pytest.fixture
 def open_floor(tmp_path):
-    return read_problem(write_open_problem(tmp_path))
+    tasks = ["0", "47", "40", "7", "47", "0"]
+    return read_problem(write_problem(tmp_path, tasks, "", OPEN_MAP, (1, 6, 41), 1))
 
 
 def _reaches_everything(moves) -> bool:
