@@ -227,14 +227,8 @@ class LorrShell:
         return tuple(cell_id(c) for c in path)
 
     def _claim(self, agent: _Agent, avoid: frozenset[int]) -> tuple[str, ...] | None:
-        stops = (agent.pose.location, *agent.errands, agent.dock)
-        cells: list[int] = [stops[0]]
-        for u, v in zip(stops, stops[1:], strict=False):
-            leg = self.routes.path(u, v, avoid)
-            if leg is None:
-                return None
-            cells.extend(leg[1:])
-        return tuple(cell_id(c) for c in cells)
+        cells = self._through((agent.pose.location, *agent.errands, agent.dock), avoid)
+        return None if cells is None else tuple(cell_id(c) for c in cells)
 
     def _errand_claim(
         self, agent: _Agent, avoid: frozenset[int], book: ClaimBook
