@@ -75,13 +75,14 @@ class Mutex:
         return GRANTED
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Known:
-    """A state's waits-for relation and whether it has a cycle (the state is Banker's-unsafe)."""
+    """A state's waits-for relation and whether it has no cycle (None: not known yet; a policy
+    that finds out records it)."""
 
     state: FleetState
     relation: dict[str, set[str]]
-    acyclic: bool
+    acyclic: bool | None
 
 
 class _AvoidsDeadlock:
@@ -126,8 +127,7 @@ class _AvoidsDeadlock:
             current = origin[0]
             found = self._find(current)
         if found is None:
-            relation = bankers.waits_for(state)
-            known = _Known(state, relation, not bankers.order_of(relation)[1])
+            known = _Known(state, bankers.waits_for(state), None)
         else:
             known = found
             for child, vehicle in reversed(changes):
@@ -145,10 +145,9 @@ class _AvoidsDeadlock:
 def _derive(known: _Known, after: FleetState, vehicle: str) -> _Known:
     """The relation of `after`, made from `known.state` by changing only `vehicle`."""
     relation = bankers.waits_for_after_move(known.state, known.relation, after, vehicle)
+    acyclic = None
     if known.acyclic:
         acyclic = vehicle not in relation or not bankers.on_a_cycle(relation, vehicle)
-    else:
-        acyclic = not bankers.order_of(relation)[1]
     return _Known(after, relation, acyclic)
 
 
@@ -158,7 +157,9 @@ class Bankers(_AvoidsDeadlock):
     def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
         if known.acyclic:
             return GRANTED
-        return _unsafe(bankers.order_of(known.relation)[1])
+        stuck = bankers.order_of(known.relation)[1]
+        known.acyclic = not stuck
+        return _unsafe(stuck) if stuck else GRANTED
 
 
 def reaches_safe_state_alone(
@@ -199,6 +200,9 @@ class ModifiedBankers(_AvoidsDeadlock):
             return GRANTED
         relation = known.relation
         groups = bankers.cycles(relation)
+        known.acyclic = not groups
+        if not groups:
+            return GRANTED
         # Only a vehicle on every cycle can break them all by moving (the others' edges stay),
         # so with two separate groups of cycles nobody can, and otherwise only their members.
         if len(groups) == 1:
