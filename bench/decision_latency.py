@@ -1,8 +1,9 @@
 """Decision latency of the modified Banker's test over whole WAREHOUSim runs, 4 to 500 vehicles.
 
-Run `python -m bench.decision_latency [--fleets 4,16,64,100,500]`; prints JSON. For each fleet
-size a WAREHOUSim run on a large map goes to the end (every pallet delivered, or the engine's
-deadlock or time limit), and every `admits_move(state, vehicle)` question the supervisor asks is
+Run `python -m bench.decision_latency [--fleets 4,16,64,100,500] [--max-calls N]`; prints JSON.
+For each fleet size a WAREHOUSim run on a large map goes to the end (every pallet delivered,
+or the engine's deadlock or time limit; with `--max-calls N`, to its N-th move question), and
+every `admits_move(state, vehicle)` question the supervisor asks is
 timed as it is asked, in CPU time of the thread (`time.thread_time_ns`: on a machine shared
 with other work, wall-clock timing would mostly measure preemption), on the policy the
 supervisor uses: its kept waits-for relations are as warm as in service (a state one or a
@@ -44,6 +45,10 @@ SYNTHETIC = GridSpec(
 PALLETS_PER_VEHICLE = 2
 
 
+class _Enough(Exception):
+    """Raised by the recorder to end a run once it has timed `--max-calls` questions."""
+
+
 @dataclass
 class Recorder:
     """Stands in for the supervisor's policy and times every question it passes on."""
@@ -53,8 +58,11 @@ class Recorder:
     move_ns: list[int] = field(default_factory=list)
     state_ns: list[int] = field(default_factory=list)
     fleet_sizes: list[int] = field(default_factory=list)
+    max_calls: int = 0  # 0: the whole run
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
+        if self.max_calls and len(self.move_ns) >= self.max_calls:
+            raise _Enough
         started = time.thread_time_ns()
         verdict = self.policy.admits_move(state, vehicle)
         self.move_ns.append(time.thread_time_ns() - started)
@@ -98,16 +106,20 @@ def orders_for(warehouse: Warehouse, pallets: int, rng: random.Random) -> list[S
     return orders
 
 
-def record(vehicles: int) -> tuple[Recorder, str, dict[str, Any]]:
-    """One whole run with `vehicles` vehicles, every policy question timed."""
+def record(vehicles: int, max_calls: int = 0) -> tuple[Recorder, str, dict[str, Any]]:
+    """One whole run with `vehicles` vehicles (or its first `max_calls` move questions), every
+    policy question timed."""
     warehouse, source = pick_map(vehicles)
     orders = orders_for(warehouse, PALLETS_PER_VEHICLE * vehicles, random.Random(vehicles))
     config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers"))
     docks = [d.id for d in warehouse.docks[:vehicles]]
     engine = Engine(warehouse, orders, docks, config)
-    recorder = Recorder()
+    recorder = Recorder(max_calls=max_calls)
     engine.supervisor.policy = recorder
-    outcome = engine.run()
+    try:
+        outcome = engine.run()
+    except _Enough:
+        return recorder, source, {"stopped_at_s": round(engine.now, 1)}
     run = {
         "finished": outcome.finished,
         "deadlock": outcome.deadlock,
@@ -131,8 +143,8 @@ def spread(times_ns: list[int]) -> dict[str, Any]:
     }
 
 
-def case(vehicles: int) -> dict[str, Any]:
-    recorder, source, run = record(vehicles)
+def case(vehicles: int, max_calls: int = 0) -> dict[str, Any]:
+    recorder, source, run = record(vehicles, max_calls)
     moves = spread(recorder.move_ns)
     return {
         "vehicles": vehicles,
@@ -148,6 +160,9 @@ def case(vehicles: int) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m bench.decision_latency", description=__doc__)
     parser.add_argument("--fleets", default=",".join(map(str, FLEETS)))
+    parser.add_argument(
+        "--max-calls", type=int, default=0, help="stop each run after N move questions (0: never)"
+    )
     args = parser.parse_args(argv)
     fleets = [int(n) for n in args.fleets.split(",")]
     print(
@@ -156,7 +171,8 @@ def main(argv: list[str] | None = None) -> None:
                 "benchmark": "decision_latency",
                 "policy": "modified_bankers",
                 "timing": "every admits_move of a whole run, as asked; thread CPU time",
-                "cases": [case(n) for n in fleets],
+                "max_calls": args.max_calls,
+                "cases": [case(n, args.max_calls) for n in fleets],
             },
             indent=2,
         )
