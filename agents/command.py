@@ -7,6 +7,11 @@ file says, not at its dock); `--pose-log FILE` appends every physics POSE as a J
 `--verbose` logs every command received and every DONE or FAIL. Exit 2 for a bad map,
 address or state file and for a supervisor that refuses the vehicle for good (wrong token or
 protocol version).
+
+`--protocol vda5050` speaks VDA 5050 over the MQTT broker `--mqtt` instead (`agents.
+vda_client`): the vehicle is `<--manufacturer>/<--id>` under `--vda-interface`, stands at its
+dock facing out along the access lane (so the agent reads the lane graph too), and runs at
+`--speed`, which must be the supervisor's. `--state` and `--pose-log` are GoTo-only.
 """
 
 from __future__ import annotations
@@ -16,9 +21,13 @@ import asyncio
 import logging
 import signal
 import sys
+from pathlib import Path
 
 from agents.client import Agent, AgentConfig, AgentRefused, parse_address
+from agents.vda_client import VdaAgent, VdaAgentConfig
+from protocol.vda5050 import AgvId
 from warehouse.errors import InputError
+from warehouse.mapfile import load_map
 from warehouse.mif import read_floorplan
 
 
@@ -28,6 +37,9 @@ def run(args: argparse.Namespace) -> int:
         format=f"loadmaster agent {args.id}: %(message)s",
         stream=sys.stderr,
     )
+    if args.protocol == "vda5050":
+        asyncio.run(_serve(_vda_agent(args)))
+        return 0
     try:
         host, port = parse_address(args.supervisor)
     except ValueError as error:
@@ -50,7 +62,33 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-async def _serve(agent: Agent) -> None:
+def _vda_agent(args: argparse.Namespace) -> VdaAgent:
+    if args.mqtt is None:
+        raise InputError("--mqtt", "--protocol vda5050 needs the broker's HOST:PORT")
+    try:
+        host, port = parse_address(args.mqtt)
+        agv = AgvId(args.manufacturer, args.id)
+    except ValueError as error:
+        raise InputError("--mqtt", str(error)) from None
+    if not args.speed > 0:
+        raise InputError("--speed", f"must be positive, not {args.speed}")
+    bundle = load_map(args.map)
+    if args.dock not in bundle.warehouse.nodes:
+        raise InputError("--dock", f"{args.dock!r} is not a station of {args.map}")
+    config = VdaAgentConfig(
+        agv,
+        host,
+        port,
+        args.dock,
+        bundle.warehouse.station_pose(args.dock),
+        args.map_id or Path(args.map).stem,
+        interface=args.vda_interface,
+        scale=args.speed,
+    )
+    return VdaAgent(config, bundle.floorplan)
+
+
+async def _serve(agent: Agent | VdaAgent) -> None:
     """Run the agent; the first SIGINT or SIGTERM ends it cleanly."""
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -25,7 +25,7 @@ from typing import Any
 import aiomqtt
 
 from bench.supervisor_load import _histogram_quantile, _proc, docked_grid
-from bench.vda_stack import mosquitto
+from loadmaster.broker import mosquitto
 
 WARM_UP_S = 3.0
 """Seconds of states before the measured ones: every vehicle joins the fleet meanwhile."""
@@ -136,7 +136,8 @@ async def _publish(broker: int, vehicles: int, seconds: float) -> int:
 async def _drive(vehicles: int, seconds: float) -> dict[str, Any]:
     import httpx
 
-    with tempfile.TemporaryDirectory() as tmp, mosquitto(Path(tmp)) as broker:
+    with tempfile.TemporaryDirectory() as tmp, mosquitto(Path(tmp)) as running:
+        broker = running.port
         child = subprocess.Popen(
             [
                 sys.executable,

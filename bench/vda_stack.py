@@ -10,15 +10,14 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
-import shutil
-import socket
 import subprocess
 import tempfile
 import time
-from collections.abc import AsyncIterator, Iterator
+from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Any
 
+from loadmaster.broker import mosquitto
 from protocol.vda5050 import AgvId
 from server.runtime import Service, ServiceSettings
 from server.status import status
@@ -26,33 +25,6 @@ from server.store import Store
 from warehouse.mapfile import load_map
 
 AGV_DIR = Path(__file__).resolve().parents[1] / "tests" / "protocol" / "vda5050" / "virtual_agv"
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-@contextlib.contextmanager
-def mosquitto(folder: Path) -> Iterator[int]:
-    """A broker on 127.0.0.1 only; yields its port."""
-    program = shutil.which("mosquitto") or "/usr/sbin/mosquitto"
-    port = _free_port()
-    config = folder / "mosquitto.conf"
-    config.write_text(f"listener {port} 127.0.0.1\nallow_anonymous true\npersistence false\n")
-    with (folder / "mosquitto.log").open("ab") as log:
-        process = subprocess.Popen([program, "-c", str(config)], stdout=log, stderr=log)
-    try:
-        deadline = time.monotonic() + 10.0
-        while socket.socket().connect_ex(("127.0.0.1", port)) != 0:
-            if time.monotonic() > deadline or process.poll() is not None:
-                raise RuntimeError(f"mosquitto did not listen on {port}")
-            time.sleep(0.05)
-        yield port
-    finally:
-        process.terminate()
-        process.wait(10)
 
 
 def install_virtual_agv() -> None:
@@ -95,9 +67,9 @@ async def vda_fleet(map_path: Path, vehicles: int, speed: float) -> AsyncIterato
     """The service with `vehicles` virtual AGVs registered at Dock-1.. of the map."""
     install_virtual_agv()
     warehouse = load_map(map_path).warehouse
-    with tempfile.TemporaryDirectory() as tmp, mosquitto(Path(tmp)) as port:
+    with tempfile.TemporaryDirectory() as tmp, mosquitto(Path(tmp)) as broker:
         settings = ServiceSettings(
-            speed=speed, adapters=("vda5050",), mqtt=("127.0.0.1", port), lost_after_s=30.0
+            speed=speed, adapters=("vda5050",), mqtt=("127.0.0.1", broker.port), lost_after_s=30.0
         )
         store = Store(Path(tmp) / "s.db")
         service = Service(warehouse, None, store, settings, map_name=map_path.stem)
@@ -107,7 +79,9 @@ async def vda_fleet(map_path: Path, vehicles: int, speed: float) -> AsyncIterato
             for index, dock in enumerate(warehouse.docks[:vehicles], start=1):
                 agv = AgvId("loadmaster", f"vda-{index}")
                 pose = warehouse.station_pose(dock.id)
-                processes.append(virtual_agv(port, agv, pose, dock.id, service.map_name, speed))
+                processes.append(
+                    virtual_agv(broker.port, agv, pose, dock.id, service.map_name, speed)
+                )
             async with asyncio.timeout(60):
                 while len(service.core.vehicles) < vehicles:
                     await asyncio.sleep(0.1)

@@ -114,6 +114,19 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--state", type=Path, help="keep pose and load here across restarts")
     p.add_argument("--pose-log", type=Path, help="append every physics POSE (JSON lines)")
     p.add_argument("--verbose", action="store_true", help="log every command and report")
+    p.add_argument(
+        "--protocol",
+        choices=("goto", "vda5050"),
+        default="goto",
+        help="goto: our line protocol over TCP (--supervisor); vda5050: MQTT (--mqtt)",
+    )
+    p.add_argument("--mqtt", metavar="HOST:PORT", help="vda5050: the MQTT broker")
+    p.add_argument(
+        "--speed", type=float, default=1.0, help="vda5050: simulated seconds per wall second"
+    )
+    p.add_argument("--manufacturer", default="loadmaster", help="vda5050: topic level")
+    p.add_argument("--vda-interface", default="uagv", help="vda5050: topic prefix")
+    p.add_argument("--map-id", help="vda5050: the mapId in messages (default: the map's stem)")
 
     p = sub.add_parser("demo", help="supervisor + four agents + the S1 orders, on loopback")
     p.add_argument("--scenario", choices=SCENARIOS, default="s1")
@@ -122,6 +135,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--tcp-port", type=int, default=7000)
     p.add_argument("--no-browser", action="store_true")
     p.add_argument("--exit-when-done", action="store_true")
+    p.add_argument(
+        "--vehicles",
+        choices=("goto", "vda5050"),
+        default="goto",
+        help="goto: agents over TCP; vda5050: agents over MQTT through a mosquitto of its own",
+    )
 
     p = sub.add_parser("replay", help="serve the web view replaying a run log")
     p.add_argument("log", type=Path)

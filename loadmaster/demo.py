@@ -6,6 +6,10 @@ order; on Linux each child also gets SIGTERM from the kernel if the demo itself 
 child outlives it. The children's output goes to log files in a temporary folder, shown when
 one of them fails. At the end the live run's Table III row is printed beside WAREHOUSim's row
 for the same scenario, with the ratio of their makespans.
+
+With `--vehicles vda5050` the agents speak VDA 5050 over MQTT instead of GoTo over TCP: the
+demo starts a mosquitto of its own on a free loopback port (`loadmaster.broker`), the
+supervisor with `--mqtt` and the agents with `--protocol vda5050`.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ from typing import Any, TextIO
 
 import httpx
 
+from loadmaster.broker import Broker, free_port
 from warehouse.errors import InputError
 from warehouse.mif import read_floorplan
 from warehouse.model import NodeKind
@@ -61,7 +66,9 @@ def run(args: argparse.Namespace) -> int:
         _check_port_free(option, port)
     finished = False
     try:
-        with live_stack(args.scenario, args.speed, args.http_port, args.tcp_port) as stack:
+        with live_stack(
+            args.scenario, args.speed, args.http_port, args.tcp_port, args.vehicles
+        ) as stack:
             posted_at = post_orders(stack.service, stack.order_paths)
             print(f"loadmaster demo: posted {len(stack.order_paths)} orders", flush=True)
             url = f"{stack.service.url}/"
@@ -92,11 +99,16 @@ class LiveStack:
     order_paths: list[Path]
 
 
+VDA_MANUFACTURER = "loadmaster"
+"""The demo's VDA 5050 agents are `<this>/agv-<n>`: vehicle `loadmaster-agv-<n>`."""
+
+
 @contextmanager
 def live_stack(
-    scenario: str, speed: float, http_port: int = 0, tcp_port: int = 0
+    scenario: str, speed: float, http_port: int = 0, tcp_port: int = 0, vehicles: str = "goto"
 ) -> Iterator[LiveStack]:
-    """Start `loadmaster serve` and the agents; stop them all however the block ends.
+    """Start `loadmaster serve` and the agents (`vehicles`: "goto" over TCP or "vda5050"
+    over a mosquitto of the stack's own); stop them all however the block ends.
 
     SIGTERM to this process behaves as Ctrl-C (KeyboardInterrupt) while the stack runs.
     """
@@ -106,12 +118,38 @@ def live_stack(
         tempfile.TemporaryDirectory(prefix="loadmaster-demo-") as tmp,
         _children(Path(tmp)) as children,
     ):
-        service = _start_service(children, map_path, speed, http_port, tcp_port, Path(tmp))
-        vehicles = [f"agv-{number}" for number in range(1, len(docks) + 1)]
-        for vehicle, dock in zip(vehicles, docks, strict=True):
-            children.start(vehicle, _agent_argv(vehicle, dock, service, map_path))
-        _wait_for_vehicles(service, children, vehicles)
+        broker = _start_broker(children, Path(tmp)) if vehicles == "vda5050" else None
+        service = _start_service(children, map_path, speed, http_port, tcp_port, Path(tmp), broker)
+        names = [f"agv-{number}" for number in range(1, len(docks) + 1)]
+        for name, dock in zip(names, docks, strict=True):
+            argv = _agent_argv(name, dock, service, map_path)
+            if broker is not None:
+                argv += _vda_options(broker, speed)
+            children.start(name, argv)
+        if broker is not None:
+            names = [f"{VDA_MANUFACTURER}-{name}" for name in names]
+        _wait_for_vehicles(service, children, names)
         yield LiveStack(service, children, order_paths)
+
+
+def _start_broker(children: _Children, tmp: Path) -> Broker:
+    """mosquitto as the first child: stopped last, after the supervisor."""
+    broker = Broker(tmp, free_port())
+    children.adopt("mosquitto", broker.start(preexec=_child_setup()))
+    return broker
+
+
+def _vda_options(broker: Broker, speed: float) -> list[str]:
+    return [
+        "--protocol",
+        "vda5050",
+        "--mqtt",
+        broker.address,
+        "--speed",
+        str(speed),
+        "--manufacturer",
+        VDA_MANUFACTURER,
+    ]
 
 
 def _wait_for_vehicles(service: Service, children: _Children, vehicles: list[str]) -> None:
@@ -176,6 +214,10 @@ class _Children:
                 preexec_fn=_child_setup(),
             )
 
+    def adopt(self, name: str, process: subprocess.Popen[bytes]) -> None:
+        """A child started elsewhere (its own log), stopped in turn with the others."""
+        self._processes[name] = process
+
     def check(self) -> None:
         """Raise ChildFailed if any child has exited."""
         for name, process in self._processes.items():
@@ -231,7 +273,13 @@ def _loadmaster(*arguments: str) -> list[str]:
 
 
 def _start_service(
-    children: _Children, map_path: Path, speed: float, http_port: int, tcp_port: int, tmp: Path
+    children: _Children,
+    map_path: Path,
+    speed: float,
+    http_port: int,
+    tcp_port: int,
+    tmp: Path,
+    broker: Broker | None = None,
 ) -> Service:
     argv = _loadmaster(
         "serve",
@@ -248,6 +296,8 @@ def _start_service(
         "--tcp-port",
         str(tcp_port),
     )
+    if broker is not None:
+        argv += ["--mqtt", broker.address]
     children.start("serve", argv)
     deadline = time.monotonic() + READY_TIMEOUT_S
     while time.monotonic() < deadline:

@@ -12,6 +12,7 @@ from protocol.vda5050.messages import (
     ActionParameter,
     ActionState,
     Connection,
+    ControlPoint,
     Edge,
     Factsheet,
     Incoming,
@@ -22,6 +23,7 @@ from protocol.vda5050.messages import (
     Order,
     Outgoing,
     State,
+    Trajectory,
     Visualization,
 )
 from protocol.vda5050.topics import (
@@ -47,6 +49,7 @@ __all__ = [
     "ActionState",
     "AgvId",
     "Connection",
+    "ControlPoint",
     "DecodeError",
     "Edge",
     "Factsheet",
@@ -59,6 +62,7 @@ __all__ = [
     "Outgoing",
     "State",
     "Topic",
+    "Trajectory",
     "Visualization",
     "decode",
     "encode",

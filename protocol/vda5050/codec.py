@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 from datetime import UTC, datetime
-from typing import cast
+from typing import TypeVar, cast
 
 from pydantic import BaseModel, ValidationError
 
@@ -16,7 +16,6 @@ from protocol.vda5050.messages import (
     InstantActions,
     Message,
     Order,
-    Outgoing,
     State,
     Visualization,
 )
@@ -34,6 +33,8 @@ MODELS: dict[str, type[BaseModel]] = {
 }
 
 _SHOWN_ERRORS = 3
+
+_Stamped = TypeVar("_Stamped", bound=Message)
 
 
 def decode(subtopic: str, payload: bytes) -> Message:
@@ -64,10 +65,11 @@ def encode(message: Message, *, instant_actions_alias: bool = False) -> bytes:
     return json.dumps(data, separators=(",", ":"), ensure_ascii=False).encode()
 
 
-def stamped(message: Outgoing, header_id: int, when: datetime) -> Outgoing:
-    """The message with its header filled in, as it goes out."""
+def stamped(message: _Stamped, header_id: int, when: datetime) -> _Stamped:
+    """The message with its header filled in, as it goes out (a vehicle stamps its state)."""
     timestamp = when.astimezone(UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z")
-    return message.model_copy(update={"header_id": header_id, "timestamp": timestamp})
+    copy = message.model_copy(update={"header_id": header_id, "timestamp": timestamp})
+    return cast(_Stamped, copy)
 
 
 def _reason(error: ValidationError) -> str:

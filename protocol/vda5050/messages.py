@@ -83,6 +83,21 @@ class Node(_Model):
     actions: tuple[Action, ...] = ()
 
 
+class ControlPoint(_Model):
+    x: float
+    y: float
+    weight: float = Field(default=1.0, gt=0)
+
+
+class Trajectory(_Model):
+    """An edge's path as a NURBS curve (VDA 5050 6.7): `knot_vector` has one value in [0, 1]
+    per control point plus degree + 1; a polyline is the NURBS of degree 1."""
+
+    degree: int = Field(ge=1)
+    knot_vector: tuple[float, ...]
+    control_points: tuple[ControlPoint, ...]
+
+
 class Edge(_Model):
     edge_id: str
     sequence_id: int = Field(ge=0)
@@ -92,6 +107,7 @@ class Edge(_Model):
     end_node_id: str
     max_speed: float | None = None
     length: float | None = Field(default=None, ge=0)
+    trajectory: Trajectory | None = None
     actions: tuple[Action, ...] = ()
 
 

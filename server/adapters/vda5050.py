@@ -25,7 +25,7 @@ import aiomqtt
 
 from protocol import Pose
 from protocol.vda5050 import AgvId, DecodeError, Topic, decode
-from protocol.vda5050.messages import State
+from protocol.vda5050.messages import Connection, State
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.scheduling.fleet_state import AtStation, OnLane
@@ -59,6 +59,8 @@ class VdaVehicles:
         self.trackers: dict[AgvId, StateTracker] = {}
         self._ahead: dict[str, int] = {}  # vehicle -> vehicles ahead on the lane it was sent
         self._heard: dict[str, float] = {}
+        # the last `connection` of a vehicle not known yet: it comes before its first state
+        self._early: dict[AgvId, bytes] = {}
         self._outbox: asyncio.Queue[Outgoing] = asyncio.Queue()
         self._stack = contextlib.AsyncExitStack()
         self._link: MqttLink | None = None
@@ -201,6 +203,8 @@ class VdaVehicles:
     def _discover(self, topic: Topic, payload: bytes) -> None:
         """A vehicle not seen before: it joins at the dock it stands at (after a restart, the
         dock the store says it owns)."""
+        if topic.subtopic == "connection":
+            self._remember_online(topic.agv, payload)
         if topic.subtopic != "state":
             return
         try:
@@ -236,6 +240,18 @@ class VdaVehicles:
         self._heard[vehicle] = service.wall()
         self._show_pose(vehicle, state)
 
+    def _remember_online(self, agv: AgvId, payload: bytes) -> None:
+        """Keep an unknown vehicle's last ONLINE for when it joins (a retained OFFLINE or
+        last will from an earlier run is forgotten: the vehicle's states show it is back)."""
+        try:
+            message = decode("connection", payload)
+        except DecodeError:
+            message = None
+        if isinstance(message, Connection) and message.connection_state == "ONLINE":
+            self._early[agv] = payload
+        else:
+            self._early.pop(agv, None)
+
     def _resume(self, vehicle: str, agv: AgvId, state: State) -> None:
         """A vehicle the restored core knows: it can resume only at a station."""
         service = self._service
@@ -266,7 +282,10 @@ class VdaVehicles:
             order_prefix=f"{vehicle}-{self._run}",
         )
         self.books[vehicle] = book
-        self.trackers[agv] = StateTracker(book)
+        tracker = self.trackers[agv] = StateTracker(book)
+        early = self._early.pop(agv, None)
+        if early is not None:  # ONLINE: nothing for the core, but the link is known up
+            tracker.receive("connection", early, self._service.now())
 
     def _show_pose(self, vehicle: str, state: State | None) -> None:
         if state is None or state.agv_position is None:

@@ -19,6 +19,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from shapely.geometry import LineString, Point
+from shapely.ops import substring
+
 from server.grants import EPS, LaneGeometry, Mark
 from warehouse.agv import AGV, AgvSpec
 from warehouse.model import Warehouse
@@ -120,6 +123,18 @@ class Layout:
         for u, w in zip(path, path[1:], strict=False):
             points += self._leg(self.warehouse.lane_between(u, w).id, u)
         return points
+
+    def path_between(self, start: Waypoint, end: Waypoint) -> tuple[tuple[float, float], ...]:
+        """The lane's own path from `start` to `end` (on `end.lane`), bends included: a VDA
+        edge is a straight line unless it carries a trajectory, and lanes may curve."""
+        if end.lane is None:
+            return ((start.x, start.y), (end.x, end.y))
+        line = LineString(self.warehouse.lanes[end.lane].geometry)
+        part = substring(
+            line, line.project(Point(start.x, start.y)), line.project(Point(end.x, end.y))
+        )
+        coords = tuple((float(x), float(y)) for x, y in part.coords)
+        return coords if len(coords) >= 2 else ((start.x, start.y), (end.x, end.y))
 
     def _leg(self, lane: str, via: str) -> tuple[Waypoint, ...]:
         """A whole lane as the front vehicle drives it, up to and including its end node."""

@@ -24,6 +24,8 @@ which core event each action stands for (`actions`): `StateTracker` reads both.
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -31,12 +33,14 @@ from protocol.vda5050 import (
     Action,
     ActionParameter,
     AgvId,
+    ControlPoint,
     Edge,
     InstantActions,
     Node,
     NodePosition,
     Order,
     Outgoing,
+    Trajectory,
 )
 from server.core import commands as cmd
 from server.grants import LaneGeometry, Mark
@@ -285,4 +289,20 @@ class OrderBook:
             start_node_id=start.node_id,
             end_node_id=end.node_id,
             length=round(end.edge_length, 4),
+            trajectory=self._trajectory(start, end),
+        )
+
+    def _trajectory(self, start: Waypoint, end: Waypoint) -> Trajectory | None:
+        """A degree-1 NURBS (the polyline itself) where the lane bends between the two nodes;
+        None on a straight stretch, which the edge's straight line already describes."""
+        points = self.layout.path_between(start, end)
+        if len(points) <= 2:
+            return None
+        along = [0.0, *itertools.accumulate(math.dist(a, b) for a, b in itertools.pairwise(points))]
+        inner = [round(s / (along[-1] or 1.0), 6) for s in along[:-1]]
+        knots = [0.0, *inner, 1.0, 1.0]
+        return Trajectory(
+            degree=1,
+            knot_vector=tuple(knots),
+            control_points=tuple(ControlPoint(x=round(x, 4), y=round(y, 4)) for x, y in points),
         )

@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import json
 import shutil
-import socket
 import subprocess
 import threading
-import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +15,7 @@ from pathlib import Path
 import pytest
 from jsonschema import Draft202012Validator
 
+from loadmaster.broker import Broker, BrokerMissing, free_port, program
 from protocol.vda5050 import AgvId
 from server.vda5050 import Layout, OrderBook
 from warehouse.model import Lane, Node, NodeKind, Warehouse
@@ -75,64 +74,14 @@ def schema() -> Callable[[str, str], Draft202012Validator]:
     return load
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _wait_for_port(port: int, process: subprocess.Popen[bytes], timeout_s: float) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise RuntimeError(f"mosquitto exited with {process.returncode}")
-        with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                return
-        time.sleep(0.05)
-    raise RuntimeError(f"mosquitto did not listen on {port} within {timeout_s} s")
-
-
-@dataclass
-class Broker:
-    """A mosquitto process on 127.0.0.1:`port` that a test may stop and start again."""
-
-    program: str
-    config: Path
-    port: int
-    process: subprocess.Popen[bytes] | None = None
-
-    @property
-    def url(self) -> str:
-        return f"mqtt://127.0.0.1:{self.port}"
-
-    def start(self) -> None:
-        log = (self.config.parent / "mosquitto.log").open("ab")
-        self.process = subprocess.Popen(
-            [self.program, "-c", str(self.config)], stdout=log, stderr=log
-        )
-        log.close()
-        _wait_for_port(self.port, self.process, 10.0)
-
-    def stop(self) -> None:
-        if self.process is not None:
-            self.process.terminate()
-            self.process.wait(10)
-            self.process = None
-
-
 @pytest.fixture
 def broker(tmp_path: Path) -> Iterator[Broker]:
     """A real mosquitto listening on 127.0.0.1 only, for one test."""
-    program = shutil.which("mosquitto") or (
-        "/usr/sbin/mosquitto" if Path("/usr/sbin/mosquitto").exists() else None
-    )
-    if program is None:
-        pytest.skip("mosquitto is not installed (apt-get install -y mosquitto)")
-    port = _free_port()
-    config = tmp_path / "mosquitto.conf"
-    config.write_text(f"listener {port} 127.0.0.1\nallow_anonymous true\npersistence false\n")
-    broker = Broker(program, config, port)
+    try:
+        program()
+    except BrokerMissing as missing:
+        pytest.skip(str(missing))
+    broker = Broker(tmp_path, free_port())
     try:
         broker.start()
         yield broker

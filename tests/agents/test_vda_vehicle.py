@@ -1,0 +1,109 @@
+"""VdaVehicle: VDA 5050 orders in, a pymunk AGV driving them, states out; no MQTT, no clock.
+
+The orders come from the supervisor's own OrderBook over the small lane graph of the VDA
+tests (tests/protocol/vda5050/conftest.py), so the vehicle is checked against what master
+control really sends; every state is checked against the official 2.0.0 schema.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from jsonschema import Draft202012Validator
+from shapely.geometry import box
+
+from agents.driver import VehicleDriver
+from agents.vda_factsheet import factsheet
+from agents.vda_vehicle import VdaVehicle
+from agents.vehicle import SimulatedVehicle
+from protocol.vda5050 import AgvId, Order, encode
+from server.core import commands as cmd
+from server.vda5050 import Layout, OrderBook
+from tests.protocol.vda5050.conftest import load_lanes
+from warehouse.floorplan import Floorplan, StationMark
+from warehouse.model import NodeKind
+
+AGV = AgvId("acme", "001")
+SCHEMAS = Path(__file__).resolve().parents[1] / "data" / "vda5050"
+HALL = Floorplan(
+    "hall.mif",
+    box(-3, -11, 19, 11),
+    box(30, 30, 31, 31),
+    (
+        StationMark("Dock-1", NodeKind.DOCK, 0.0, 0.0, None, 1),
+        StationMark("Loading-A", NodeKind.LOADING, 16.0, 8.0, "P", 2),
+        StationMark("Truck-1", NodeKind.UNLOADING, 8.0, 8.0, None, 3),
+    ),
+)
+TO_LOADING = [
+    (cmd.Proceed("agv1", "depart", "Dock-1", "L0", "n1"), ("n1", "n2", "Loading-A")),
+    (cmd.Proceed("agv1", "cross", "n1", "L1", "n2"), ("n2", "Loading-A")),
+    (cmd.Proceed("agv1", "cross", "n2", "L2", "Loading-A"), ("Loading-A",)),
+    (cmd.Proceed("agv1", "enter", "Loading-A", None, "Loading-A"), ("Loading-A",)),
+    (cmd.Lift("agv1", "Loading-A"), ("Loading-A",)),
+]
+TO_TRUCK = [
+    (cmd.Rerouted("agv1", ("Loading-A", "n2", "n1", "Truck-1")), ()),
+    (cmd.Proceed("agv1", "depart", "Loading-A", "L2", "n2"), ("n2", "n1", "Truck-1")),
+    (cmd.Proceed("agv1", "cross", "n2", "L1", "n1"), ("n1", "Truck-1")),
+    (cmd.Proceed("agv1", "cross", "n1", "L3", "Truck-1"), ("Truck-1",)),
+    (cmd.Proceed("agv1", "enter", "Truck-1", None, "Truck-1"), ("Truck-1",)),
+    (cmd.Drop("agv1", "Truck-1"), ("Truck-1",)),
+]
+
+
+@pytest.fixture
+def state_schema() -> Draft202012Validator:
+    return Draft202012Validator(json.loads((SCHEMAS / "2.0.0" / "state.schema").read_text()))
+
+
+@pytest.fixture
+def book() -> OrderBook:
+    return OrderBook("agv1", AGV, Layout(load_lanes()), "Dock-1", map_id="hall", order_prefix="r")
+
+
+def _vehicle(at: str = "Dock-1", pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> VdaVehicle:
+    driver = VehicleDriver(SimulatedVehicle(HALL, pose), HALL.stations)
+    return VdaVehicle(AGV, driver, "hall", at)
+
+
+def _run(vehicle: VdaVehicle, seconds: float, schema: Draft202012Validator | None = None) -> None:
+    """Advance `seconds` of simulated time, checking the state after every event."""
+    end = vehicle.driver.vehicle.time + seconds
+    while vehicle.driver.vehicle.time < end - 1e-9:
+        if vehicle.advance(end) and schema is not None:
+            _check(vehicle, schema)
+
+
+def _check(vehicle: VdaVehicle, schema: Draft202012Validator) -> None:
+    state = json.loads(encode(vehicle.state().model_copy(update={"timestamp": "2026-12-15T08:00:00.000Z"})))
+    assert [e.message for e in schema.iter_errors(state)] == []
+
+
+def _send(vehicle: VdaVehicle, book: OrderBook, steps: list, schema=None, seconds: float = 30.0) -> None:
+    for output, route in steps:
+        for message in book.command(output, route):
+            vehicle.receive("order" if isinstance(message, Order) else "instantActions", encode(message))
+            assert vehicle.errors == (), vehicle.errors
+        _run(vehicle, seconds, schema)
+
+
+def test_a_whole_mission_from_the_order_book_lifts_at_loading_and_drops_at_the_truck(
+    book, state_schema
+) -> None:
+    vehicle = _vehicle()
+    _send(vehicle, book, TO_LOADING, state_schema)
+    state = vehicle.state()
+    assert state.last_node_id == "Loading-A"
+    assert [a.action_status for a in state.action_states] == ["FINISHED"]
+    assert state.loads == ({"loadId": "P"},)
+    _send(vehicle, book, TO_TRUCK, state_schema)
+    state = vehicle.state()
+    assert state.last_node_id == "Truck-1" and state.loads == ()
+    assert [(a.action_type, a.action_status) for a in state.action_states] == [("drop", "FINISHED")]
+    x, y, _ = vehicle.driver.vehicle.pose
+    assert math.hypot(x - 8.0, y - 8.0) < 0.05
+    assert state.node_states == () and state.edge_states == () and not state.driving
