@@ -4,10 +4,13 @@ The live run is the whole stack on loopback (`loadmaster serve`, one pymunk agen
 TCP) at one or more speed-ups; WAREHOUSim runs in-process. The ratio live / WAREHOUSim is what
 the paper measured as USARSim / WHSim (about 3 for S1); ours should stay near 1 (aim <= 1.3)
 while the speed-up is low enough for the agents to keep up: compare the ratio across speeds to
-find the fastest faithful one. `--vehicles vda5050` runs the same orders through MQTT with
-vda-5050-lib's virtual AGVs (bench.vda_stack) instead of, or beside, the pymunk agents. Run
-`python -m bench.live_vs_sim [--speed 10 --speed 50] [--vehicles goto --vehicles vda5050]`;
-prints JSON.
+find the fastest faithful one. `--vehicles vda5050` runs the same orders through MQTT
+instead of, or beside, GoTo over TCP: with vda-5050-lib's virtual AGVs (`--agents node`,
+bench.vda_stack, the supervisor in-process) and with our pymunk agents speaking VDA 5050
+(`--agents pymunk`, the demo's stack: mosquitto, `loadmaster serve --mqtt`, `loadmaster agent
+--protocol vda5050`); both unless `--agents` says. Run `python -m bench.live_vs_sim [--speed
+10 --speed 50] [--vehicles goto --vehicles vda5050] [--agents node --agents pymunk]`; prints
+JSON, one run per vehicle kind, agent kind and speed.
 """
 
 from __future__ import annotations
@@ -29,14 +32,15 @@ from warehousim.runner import SCENARIOS, run_scenario, scenario_files
 _KEYS = ("makespan_s", "distance_m", "idle_pct", "waiting_pct", "pallets_delivered")
 
 
-def live(scenario: str, speed: float) -> dict[str, Any]:
-    """One live run at `speed` simulated seconds per wall second.
+def live(scenario: str, speed: float, vehicles: str = "goto") -> dict[str, Any]:
+    """One live run of the demo's stack at `speed` simulated seconds per wall second, the
+    pymunk agents speaking `vehicles` ("goto" over TCP, "vda5050" over MQTT).
 
     Its final /status (`makespan_s` from the orders, `wall_s` the service's) and
     `stack_wall_s`, the wall time of the whole run including start-up.
     """
     started = time.perf_counter()
-    with live_stack(scenario, speed) as stack:
+    with live_stack(scenario, speed, vehicles=vehicles) as stack:
         status = follow(stack, post_orders(stack.service, stack.order_paths))
     wall_s = time.perf_counter() - started
     return {"speed": speed, **status, "stack_wall_s": round(wall_s, 2)}
@@ -59,12 +63,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="append",
         help="repeatable: pymunk agents over GoTo/TCP (default) and/or vda-5050-lib over MQTT",
     )
+    parser.add_argument(
+        "--agents",
+        choices=("node", "pymunk"),
+        action="append",
+        help="repeatable, for --vehicles vda5050: vda-5050-lib (node) and/or our pymunk agents",
+    )
     args = parser.parse_args(argv)
     sim = run_scenario(args.scenario)
     runs = []
-    for kind, speed in ((k, v) for k in args.vehicles or ["goto"] for v in args.speed or [10.0]):
-        result = live(args.scenario, speed) if kind == "goto" else live_vda(args.scenario, speed)
+    kinds = [
+        (vehicles, agents)
+        for vehicles in args.vehicles or ["goto"]
+        for agents in (["pymunk"] if vehicles == "goto" else args.agents or ["node", "pymunk"])
+    ]
+    for (kind, agents), speed in ((k, v) for k in kinds for v in args.speed or [10.0]):
+        if agents == "node":
+            result = live_vda(args.scenario, speed)
+        else:
+            result = live(args.scenario, speed, kind)
         result["vehicles_kind"] = kind
+        result["agents"] = agents
         result["makespan_ratio"] = (
             round(result["makespan_s"] / sim["makespan_s"], 3) if sim["makespan_s"] else None
         )
