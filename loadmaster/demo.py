@@ -97,6 +97,7 @@ class LiveStack:
     service: Service
     children: _Children
     order_paths: list[Path]
+    broker: Broker | None = None  # the stack's own mosquitto, for VDA 5050 vehicles
 
 
 VDA_MANUFACTURER = "loadmaster"
@@ -105,15 +106,22 @@ VDA_MANUFACTURER = "loadmaster"
 
 @contextmanager
 def live_stack(
-    scenario: str, speed: float, http_port: int = 0, tcp_port: int = 0, vehicles: str = "goto"
+    scenario: str,
+    speed: float,
+    http_port: int = 0,
+    tcp_port: int = 0,
+    vehicles: str = "goto",
+    fleet: int | None = None,
 ) -> Iterator[LiveStack]:
     """Start `loadmaster serve` and the agents (`vehicles`: "goto" over TCP or "vda5050"
-    over a mosquitto of the stack's own); stop them all however the block ends.
+    over a mosquitto of the stack's own), one in each dock or in the first `fleet` docks;
+    stop them all however the block ends.
 
     SIGTERM to this process behaves as Ctrl-C (KeyboardInterrupt) while the stack runs.
     """
     map_path, order_paths = scenario_files(scenario)
     docks = [s.name for s in read_floorplan(map_path).stations if s.kind is NodeKind.DOCK]
+    docks = docks[:fleet]
     with (
         tempfile.TemporaryDirectory(prefix="loadmaster-demo-") as tmp,
         _children(Path(tmp)) as children,
@@ -129,7 +137,7 @@ def live_stack(
         if broker is not None:
             names = [f"{VDA_MANUFACTURER}-{name}" for name in names]
         _wait_for_vehicles(service, children, names)
-        yield LiveStack(service, children, order_paths)
+        yield LiveStack(service, children, order_paths, broker)
 
 
 def _start_broker(children: _Children, tmp: Path) -> Broker:
@@ -217,6 +225,9 @@ class _Children:
     def adopt(self, name: str, process: subprocess.Popen[bytes]) -> None:
         """A child started elsewhere (its own log), stopped in turn with the others."""
         self._processes[name] = process
+
+    def process(self, name: str) -> subprocess.Popen[bytes]:
+        return self._processes[name]
 
     def check(self) -> None:
         """Raise ChildFailed if any child has exited."""

@@ -19,7 +19,7 @@ from agents.driver import VehicleDriver
 from agents.vda_factsheet import factsheet
 from agents.vda_vehicle import VdaVehicle
 from agents.vehicle import SimulatedVehicle
-from protocol.vda5050 import AgvId, Order, encode
+from protocol.vda5050 import Action, AgvId, Order, encode
 from server.core import commands as cmd
 from server.vda5050 import Layout, OrderBook
 from tests.protocol.vda5050.conftest import load_lanes
@@ -79,14 +79,20 @@ def _run(vehicle: VdaVehicle, seconds: float, schema: Draft202012Validator | Non
 
 
 def _check(vehicle: VdaVehicle, schema: Draft202012Validator) -> None:
-    state = json.loads(encode(vehicle.state().model_copy(update={"timestamp": "2026-12-15T08:00:00.000Z"})))
+    state = json.loads(
+        encode(vehicle.state().model_copy(update={"timestamp": "2026-12-15T08:00:00.000Z"}))
+    )
     assert [e.message for e in schema.iter_errors(state)] == []
 
 
-def _send(vehicle: VdaVehicle, book: OrderBook, steps: list, schema=None, seconds: float = 30.0) -> None:
+def _send(
+    vehicle: VdaVehicle, book: OrderBook, steps: list, schema=None, seconds: float = 30.0
+) -> None:
     for output, route in steps:
         for message in book.command(output, route):
-            vehicle.receive("order" if isinstance(message, Order) else "instantActions", encode(message))
+            vehicle.receive(
+                "order" if isinstance(message, Order) else "instantActions", encode(message)
+            )
             assert vehicle.errors == (), vehicle.errors
         _run(vehicle, seconds, schema)
 
@@ -107,3 +113,120 @@ def test_a_whole_mission_from_the_order_book_lifts_at_loading_and_drops_at_the_t
     x, y, _ = vehicle.driver.vehicle.pose
     assert math.hypot(x - 8.0, y - 8.0) < 0.05
     assert state.node_states == () and state.edge_states == () and not state.driving
+
+
+def _orders(book: OrderBook, steps: list) -> list[Order]:
+    return [m for output, route in steps for m in book.command(output, route)]
+
+
+def test_an_update_that_comes_after_the_vehicle_stopped_at_the_base_end_sends_it_on(book) -> None:
+    vehicle = _vehicle()
+    first, second = _orders(book, TO_LOADING[:2])
+    vehicle.receive("order", encode(first))
+    _run(vehicle, 30.0)
+    standing = vehicle.state()
+    assert standing.last_node_id == "L0>n1:stop" and not standing.driving
+    assert all(not n.released for n in standing.node_states)
+    vehicle.receive("order", encode(second))
+    assert vehicle.errors == ()
+    _run(vehicle, 30.0)
+    state = vehicle.state()
+    assert state.order_update_id == 1 and state.last_node_id == "L1>n2:stop"
+    x, _, _ = vehicle.driver.vehicle.pose
+    assert x > 14.0
+
+
+def test_a_stale_update_is_refused_with_an_error_and_changes_nothing(book) -> None:
+    vehicle = _vehicle()
+    first, second = _orders(book, TO_LOADING[:2])
+    vehicle.receive("order", encode(first))
+    vehicle.receive("order", encode(second))
+    vehicle.receive("order", encode(first))  # update 0 after update 1
+    (error,) = vehicle.errors
+    assert error.error_type == "orderUpdateError" and "older" in (error.error_description or "")
+    vehicle.receive("order", encode(second))  # the same update again: a duplicate, ignored
+    assert len(vehicle.errors) == 1
+    _run(vehicle, 40.0)
+    assert vehicle.state().last_node_id == "L1>n2:stop"
+
+
+@pytest.mark.parametrize(
+    "payload",
+    [b"{not json", b"[]", b'{"headerId": 1}', b"\xff\xfe", b'{"orderId": 3}'],
+)
+def test_an_unreadable_order_is_a_validation_error_and_the_next_good_one_runs(
+    book, payload, state_schema
+) -> None:
+    vehicle = _vehicle()
+    vehicle.receive("order", payload)
+    (error,) = vehicle.errors
+    assert error.error_type == "validationError"
+    _check(vehicle, state_schema)
+    vehicle.receive("order", encode(_orders(book, TO_LOADING[:1])[0]))
+    assert vehicle.errors == ()
+    _run(vehicle, 20.0)
+    assert vehicle.state().last_node_id == "L0>n1:stop"
+
+
+def test_an_order_whose_first_node_is_not_where_the_vehicle_stands_is_refused(book) -> None:
+    vehicle = _vehicle(pose=(3.0, 0.0, 0.0))
+    vehicle.receive("order", encode(_orders(book, TO_LOADING[:1])[0]))
+    (error,) = vehicle.errors
+    assert error.error_type == "orderError" and "3.00 m away" in (error.error_description or "")
+    assert vehicle.state().order_id == ""
+
+
+def test_an_update_that_does_not_start_at_the_base_end_is_refused(book) -> None:
+    vehicle = _vehicle()
+    first, second = _orders(book, TO_LOADING[:2])
+    vehicle.receive("order", encode(first))
+    skipped = second.model_copy(update={"nodes": second.nodes[1:], "edges": second.edges[1:]})
+    vehicle.receive("order", encode(skipped))
+    (error,) = vehicle.errors
+    assert error.error_type == "orderUpdateError"
+    assert vehicle.state().order_update_id == 0
+
+
+def test_cancel_order_brakes_drops_the_order_and_finishes_once_standing(book) -> None:
+    vehicle = _vehicle()
+    vehicle.receive("order", encode(_orders(book, TO_LOADING[:1])[0]))
+    _run(vehicle, 2.0)
+    assert vehicle.driving
+    vehicle.receive("instantActions", encode(book.cancel()))
+    state = vehicle.state()
+    assert state.node_states == () and state.edge_states == ()
+    assert [a.action_status for a in state.action_states] == ["RUNNING"]
+    _run(vehicle, 5.0)
+    state = vehicle.state()
+    assert not state.driving and [a.action_status for a in state.action_states] == ["FINISHED"]
+    x, _, _ = vehicle.driver.vehicle.pose
+    assert 0.5 < x < 7.0  # stopped on the spot, short of the base end
+
+
+def test_cancel_order_without_an_order_fails_with_no_order_to_cancel(book) -> None:
+    vehicle = _vehicle()
+    vehicle.receive("instantActions", encode(book.cancel()))
+    assert [e.error_type for e in vehicle.errors] == ["noOrderToCancel"]
+    assert [a.action_status for a in vehicle.state().action_states] == ["FAILED"]
+
+
+def test_an_action_the_vehicle_does_not_know_fails_and_the_order_goes_on(book) -> None:
+    vehicle = _vehicle()
+    order = _orders(book, TO_LOADING[:1])[0]
+    dance = order.nodes[0].actions + (
+        Action(action_type="dance", action_id="d1", blocking_type="HARD"),
+    )
+    first = order.nodes[0].model_copy(update={"actions": dance})
+    vehicle.receive("order", encode(order.model_copy(update={"nodes": (first, *order.nodes[1:])})))
+    state = vehicle.state()
+    assert [(a.action_id, a.action_status) for a in state.action_states] == [("d1", "FAILED")]
+    _run(vehicle, 20.0)
+    assert vehicle.state().last_node_id == "L0>n1:stop"
+
+
+def test_the_factsheet_is_valid_against_the_2_1_0_schema() -> None:
+    schema = Draft202012Validator(json.loads((SCHEMAS / "2.1.0" / "factsheet.schema").read_text()))
+    sheet = json.loads(
+        encode(factsheet(AGV).model_copy(update={"timestamp": "2026-12-15T08:00:00.000Z"}))
+    )
+    assert [e.message for e in schema.iter_errors(sheet)] == []
