@@ -2,9 +2,10 @@
 
 The vehicle logic is `agents.vda_vehicle.VdaVehicle` (sans-I/O); this module only moves
 bytes and time. On connecting it leaves the broker a last will (`connection`
-CONNECTIONBROKEN, retained), publishes `connection` ONLINE (retained) and its `factsheet`,
-and subscribes to its `order` and `instantActions`. Every message received is handed to the
-vehicle and answered with a `state`; the clock steps the physics in scaled real time
+CONNECTIONBROKEN, retained), publishes `connection` ONLINE and its `factsheet` (both
+retained, for a master control that subscribes later), and subscribes to its `order` and
+`instantActions`. Every message received is handed to the vehicle and answered with a
+`state`; the clock steps the physics in scaled real time
 (`scale` simulated seconds per wall second: VDA 5050 has no WELCOME to carry the
 supervisor's speed-up, so the agent is told it) and publishes a `state` on every event and at
 least every `state_every_s` (wall) while driving, `idle_state_every_s` at rest. A clean stop
@@ -193,7 +194,8 @@ class VdaAgent:
         client = self._client
         if client is not None:
             message = factsheet(self._config.agv)
-            await client.publish(self._topic("factsheet"), self._stamp("factsheet", message))
+            payload = self._stamp("factsheet", message)
+            await client.publish(self._topic("factsheet"), payload, qos=1, retain=True)
 
     # --- the clock -------------------------------------------------------------------------
     async def _clock(self) -> None:

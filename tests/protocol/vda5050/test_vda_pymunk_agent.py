@@ -36,6 +36,7 @@ class Master:
         self.states: list[dict[str, Any]] = []
         self.connection: str | None = None
         self.invalid: list[str] = []
+        self.validators: dict[str, Any] = {}
         self._new = asyncio.Event()
         self._headers = 0
 
@@ -44,8 +45,10 @@ class Master:
             assert isinstance(message.payload, bytes)
             subtopic = str(message.topic).rsplit("/", 1)[-1]
             data = json.loads(message.payload)
-            version = "2.1.0" if subtopic == "factsheet" else "2.0.0"
-            self.invalid += [e.message for e in self.schema(version, subtopic).iter_errors(data)]
+            if subtopic not in self.validators:
+                version = "2.1.0" if subtopic == "factsheet" else "2.0.0"
+                self.validators[subtopic] = self.schema(version, subtopic)
+            self.invalid += [e.message for e in self.validators[subtopic].iter_errors(data)]
             if subtopic == "state":
                 self.states.append(data)
             elif subtopic == "connection":

@@ -50,11 +50,15 @@ class Heard:
     factsheets: set[str] = field(default_factory=set)
     invalid: list[str] = field(default_factory=list)
 
+    validators: dict[str, Draft202012Validator] = field(default_factory=dict)
+
     def take(self, topic: str, payload: bytes) -> None:
         serial, subtopic = topic.split("/")[3:5]
         message = json.loads(payload)
-        version, name = ("2.1.0", "factsheet") if subtopic == "factsheet" else ("2.0.0", subtopic)
-        for error in self.schema(version, name).iter_errors(message):
+        if subtopic not in self.validators:
+            version = "2.1.0" if subtopic == "factsheet" else "2.0.0"
+            self.validators[subtopic] = self.schema(version, subtopic)
+        for error in self.validators[subtopic].iter_errors(message):
             self.invalid.append(f"{serial} {subtopic}: {error.message}")
         if subtopic == "state":
             self.states.append((serial, message))
@@ -79,6 +83,7 @@ async def listening(stack: LiveStack, heard: Heard) -> AsyncIterator[None]:
         task = asyncio.create_task(pump())
         try:
             yield
+            await asyncio.sleep(0.5)  # what the vehicles sent last is on its way
         finally:
             task.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -149,17 +154,18 @@ async def test_an_agent_killed_with_sigkill_is_lost_by_its_last_will_and_keeps_i
     with live_stack("s1", SPEED, vehicles="vda5050", fleet=2) as stack:
         async with listening(stack, heard), httpx.AsyncClient(base_url=stack.service.url) as http:
             post_orders(stack.service, stack.order_paths[:1])
-            victim = await _on_a_lane(http, "loadmaster-agv-1")
+            await _on_a_lane(http, "loadmaster-agv-1")
             stack.children.process("agv-1").send_signal(signal.SIGKILL)
             async with asyncio.timeout(10):
                 while heard.connections.get("agv-1") != "CONNECTIONBROKEN":
                     await asyncio.sleep(0.05)
+            dead = await _vehicle(http, "loadmaster-agv-1")
             await asyncio.sleep(2.0)  # 40 simulated seconds
             after = await _vehicle(http, "loadmaster-agv-1")
             other = await _vehicle(http, "loadmaster-agv-2")
-    assert after["lost"] is True
-    assert after["position"] == victim["position"]
-    assert victim["released"] and set(victim["released"]) <= set(after["released"])
+    assert dead["lost"] is after["lost"] is True
+    assert "OnLane" in after["position"] and after["position"] == dead["position"]
+    assert after["released"] and after["released"] == dead["released"]
     assert not set(after["released"]) & set(other["released"])
     assert heard.invalid == []
 
