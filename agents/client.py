@@ -30,6 +30,7 @@ from pathlib import Path
 
 from agents import state as agent_state
 from agents.driver import VehicleDriver
+from agents.pacing import Pacing
 from agents.pose_log import PoseLog
 from agents.vehicle import SimulatedVehicle
 from protocol.messages import (
@@ -119,9 +120,7 @@ class Agent:
         self._floorplan = floorplan
         self._driver: VehicleDriver | None = None
         self._link: _Link | None = None
-        self._scale = 1.0
-        self._sim_base = 0.0
-        self._wall_base = time.monotonic()
+        self._pacing = Pacing(1.0, config.max_lag_s, config.tick_s, 0.0, time.monotonic())
         self._stopping = asyncio.Event()
         self._welcomed = asyncio.Event()
         self._commanded = asyncio.Event()  # set whenever a command arrives
@@ -264,9 +263,8 @@ class Agent:
 
     def _set_scale(self, scale: float) -> None:
         driver = self._driver
-        self._sim_base = driver.vehicle.time if driver is not None else 0.0
-        self._wall_base = time.monotonic()
-        self._scale = scale
+        sim_now = driver.vehicle.time if driver is not None else 0.0
+        self._pacing.rebase(sim_now, time.monotonic(), scale)
 
     def _handle(self, event: object) -> None:
         match event:
@@ -309,11 +307,7 @@ class Agent:
         if driver is None:
             return False
         now = time.monotonic()
-        target = self._sim_base + self._scale * (now - self._wall_base)
-        if target - driver.vehicle.time > self._scale * config.max_lag_s:
-            self._sim_base = driver.vehicle.time
-            self._wall_base = now
-            target = driver.vehicle.time + self._scale * config.tick_s
+        target = self._pacing.target(driver.vehicle.time, now)
         computing = (time.time(), driver.vehicle.time)
         messages = driver.advance(target)
         finished = any(isinstance(m, Done | Fail) for m in messages)
@@ -358,7 +352,7 @@ class Agent:
                 if isinstance(message, Pose):
                     share = (message.t - began_t) / span if span > 0 else 1.0
                     wall = max(began + (now - began) * share, self._logged_wall)
-                    paced = now - (latest - message.t) / self._scale
+                    paced = now - (latest - message.t) / self._pacing.scale
                     self._pose_log.write(wall, message, paced)
                     self._logged_wall = wall
         if messages or time.monotonic() - self._saved_at >= self._config.state_every_s:

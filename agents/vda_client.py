@@ -28,6 +28,7 @@ from datetime import UTC, datetime
 import aiomqtt
 
 from agents.driver import VehicleDriver
+from agents.pacing import Pacing
 from agents.vda_factsheet import factsheet
 from agents.vda_vehicle import VdaVehicle
 from agents.vehicle import SimulatedVehicle
@@ -70,8 +71,7 @@ class VdaAgent:
         self._headers: dict[str, int] = {}
         self._stopping = asyncio.Event()
         self._received = asyncio.Event()
-        self._sim_base = 0.0
-        self._wall_base = time.monotonic()
+        self._pacing = Pacing(config.scale, config.max_lag_s, config.tick_s, 0.0, time.monotonic())
         self._state_at = -1e9
 
     def stop(self) -> None:
@@ -215,11 +215,7 @@ class VdaAgent:
         config = self._config
         vehicle = self.vehicle.driver.vehicle
         now = time.monotonic()
-        target = self._sim_base + config.scale * (now - self._wall_base)
-        if target - vehicle.time > config.scale * config.max_lag_s:
-            self._sim_base, self._wall_base = vehicle.time, now
-            target = vehicle.time + config.scale * config.tick_s
-        events = self.vehicle.advance(target)
+        events = self.vehicle.advance(self._pacing.target(vehicle.time, now))
         every = config.state_every_s if self.vehicle.driving else config.idle_state_every_s
         if events or now - self._state_at >= every:
             await self._publish_state()
