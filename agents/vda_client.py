@@ -89,6 +89,9 @@ class VdaAgent:
                 if task.done():
                     task.result()
             await self._say_offline()
+            log.info(
+                "physics fell behind the wall clock by %.1f simulated s", self._pacing.dropped_s
+            )
         finally:
             for task in (clock, link, stopping):
                 task.cancel()
@@ -199,27 +202,37 @@ class VdaAgent:
 
     # --- the clock -------------------------------------------------------------------------
     async def _clock(self) -> None:
-        """Step the physics in scaled real time; after an event wait briefly for an answer."""
+        """Step the physics in scaled real time; after an event wait briefly for an answer.
+
+        Only once until the physics has caught up again: many events are never answered (a
+        node without meaning to master control, driving stopped), and pauses one after the
+        other would leave the physics further behind than `max_lag_s`, which drops time."""
         config = self._config
+        catching_up = False
         while True:
-            if await self._tick():
-                self._received.clear()
+            self._received.clear()
+            events, behind = await self._tick()
+            if events and not catching_up:
+                catching_up = True
                 with contextlib.suppress(TimeoutError):
                     async with asyncio.timeout(config.reply_wait_s):
                         await self._received.wait()
-            else:
+            elif not behind:
+                catching_up = False
                 await asyncio.sleep(config.tick_s)
 
-    async def _tick(self) -> bool:
-        """Advance the physics to the wall clock; True if something happened."""
+    async def _tick(self) -> tuple[bool, bool]:
+        """Advance the physics towards the wall clock: did something happen, and is the
+        physics still behind (it stops at each event)?"""
         config = self._config
         vehicle = self.vehicle.driver.vehicle
         now = time.monotonic()
-        events = self.vehicle.advance(self._pacing.target(vehicle.time, now))
+        target = self._pacing.target(vehicle.time, now)
+        events = self.vehicle.advance(target)
         every = config.state_every_s if self.vehicle.driving else config.idle_state_every_s
         if events or now - self._state_at >= every:
             await self._publish_state()
-        return events
+        return events, vehicle.time < target - 1e-9
 
 
 __all__ = ["VdaAgent", "VdaAgentConfig"]

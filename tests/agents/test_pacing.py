@@ -16,6 +16,7 @@ def test_physics_that_fell_too_far_behind_goes_on_by_one_tick_from_where_it_is()
     pacing = Pacing(scale=10.0, max_lag_s=0.5, tick_s=0.02, sim_base=0.0, wall_base=0.0)
     assert pacing.target(1.0, 2.0) == pytest.approx(1.0 + 10.0 * 0.02)  # 19 s behind: no burst
     assert (pacing.sim_base, pacing.wall_base) == (1.0, 2.0)
+    assert pacing.dropped_s == pytest.approx(19.0)
     assert pacing.target(1.2, 2.02) == pytest.approx(1.0 + 10.0 * 0.02)
 
 
