@@ -65,6 +65,9 @@ def run(args: argparse.Namespace) -> int:
 def _vda_agent(args: argparse.Namespace) -> VdaAgent:
     if args.mqtt is None:
         raise InputError("--mqtt", "--protocol vda5050 needs the broker's HOST:PORT")
+    for option, value in (("--state", args.state), ("--pose-log", args.pose_log)):
+        if value is not None:
+            raise InputError(option, "is for --protocol goto only")
     try:
         host, port = parse_address(args.mqtt)
         agv = AgvId(args.manufacturer, args.id)
