@@ -20,7 +20,7 @@ from typing import Any
 from loadmaster.broker import mosquitto
 from protocol.vda5050 import AgvId
 from server.runtime import Service, ServiceSettings
-from server.status import status
+from server.status import status, vehicle_view
 from server.store import Store
 from warehouse.mapfile import load_map
 
@@ -101,12 +101,18 @@ async def run_orders(
     async with vda_fleet(map_path, vehicles, speed) as service:
         for path in orders:
             service.desk.add(path.read_bytes(), "xml", str(path))
-        async with asyncio.timeout(1800 / speed + 120):
-            while not (
-                service.core.book.all_done
-                and all(str(r.phase) == "parked" for r in service.core.vehicles.values())
-            ):
-                await asyncio.sleep(0.2)
+        try:
+            async with asyncio.timeout(1800 / speed + 120):
+                while not (
+                    service.core.book.all_done
+                    and all(str(r.phase) == "parked" for r in service.core.vehicles.values())
+                ):
+                    await asyncio.sleep(0.2)
+        except TimeoutError:
+            views = [vehicle_view(service, v) for v in service.core.vehicles]
+            shown = ("id", "phase", "position", "held", "released", "connected", "pose")
+            stuck = "\n".join(json.dumps({k: view.get(k) for k in shown}) for view in views)
+            raise RuntimeError(f"the VDA 5050 fleet did not finish:\n{stuck}") from None
         result = status(service)
     wall_s = round(time.perf_counter() - started, 2)
     return {**result, "vehicles_kind": "vda5050", "stack_wall_s": wall_s}

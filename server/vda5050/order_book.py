@@ -289,12 +289,13 @@ class OrderBook:
             start_node_id=start.node_id,
             end_node_id=end.node_id,
             length=round(end.edge_length, 4),
-            trajectory=self._trajectory(start, end),
+            trajectory=self._trajectory(start, end) if released else None,
         )
 
     def _trajectory(self, start: Waypoint, end: Waypoint) -> Trajectory | None:
         """A degree-1 NURBS (the polyline itself) where the lane bends between the two nodes;
-        None on a straight stretch, which the edge's straight line already describes."""
+        None on a straight stretch, which the edge's straight line already describes. Only
+        released edges carry one: a horizon edge comes again, released, before it is driven."""
         points = self.layout.path_between(start, end)
         if len(points) <= 2:
             return None

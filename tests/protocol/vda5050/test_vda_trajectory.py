@@ -52,6 +52,7 @@ def test_an_edge_across_the_bend_carries_the_lane_and_is_valid_against_both_sche
     bent = [e for o in orders for e in o.edges if e.trajectory is not None]
     assert bent and all(e.edge_id == "L1" for e in bent)
     assert all((16.0, 0.0) in [(p.x, p.y) for p in e.trajectory.control_points] for e in bent)
+    assert all(e.trajectory is None for o in orders for e in o.edges if not e.released)
     straight = [e for o in orders for e in o.edges if e.edge_id == "L0"]
     assert straight and all(e.trajectory is None for e in straight)
     for version in ("2.0.0", "2.1.0"):
