@@ -1,5 +1,6 @@
 """A VDA 5050 fleet on loopback: a mosquitto broker, the supervisor service with its vda5050
-adapter, and one vda-5050-lib virtual AGV (node) per dock, for benchmarks and the demo.
+adapter, and one vda-5050-lib virtual AGV (node) per dock, for benchmarks (the demo's VDA
+5050 fleet is our pymunk agents: `loadmaster.demo.live_stack(vehicles="vda5050")`).
 
 The virtual AGV is the independent implementation the tests use
 (`tests/protocol/vda5050/virtual_agv/`, its npm packages pinned by package-lock.json).
