@@ -2,6 +2,7 @@
 
 With `--stream RATE` or `--arrivals FILE` and `--horizon S` it runs lifelong (orders over
 time, trucks coming and going) and reports throughput and lead times after `--warmup`.
+`args.tree` is the settings tree the command line resolved (`loadmaster.cli`).
 Exit status 1 when the run deadlocked, collided or broke the loading order; 2 for bad input.
 """
 
@@ -13,10 +14,11 @@ import json
 import sys
 from pathlib import Path
 
+from runrecord import table
+from runrecord.result import is_clean, is_safe
 from warehouse.errors import InputError
-from warehousim import table
 from warehousim.lifelong_run import run_lifelong
-from warehousim.runner import is_clean, is_safe, run_simulation, scenario_files
+from warehousim.runner import run_simulation, scenario_files
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,11 +38,8 @@ def run(args: argparse.Namespace) -> int:
             map_path,
             order_paths,
             vehicles=args.vehicles,
-            planner=args.planner,
-            policy=args.policy,
-            seed=args.seed,
             log=log,
-            lanes=args.lanes,
+            settings=args.tree,
         )
     if args.scenario:
         result["scenario"] = args.scenario
@@ -76,11 +75,8 @@ def _run_lifelong(args: argparse.Namespace) -> int:
             arrivals_path=args.arrivals,
             warmup_s=args.warmup,
             vehicles=args.vehicles,
-            planner=args.planner,
-            policy=args.policy,
-            seed=args.seed,
             log=log,
-            lanes=args.lanes,
+            settings=args.tree,
         )
     if args.json:
         json.dump(result, sys.stdout, indent=2)

@@ -1,10 +1,11 @@
 """The GoTo adapter: vehicles that speak the GoTo line protocol (server/fleet.py is its TCP).
 
-A grant becomes GOTO legs (`server.releases`) whose DONEs are core events; lifts and drops are
-LIFT and DROP. Each vehicle has one link at a time, and a new link starts with nothing released:
-what the old one was told is dropped, never resent, and the vehicle's first POSE decides what it
-gets: a known vehicle resumes (its pose checked against its claim, its load settled, the rest of
-its grant released from where it stands), an unknown one joins where it stands.
+A grant becomes GOTO legs (`server.releases`) whose DONEs are core events (the marks of
+`server.core.motion`); lifts and drops are LIFT and DROP. Each vehicle has one link at a time,
+and a new link starts with nothing released: what the old one was told is dropped, never
+resent, and the vehicle's first POSE decides what it gets: a known vehicle resumes (its pose
+checked against its claim, its load settled, the rest of its grant released from where it
+stands), an unknown one joins where it stands.
 """
 
 from __future__ import annotations
@@ -18,9 +19,11 @@ from protocol import Drop as DropCommand
 from protocol.messages import REFUSED, Command, gotos
 from server.core import commands as cmd
 from server.core import events as ev
+from server.core.motion.legs import Leg
+from server.core.motion.marks import mark_event
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
-from server.grants import Leg
+from server.liveness import Liveness
 from server.pose_fix import PoseFixer
 from server.recorder import Note
 from server.releases import Claim, HeldLane, Misplaced, Outcome, Releases
@@ -66,7 +69,6 @@ class LinkState:
     link: Link | None = None
     undone: list[Item] = field(default_factory=list)
     by_seq: dict[int, Item] = field(default_factory=dict)
-    last_heard: float = 0.0
     contacts: int = 0
     # a new connection: the vehicle has forgotten what it was released, and its first POSE
     # says where it really is
@@ -81,6 +83,7 @@ class GoToLinks:
         self.releases = Releases(service.warehouse, service.agv)
         self._pose_fixer = PoseFixer(service.warehouse, self.releases.geometry)
         self.states: dict[str, LinkState] = {}
+        self.liveness = Liveness(service.settings.lost_after_s)
 
     # --- the adapter interface -------------------------------------------------------------
     async def start(self) -> None:
@@ -124,9 +127,8 @@ class GoToLinks:
 
     def check_silence(self, wall: float) -> None:
         service = self._service
-        for vehicle, state in self.states.items():
-            silent = wall - state.last_heard >= service.settings.lost_after_s
-            if silent and vehicle in service.core.vehicles:
+        for vehicle in self.liveness.silent(wall):
+            if vehicle in service.core.vehicles:
                 service.vehicle_lost(vehicle)
 
     def halt(self) -> None:
@@ -163,8 +165,9 @@ class GoToLinks:
         """A new connection starts with nothing released: what the old one was told is
         dropped, never resent; the vehicle's first POSE decides what it gets."""
         state = self.states.setdefault(vehicle, LinkState())
-        state.link, state.by_seq, state.last_heard = link, {}, self._service.wall()
+        state.link, state.by_seq = link, {}
         state.undone, state.awaiting_pose = [], True
+        self.liveness.heard(vehicle, self._service.wall())
         self._service.connections_changed()
 
     def disconnected(self, vehicle: str, link: Link) -> None:
@@ -177,6 +180,7 @@ class GoToLinks:
         if vehicle not in service.core.vehicles:
             service.docks.owners.pop(vehicle, None)  # it never joined: its claim goes
             del self.states[vehicle]
+            self.liveness.forget(vehicle)
         else:
             service.vehicle_lost(vehicle)
 
@@ -184,7 +188,7 @@ class GoToLinks:
         state = self.states.get(vehicle)
         if state is None:
             return
-        state.last_heard = self._service.wall()
+        self.liveness.heard(vehicle, self._service.wall())
         if not state.awaiting_pose:
             self._service.vehicle_back(vehicle)
 
@@ -300,14 +304,8 @@ class GoToLinks:
         for vehicle, leg in outcome.releases:
             self._queue(vehicle, leg)
         service = self._service
-        for vehicle, (kind, node) in outcome.marks:
-            now = service.now()
-            if kind == "cleared":
-                service.feed(ev.Cleared(now, vehicle, node))
-            elif kind == "in_front":
-                service.feed(ev.InFront(now, vehicle, node))
-            elif kind == "arrived":
-                service.feed(ev.Arrived(now, vehicle, node))
+        for vehicle, mark in outcome.marks:
+            service.feed(mark_event(service.now(), vehicle, mark))
 
     def _queue(self, vehicle: str, item: Item) -> None:
         state = self.states.setdefault(vehicle, LinkState())

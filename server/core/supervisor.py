@@ -8,6 +8,19 @@ Each call runs the same cycle: apply the event, fire due timers, assign missions
 vehicles (planner), find safe routes for vehicles that need one (router + policy), then decide
 every waiting vehicle's next move (policy), oldest request first.
 
+Pipelined loading (`pipeline_depth` > 0): vehicles left idle by a truck's current stop group
+may fetch pallets of the groups behind it, but a pallet is dropped only once every earlier
+group is delivered (`MissionBook.may_drop`; `_drop` is the one place a Drop is sent), and it
+heads for the truck only then, or while the last earlier pallet is being dropped there (the
+truck station holds one vehicle at a time). Until then its vehicle is `WAITING_TO_DROP`: its
+claim runs to its own dock, which nobody else ever needs, so the safety model's "everybody can
+finish" stays true; it lingers at the loading station only while no other vehicle's route or
+mission names that station, i.e. while it is in nobody's way. Once its gate opens it takes a
+new route to the truck from wherever it is.
+
+A new order replans the vehicles still on their way to a pallet together with the new missions
+(`_release_unlifted`), so orders that arrive one after another are planned as if together.
+
 Besides the policy's abstract state the supervisor keeps two transient physical locks that can
 delay but never deadlock: the node a vehicle is crossing (or the station it is leaving), and the
 lane its tail is still on, both freed by `Cleared`.
@@ -31,6 +44,7 @@ from server.core import events as ev
 from server.core.config import SupervisorConfig
 from server.core.metrics import FleetMetrics
 from server.core.missions import MissionBook
+from server.core.phases import Phase, check_transition
 from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
 from server.core.planning import planner_parameters as _planner_parameters
 from server.core.routing import Route, Router
@@ -38,15 +52,6 @@ from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane, Po
 from server.core.scheduling.policies import Verdict, make_policy
 from warehouse.model import NodeKind, Warehouse
 from warehouse.orders.missions import Mission
-
-
-class Phase(StrEnum):
-    PARKED = "parked"  # in its dock, no mission
-    TO_PICKUP = "to_pickup"
-    LOADING = "loading"  # at the loading station: waiting for a pallet or lifting
-    TO_DROP = "to_drop"
-    UNLOADING = "unloading"
-    HOMING = "homing"  # no mission, on its way to the dock
 
 
 @dataclass
@@ -65,6 +70,10 @@ class VehicleRecord:
     lost_since: float | None = None
     lifted_pallet: bool = False  # the mission's pallet was taken from the loading station
     fault: str | None = None  # why it is held whatever the policy says (misplaced)
+
+    def enter(self, phase: Phase) -> None:
+        """Change phase; ValueError for a change `server.core.phases.TRANSITIONS` lacks."""
+        self.phase = check_transition(self.id, self.phase, phase)
 
     @property
     def goal(self) -> str:
@@ -92,6 +101,8 @@ class Supervisor:
     def __init__(self, warehouse: Warehouse, config: SupervisorConfig | None = None) -> None:
         self.warehouse = warehouse
         self.config = config or SupervisorConfig()
+        if self.config.pipeline_depth < 0:
+            raise ValueError(f"pipeline_depth must be >= 0, got {self.config.pipeline_depth}")
         self.router = Router(warehouse, k=self.config.k_routes)
         self.policy = make_policy(self.config.policy)
         self.planner = make_planner(
@@ -108,9 +119,10 @@ class Supervisor:
         self._timers: list[Timer] = []
         self._timer_seq = 0
         self._out: list[cmd.Output] = []
-        self._unproductive_plan: object = None
+        self._unproductive_plans: dict[int, object] = {}  # lead -> last fruitless question
         self._verdicts_for: FleetState | None = None
         self._verdicts: dict[str, Verdict] = {}
+        self._replan_due = False  # an order came or a mission was handed over: replan unlifted
         self.recovering: set[str] = set()
         """Restored vehicles holding lanes whose real position nobody has confirmed yet."""
 
@@ -128,6 +140,7 @@ class Supervisor:
                 )
             self._advance_clock(event.time)
             self._apply(event)
+        self._open_drop_gates()
         self._fire_timers()
         if not self.recovering:
             self._assign_missions()
@@ -173,6 +186,7 @@ class Supervisor:
             case ev.OrderAdded():
                 self.book.add(event.order_id, event.groups, event.delivered)
                 self.metrics.orders_arrived(self.now)
+                self._replan_due = True
             case ev.OrderWithdrawn():
                 self.book.withdraw(event.order_id, self._missions_held())
             case ev.VehicleRegistered():
@@ -223,13 +237,16 @@ class Supervisor:
         self.vehicles[event.vehicle] = record
         self.metrics.add_vehicle(event.vehicle)
         if out_on_the_floor:
-            record.phase = Phase.HOMING
+            record.enter(Phase.HOMING)
             record.ready = isinstance(event.position, AtStation)
             self.metrics.parked(event.vehicle, False)
         if event.mission is not None:
             mission = self.book.mission(event.mission)
             record.mission, record.needs_route = mission, True
-            record.phase = Phase.TO_DROP if event.carrying else Phase.TO_PICKUP
+            if not event.carrying:
+                record.enter(Phase.TO_PICKUP)
+            else:
+                self._enter_carrying(record, mission)
             record.carrying = mission.pallet if event.carrying else None
             record.lifted_pallet = event.carrying
 
@@ -255,11 +272,11 @@ class Supervisor:
             and station == record.mission.loading_station
             and record.phase == Phase.TO_PICKUP
         ):
-            record.phase = Phase.LOADING
+            record.enter(Phase.LOADING)
             self._try_lift(record)
         elif record.mission and station == record.mission.truck and record.phase == Phase.TO_DROP:
-            record.phase, record.busy = Phase.UNLOADING, True
-            self._out.append(cmd.Drop(vehicle, station))
+            record.enter(Phase.UNLOADING)
+            self._drop(record)
         elif station == record.dock and self.fleet.is_finished(vehicle) and record.mission is None:
             self._park(record)
         else:
@@ -279,8 +296,54 @@ class Supervisor:
         record = self.vehicles[vehicle]
         assert record.mission is not None
         record.busy, record.carrying = False, record.mission.pallet
-        record.phase, record.needs_route = Phase.TO_DROP, True
+        self._enter_carrying(record, record.mission)
+        record.needs_route = True
         record.ready, record.ready_since = True, self.now
+
+    def _enter_carrying(self, record: VehicleRecord, mission: Mission) -> None:
+        """With the pallet on board: to the truck, or wait while an earlier group is out."""
+        if self._may_head_for_truck(mission):
+            record.enter(Phase.TO_DROP)
+        else:
+            record.enter(Phase.WAITING_TO_DROP)
+            self._out.append(cmd.WaitingToDrop(record.id, mission.id))
+
+    def _may_head_for_truck(self, mission: Mission) -> bool:
+        """Every earlier group is delivered, but for a pallet being dropped at the truck now:
+        the truck station holds one vehicle, which leaves it only once its drop is done, so
+        this vehicle still drops after it (`_drop` checks)."""
+        earlier = self.book.earlier_open(mission.id)
+        if not earlier:
+            return True
+        dropping = {
+            r.mission.id
+            for r in self.vehicles.values()
+            if r.phase is Phase.UNLOADING
+            and r.busy
+            and r.mission
+            and r.mission.truck == mission.truck
+        }
+        return earlier <= dropping
+
+    def _open_drop_gates(self) -> None:
+        """Vehicles whose pallet's earlier groups are all delivered now head for the truck."""
+        for record in self.vehicles.values():
+            mission = record.mission
+            if mission is None or record.phase is not Phase.WAITING_TO_DROP:
+                continue
+            if self._may_head_for_truck(mission):
+                record.enter(Phase.TO_DROP)
+                record.needs_route = True
+                self._out.append(cmd.DropReleased(record.id, mission.id))
+
+    def _drop(self, record: VehicleRecord) -> None:
+        """The only place a Drop is sent: never before the earlier groups are delivered."""
+        mission = record.mission
+        assert mission is not None
+        if not self.book.may_drop(mission.id):
+            raise RuntimeError(f"{record.id} would drop {mission.id} before its earlier groups")
+        record.busy = True
+        self._out.append(cmd.Drop(record.id, mission.truck))
 
     def _on_dropped(self, vehicle: str) -> None:
         record = self.vehicles[vehicle]
@@ -303,7 +366,8 @@ class Supervisor:
         if delivery.order_done:
             self._out.append(cmd.OrderCompleted(mission.order_id))
         record.busy, record.carrying, record.mission = False, None, None
-        record.phase, record.lifted_pallet = Phase.HOMING, False
+        record.enter(Phase.HOMING)
+        record.lifted_pallet = False
         record.ready, record.ready_since = True, self.now
 
     def _on_lost(self, vehicle: str) -> None:
@@ -328,11 +392,12 @@ class Supervisor:
             if load is None:
                 self._on_dropped(record.id)
             else:
-                self._out.append(cmd.Drop(record.id, mission.truck))
+                self._drop(record)
         elif record.carrying is not None and load is None:
             self.metrics.mission_handed_over(True)
             record.mission, record.carrying, record.lifted_pallet = None, None, False
-            record.phase, record.needs_route = Phase.HOMING, True
+            record.enter(Phase.HOMING)
+            record.needs_route = True
         elif record.carrying is None and load is not None:
             self._on_misplaced(record, f"reports pallet {load} on board but should carry none")
 
@@ -345,7 +410,8 @@ class Supervisor:
 
     def _park(self, record: VehicleRecord) -> None:
         self.fleet = self.fleet.without(record.id)
-        record.phase, record.ready = Phase.PARKED, False
+        record.enter(Phase.PARKED)
+        record.ready = False
         self.metrics.parked(record.id, True)
         self._out.append(cmd.Parked(record.id, record.dock))
 
@@ -379,7 +445,9 @@ class Supervisor:
             return
         self.metrics.mission_handed_over(False)
         record.mission, record.carrying = None, None
-        record.phase, record.needs_route = Phase.HOMING, True
+        record.enter(Phase.HOMING)
+        record.needs_route = True
+        self._replan_due = True  # a vehicle fetching a later group's pallet may take it
 
     def _advance_clock(self, time: float) -> None:
         for record in self.vehicles.values():
@@ -393,16 +461,27 @@ class Supervisor:
         return record.mission is None and record.lost_since is None
 
     def _assign_missions(self) -> None:
-        if not any(self._available(r) for r in self.vehicles.values()):
-            return
+        """Offer every truck's current group first; pipelined, then each later group in turn
+        to the vehicles still idle."""
+        released = self._release_unlifted() if self._replan_due else {}
+        self._replan_due = False
         taken = self._missions_held()
-        open_missions = [m for m in self.book.active_missions() if m.id not in taken]
-        if not open_missions:
-            return
+        for lead in range(self.config.pipeline_depth + 1):
+            if not any(self._available(r) for r in self.vehicles.values()):
+                break
+            open_missions = [m for m in self.book.missions_at_lead(lead) if m.id not in taken]
+            if open_missions:
+                self._assign(lead, open_missions)
+        self._settle_released(released)
+
+    def _assign(self, lead: int, open_missions: list[Mission]) -> None:
+        """One planner question: `open_missions` (all `lead` groups behind their truck's
+        current one) for the idle vehicles. A busy vehicle takes part only with a mission no
+        further behind, so a mission is never kept back for a vehicle that waits for it."""
         slots = tuple(
             VehicleSlot(r.id, self._start_node(r), self._available(r))
             for r in sorted(self.vehicles.values(), key=lambda r: r.id)
-            if r.lost_since is None
+            if r.lost_since is None and self._takes_part(r, lead)
         )
         problem = AssignmentProblem(
             vehicles=slots,
@@ -411,18 +490,60 @@ class Supervisor:
             path=self.router.shortest_path,
         )
         key = (slots, problem.missions)
-        if key == self._unproductive_plan:
+        if key == self._unproductive_plans.get(lead):
             return  # same question as last time, and the planner kept every mission back
         by_id = {m.id: m for m in open_missions}
         decision = self.planner.assign(problem)
-        self._unproductive_plan = None if decision else key
+        if decision:
+            self._unproductive_plans.pop(lead, None)
+        else:
+            self._unproductive_plans[lead] = key
         for vehicle, mission_id in sorted(decision.items()):
             record = self.vehicles[vehicle]
-            record.mission, record.phase, record.needs_route = (
-                by_id[mission_id],
-                Phase.TO_PICKUP,
-                True,
-            )
+            record.mission, record.needs_route = by_id[mission_id], True
+            record.enter(Phase.TO_PICKUP)
+
+    def _release_unlifted(self) -> dict[str, tuple[Mission, bool]]:
+        """A new order, or a mission handed over: the vehicles still on their way to a pallet
+        give their missions back for this plan, so the planner answers as if it had known the
+        new missions when it gave them out (a current group's before later ones). A pallet
+        being lifted or lifted stays with its vehicle. Returns vehicle -> (the mission it gave
+        back, whether it still needed a route)."""
+        released: dict[str, tuple[Mission, bool]] = {}
+        for record in self.vehicles.values():
+            if record.phase is Phase.TO_PICKUP and record.lost_since is None and record.mission:
+                released[record.id] = (record.mission, record.needs_route)
+                record.mission = None
+        return released
+
+    def _settle_released(self, released: dict[str, tuple[Mission, bool]]) -> None:
+        """Keep the new plan's answer where it differs; a vehicle it gave the same mission, or
+        none while its mission is still free, carries on as it was."""
+        held = self._missions_held()
+        for vehicle, (mission, needed_route) in sorted(released.items()):
+            record = self.vehicles[vehicle]
+            if record.mission is None and mission.id not in held:
+                record.mission = mission
+            if record.mission is not None and record.mission.id == mission.id:
+                record.needs_route = needed_route
+            elif record.mission is None:
+                record.enter(Phase.HOMING)
+                record.needs_route = True
+
+    def _takes_part(self, record: VehicleRecord, lead: int) -> bool:
+        """Does `record` take part in the planner question about the group `lead` behind?
+
+        Idle vehicles always. A busy one takes part with the end of its mission (so a mission
+        it is best placed for is kept for it) only if that mission is no further behind, so a
+        mission is never kept for a vehicle that waits for it; and, pipelined, only in the
+        deepest question: a vehicle idle now should rather take an earlier group's mission
+        than a later one while the earlier is kept for somebody busy (measured with
+        bench.pipelining: S3 at depth 1 396 s keeping earlier missions back, 358 s not)."""
+        if record.mission is None:
+            return True
+        if lead < self.config.pipeline_depth:
+            return False
+        return self.book.lead(record.mission.id) <= lead
 
     def _missions_held(self) -> set[str]:
         return {r.mission.id for r in self.vehicles.values() if r.mission}
@@ -473,6 +594,7 @@ class Supervisor:
             and r.lost_since is None
             and r.fault is None
             and r.id not in clearing
+            and not self._lingers(r)
         ]
         for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):
             if self.fleet.next_step(record.id) is None:
@@ -484,6 +606,30 @@ class Supervisor:
                 self._grant(record, verdict)
             else:
                 self._hold(record, verdict)
+
+    def _lingers(self, record: VehicleRecord) -> bool:
+        """A vehicle waiting to drop stays at the loading station it lifted at while no other
+        vehicle's route or mission names that station. Stations are leaves, so then nobody
+        waits for it (it is in nobody's way in the Banker's sense) and its standing still
+        changes nothing the policy relies on; once somebody needs the station it drives off
+        along its claim, to its own dock."""
+        if record.phase is not Phase.WAITING_TO_DROP:
+            return False
+        position = self.fleet.positions.get(record.id)
+        if not isinstance(position, AtStation):
+            return False
+        station = position.node
+        if self.warehouse.nodes[station].kind is not NodeKind.LOADING:
+            return False
+        for other in self.vehicles.values():
+            if other.id == record.id:
+                continue
+            if station in self.fleet.paths.get(other.id, ()):
+                return False
+            fetching = other.phase in (Phase.TO_PICKUP, Phase.LOADING)
+            if fetching and other.mission and other.mission.loading_station == station:
+                return False
+        return True
 
     def _policy_verdict(self, vehicle: str) -> Verdict:
         """The policy's answer, remembered until the fleet state changes (it is a pure function

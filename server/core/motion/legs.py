@@ -1,9 +1,9 @@
-"""Core grants as GOTO legs: where a released path is split so DONE lines are core events.
+"""A core grant as legs: where a released path is split so that finishing a leg is a core event.
 
 A `Proceed` onto a lane becomes up to three legs along `lane.path_from(via)`: to the clear
 point past `via` (DONE = `Cleared(via)`), to the approach point (DONE = `InFront(to)`), and to
 the stop point in front of `to` (no event; the vehicle stops there unless released further).
-The distances follow WAREHOUSim's rules: stop point = radius(to) + AGV length/2 before `to`,
+The distances follow the simulator's rules: stop point = radius(to) + AGV length/2 before `to`,
 clear point = radius(via) + AGV length/2 past `via`, approach point = v_max^2/(2a) + margin
 before the stop point (never before the clear point). A follower on a shared lane stops one
 slot (AGV length + gap) behind each vehicle ahead, and never further than one slot behind where
@@ -19,19 +19,19 @@ from shapely.geometry import LineString
 from shapely.geometry import Point as ShapelyPoint
 from shapely.ops import substring
 
+from server.core.motion.convoy import release_target
+from server.core.motion.marks import Mark, PlacedMark
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
 EPS = 1e-6  # metres: positions closer than this along a lane are the same place
 
-Mark = tuple[str, str]
-"""A core event a DONE stands for: ("cleared" | "in_front" | "arrived", node id)."""
-
 
 @dataclass(eq=False)
 class Leg:
-    """One GOTO: its waypoints and the marks its DONE reports (a follower's leg may gain an
-    "in_front" mark later, when the vehicle ahead leaves; hence mutable)."""
+    """One leg (a GOTO on the wire): its waypoints and the marks its DONE reports (a
+    follower's leg may gain an "in_front" mark later, when the vehicle ahead leaves; hence
+    mutable)."""
 
     waypoints: tuple[Point, ...]
     marks: list[Mark] = field(default_factory=list)
@@ -72,8 +72,25 @@ class LaneGeometry:
         return float(self.path.project(ShapelyPoint(point)))
 
 
+class LaneGeometries:
+    """Every lane's geometry in both directions of travel, each built once (the map never
+    changes)."""
+
+    def __init__(self, warehouse: Warehouse, agv: AgvSpec) -> None:
+        self.warehouse = warehouse
+        self.agv = agv
+        self._built: dict[tuple[str, str], LaneGeometry] = {}
+
+    def __call__(self, lane: str, via: str) -> LaneGeometry:
+        """The lane driven from `via`."""
+        key = (lane, via)
+        if key not in self._built:
+            self._built[key] = LaneGeometry.of(self.warehouse, self.agv, lane, via)
+        return self._built[key]
+
+
 def split(
-    geometry: LaneGeometry, start: float, end: float, marks: list[tuple[float, Mark]]
+    geometry: LaneGeometry, start: float, end: float, marks: list[PlacedMark]
 ) -> tuple[list[Leg], list[Mark]]:
     """Legs from `start` to `end` along the lane, one ending at each mark in between.
 
@@ -95,9 +112,9 @@ def split(
     return legs, passed
 
 
-def lane_marks(geometry: LaneGeometry, ahead: int) -> list[tuple[float, Mark]]:
+def lane_marks(geometry: LaneGeometry, ahead: int) -> list[PlacedMark]:
     """The marks of a lane grant and where they lie: `InFront` only for the front vehicle."""
-    marks: list[tuple[float, Mark]] = [(geometry.clear_s, ("cleared", geometry.via))]
+    marks: list[PlacedMark] = [(geometry.clear_s, ("cleared", geometry.via))]
     if ahead == 0:
         marks.append((geometry.approach_s, ("in_front", geometry.to)))
     return marks
@@ -109,7 +126,7 @@ def lane_legs(
     """The legs of a "depart" or "cross" grant, released up to the vehicle's slot but no
     further than `limit`; marks beyond that wait for a later leg. `from_node` (crossing an
     intersection) starts the first leg at the node centre; a departing vehicle stands there."""
-    end = max(0.0, min(geometry.slot_s(ahead, slot_m), limit))
+    end = release_target(0.0, geometry.slot_s(ahead, slot_m), limit)
     marks = [(s, mark) for s, mark in lane_marks(geometry, ahead) if s <= end + EPS]
     legs, _ = split(geometry, 0.0, end, marks)
     if from_node and legs:
