@@ -66,8 +66,10 @@ def attach_stations(
         if _take_over_dead_end(draft, mark, clear, snap, here):
             continue
         others = [Point(m.x, m.y) for m in marks if m is not mark]
-        if floorplan.lanes and split_at_station(
-            draft, mark, clear, (here, on_lane), agv, stubs, others, True
+        if (
+            floorplan.lanes
+            and not _on_one_way(mark, floorplan, on_lane)
+            and split_at_station(draft, mark, clear, (here, on_lane), agv, stubs, others, True)
         ):
             continue
         try:
@@ -76,6 +78,13 @@ def attach_stations(
             if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
                 raise
     drop_stubs(draft, stubs)
+
+
+def _on_one_way(mark: StationMark, floorplan: Floorplan, within: float) -> bool:
+    """The station stands on a lane drawn one-way: cutting the lane there would end its one
+    way in a dead end, so the lane is bent off the station (a bay) before it is cut."""
+    here = Point(mark.x, mark.y)
+    return any(rule.oneway and rule.line.distance(here) < within for rule in floorplan.lane_rules)
 
 
 def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, str]]]:

@@ -28,12 +28,26 @@ class StationMark:
 
 
 @dataclass(frozen=True)
+class LaneRule:
+    """What the file says about one explicit lane (maps/README.md, "Explicit lanes"): `line`
+    runs in the direction of travel when `oneway` is True; `oneway` None means the file gives
+    no direction (the one-way layout may choose one), False that the lane is two-way as drawn.
+    `capacity` caps the AGVs on each lane the polyline becomes (None: as many as fit)."""
+
+    line: BaseGeometry
+    oneway: bool | None
+    capacity: int | None
+    object_no: int
+
+
+@dataclass(frozen=True)
 class Floorplan:
     source: str
     floor: BaseGeometry  # the drivable floor before obstacles are cut out
     obstacles: BaseGeometry  # walls and obstacles, unioned (may be empty)
     stations: tuple[StationMark, ...]
     lanes: tuple[BaseGeometry, ...] = ()  # explicit lane lines, if the file has any
+    lane_rules: tuple[LaneRule, ...] = ()  # direction and capacity of the explicit lanes
 
     @property
     def free_space(self) -> BaseGeometry:

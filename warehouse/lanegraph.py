@@ -35,6 +35,7 @@ from warehouse.clearance import (
     smallest_angle,
 )
 from warehouse.draft import Draft
+from warehouse.drawn import apply_rules
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import (
@@ -49,7 +50,7 @@ from warehouse.model import (
 )
 from warehouse.model import Point as XY
 from warehouse.radii import Radii
-from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
+from warehouse.roadmap import SNAP_M, explicit_chains, pull_taut, skeleton_chains
 from warehouse.setback import set_back
 
 MARGIN_M = 0.15
@@ -82,7 +83,7 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         _check_station_place(mark, floorplan, free, agv)
     first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     if floorplan.lanes:
-        chains = explicit_chains(floorplan.lanes)
+        chains = explicit_chains(floorplan.lanes, _rule_ends(floorplan))
     else:
         eroded = free.buffer(-(agv.width_m / 2 + MARGIN_M))
         chains = skeleton_chains(eroded)
@@ -103,7 +104,7 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         if not short:
             warehouse = _freeze(draft, floorplan, radii)
             _check_reachable(warehouse, floorplan)
-            return warehouse
+            return apply_rules(warehouse, floorplan)
         for name, move in short.items():
             reach[name] = max(
                 reach[name] + REACH_STEP_M, min(move.needed, reach[name] + 3.0) + 0.05
@@ -120,6 +121,25 @@ class _Move:
 
     needed: float
     reason: str
+
+
+def _rule_ends(floorplan: Floorplan) -> list[XY]:
+    """Drawn lane ends that must stay nodes: where lanes with other directions or capacities
+    meet, or two one-way lanes meet head to head or tail to tail (merged into one lane, the
+    built lane could only take one of their rules)."""
+    ends: list[tuple[XY, tuple[bool | None, int | None], int]] = [
+        ((float(x), float(y)), (rule.oneway, rule.capacity), role)
+        for rule in floorplan.lane_rules
+        for role, (x, y) in enumerate((rule.line.coords[0], rule.line.coords[-1]))
+    ]
+    keep = []
+    for point, rule, _ in ends:
+        meeting = [(r, role) for p, r, role in ends if math.dist(p, point) <= SNAP_M]
+        rules = {r for r, _ in meeting}
+        roles = [role for _, role in meeting]
+        if len(rules) > 1 or (rule[0] and len(meeting) == 2 and roles[0] == roles[1]):
+            keep.append(point)
+    return keep
 
 
 # --- stations ----------------------------------------------------------------------------

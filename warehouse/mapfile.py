@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from warehouse.drawn import drawn_two_way
 from warehouse.floorplan import Floorplan
 from warehouse.geometry_errors import geometry_errors
 from warehouse.lanegraph import build_warehouse
@@ -45,5 +46,6 @@ def _load(resolved: Path, mtime_ns: int, shown: str, lanes: LaneLayout) -> MapBu
     started = time.perf_counter()
     floorplan = read_floorplan(Path(shown))
     with geometry_errors(shown):
-        warehouse = lay_out(build_warehouse(floorplan), lanes)
+        built = build_warehouse(floorplan)
+        warehouse = lay_out(built, lanes, drawn_two_way(built, floorplan))
     return MapBundle(floorplan, warehouse, resolved, time.perf_counter() - started)

@@ -9,6 +9,9 @@ the objects. Two conventions are recognised by their columns (see maps/README.md
 - Ours: a column `kind` (`floor`, `wall`, `obstacle`, `loading`, `unloading`, `dock`, `lane`),
   a column `name` and an optional column `pallet`.
 
+In both, explicit lanes (kind `lane`, or a Line/Pline described `Lane`) may carry the columns
+`oneway` (yes: one way in vertex order, -1: against it, no: two-way) and `capacity`.
+
 Every problem becomes a `MapError` naming the file and, where known, the object number
 (1-based, equal to the MID row). GDAL messages and warnings never reach stderr. Coordinates
 must be finite and within MAX_COORDINATE_M of the origin, and the drawing may span at most
@@ -33,7 +36,7 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from warehouse.errors import MapError
-from warehouse.floorplan import Floorplan, StationMark
+from warehouse.floorplan import Floorplan, LaneRule, StationMark
 from warehouse.geometry_errors import geometry_errors
 from warehouse.model import NodeKind
 
@@ -58,6 +61,9 @@ _NIST_KIND = {"loading": NodeKind.LOADING, "truck": NodeKind.UNLOADING, "dock": 
 _PREFIX = {NodeKind.LOADING: "Loading", NodeKind.UNLOADING: "Truck", NodeKind.DOCK: "Dock"}
 _OUR_KINDS = {"floor", "wall", "obstacle", "loading", "unloading", "dock", "lane"}
 _OUR_STATION = {"loading": NodeKind.LOADING, "unloading": NodeKind.UNLOADING, "dock": NodeKind.DOCK}
+_ONEWAY = {"yes": True, "true": True, "1": True, "no": False, "false": False, "0": False}
+"""`oneway` values (any case); `-1` is one-way against the vertex order (as in OpenStreetMap)."""
+_NIST_LANE = "lane"
 
 
 def normalise(value: object) -> str:
@@ -277,7 +283,7 @@ def _check_extent(geoms: list[BaseGeometry | None], where: str) -> None:
 
 
 # --- the two conventions -----------------------------------------------------------------
-Objects = tuple[list[BaseGeometry], list[BaseGeometry], list[StationMark], list[BaseGeometry]]
+Objects = tuple[list[BaseGeometry], list[BaseGeometry], list[StationMark], list[LaneRule]]
 
 
 def _column(columns: list[str], rows: list[list[object]], name: str) -> list[str]:
@@ -293,15 +299,22 @@ def _nist_objects(
     floors: list[BaseGeometry] = []
     obstacles: list[BaseGeometry] = []
     stations: list[StationMark] = []
+    lanes: list[LaneRule] = []
     names = _column(columns, rows, "name")
     descriptions = _column(columns, rows, "description")
-    for number, (geom, name, description) in enumerate(
-        zip(geoms, names, descriptions, strict=True), start=1
+    rules = _lane_columns(columns, rows)
+    for number, (geom, name, description, rule) in enumerate(
+        zip(geoms, names, descriptions, rules, strict=True), start=1
     ):
         if geom is None or geom.is_empty:
             continue
         station = _NIST_STATION.match(name)
-        if geom.geom_type in ("Point", "MultiPoint"):
+        is_lane = description.casefold() == _NIST_LANE
+        if not is_lane:
+            _no_lane_values(rule, description or "an", number, where)
+        if is_lane:
+            lanes.extend(_lane(geom, rule, number, where))
+        elif geom.geom_type in ("Point", "MultiPoint"):
             if station:
                 kind = _NIST_KIND[station.group(1).casefold()]
                 suffix = station.group(2).strip()
@@ -313,7 +326,7 @@ def _nist_objects(
             floors.append(_area(geom, number, where))
         else:
             obstacles.append(_solid(geom))
-    return floors, obstacles, stations, []
+    return floors, obstacles, stations, lanes
 
 
 def _our_objects(
@@ -322,26 +335,27 @@ def _our_objects(
     floors: list[BaseGeometry] = []
     obstacles: list[BaseGeometry] = []
     stations: list[StationMark] = []
-    lanes: list[BaseGeometry] = []
+    lanes: list[LaneRule] = []
     kinds = _column(columns, rows, "kind")
     names = _column(columns, rows, "name")
     pallets = _column(columns, rows, "pallet")
-    for number, (geom, kind, name, pallet) in enumerate(
-        zip(geoms, kinds, names, pallets, strict=True), start=1
+    rules = _lane_columns(columns, rows)
+    for number, (geom, kind, name, pallet, rule) in enumerate(
+        zip(geoms, kinds, names, pallets, rules, strict=True), start=1
     ):
         kind = kind.casefold()
         if kind not in _OUR_KINDS:
             raise MapError(f"{where}, object {number}", f"unknown kind {kind!r}")
         if geom is None or geom.is_empty:
             raise MapError(f"{where}, object {number}", f"a {kind} object without geometry")
+        if kind != "lane":
+            _no_lane_values(rule, f"a {kind}", number, where)
         if kind == "floor":
             floors.append(_area(geom, number, where))
         elif kind in ("wall", "obstacle"):
             obstacles.append(_solid(geom))
         elif kind == "lane":
-            if geom.geom_type not in ("LineString", "MultiLineString"):
-                raise MapError(f"{where}, object {number}", "a lane must be a Line or Pline")
-            lanes.extend(shapely.get_parts(geom))
+            lanes.extend(_lane(geom, rule, number, where))
         else:
             station_kind = _OUR_STATION[kind]
             if not name:
@@ -351,6 +365,55 @@ def _our_objects(
                 pallet = found.group(2) if found else name
             stations.append(_mark(name, station_kind, geom, pallet or None, number, where))
     return floors, obstacles, stations, lanes
+
+
+def _lane_columns(columns: list[str], rows: list[list[object]]) -> list[tuple[str, str]]:
+    """Each row's (oneway, capacity) values, empty where the column is missing."""
+    return list(
+        zip(_column(columns, rows, "oneway"), _column(columns, rows, "capacity"), strict=True)
+    )
+
+
+def _no_lane_values(values: tuple[str, str], what: str, number: int, where: str) -> None:
+    for column, value in zip(("oneway", "capacity"), values, strict=True):
+        if value:
+            raise MapError(
+                f"{where}, object {number}",
+                f"{what} object has {column} {value!r}; only lanes take a {column}",
+            )
+
+
+def _lane(geom: BaseGeometry, values: tuple[str, str], number: int, where: str) -> list[LaneRule]:
+    """The lane's parts with its direction and capacity (maps/README.md, "Explicit lanes")."""
+    here = f"{where}, object {number}"
+    if geom.geom_type not in ("LineString", "MultiLineString"):
+        raise MapError(here, "a lane must be a Line or Pline")
+    oneway_text, capacity_text = values
+    reverse = oneway_text == "-1"
+    oneway = True if reverse else _ONEWAY.get(oneway_text.casefold())
+    if oneway_text and oneway is None:
+        raise MapError(
+            here,
+            f"lane oneway {oneway_text!r} is not yes (vertex order), -1 (against it) or no "
+            "(two-way); leave it empty to let the layout choose",
+        )
+    capacity = _capacity(capacity_text, here) if capacity_text else None
+    parts = list(shapely.get_parts(geom))
+    if reverse:
+        parts = [shapely.reverse(part) for part in reversed(parts)]
+    return [LaneRule(part, oneway, capacity, number) for part in parts]
+
+
+def _capacity(text: str, where: str) -> int:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (np.isfinite(value) and value.is_integer() and 1 <= value <= 1000):
+        raise MapError(
+            where, f"lane capacity {text!r} is not a whole number of AGVs from 1 to 1000"
+        )
+    return int(value)
 
 
 def _mark(
@@ -396,7 +459,7 @@ def _assemble(
     floors: list[BaseGeometry],
     obstacles: list[BaseGeometry],
     stations: list[StationMark],
-    lanes: list[BaseGeometry],
+    lanes: list[LaneRule],
 ) -> Floorplan:
     if not floors:
         raise MapError(where, "no floor: needs a Region described 'Room' or of kind 'floor'")
@@ -414,5 +477,6 @@ def _assemble(
         floor=shapely.union_all(floors),
         obstacles=shapely.union_all(obstacles) if obstacles else shapely.Polygon(),
         stations=tuple(stations),
-        lanes=tuple(lanes),
+        lanes=tuple(rule.line for rule in lanes),
+        lane_rules=tuple(lanes),
     )

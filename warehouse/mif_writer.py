@@ -18,19 +18,22 @@ UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 """Metres per file unit of the units the writer knows."""
 CONVENTIONS = ("nist", "ours")
 STATION_KINDS = ("loading", "unloading", "dock")
-_NIST_DESCRIPTION = {"floor": "Room", "wall": "Wall", "obstacle": "Shelf"}
+_NIST_DESCRIPTION = {"floor": "Room", "wall": "Wall", "obstacle": "Shelf", "lane": "Lane"}
 
 
 @dataclass(frozen=True)
 class Shape:
     """One object: `kind` as in our convention (floor, wall, obstacle, loading, unloading,
     dock, lane); a Region ring for floor/wall/obstacle (not closed), one point for a station,
-    a polyline for a lane. Metres."""
+    a polyline for a lane. Metres. A lane's `oneway` and `capacity` are written as given
+    (maps/README.md, "Explicit lanes"); the columns exist only if some shape has a value."""
 
     kind: str
     name: str
     coords: tuple[Point, ...]
     pallet: str = ""
+    oneway: str = ""
+    capacity: str = ""
 
 
 @dataclass(frozen=True)
@@ -46,8 +49,7 @@ def rect(x0: float, y0: float, x1: float, y1: float) -> tuple[Point, ...]:
 
 def write_mif(drawing: Drawing, stem: Path, units: str = "m", convention: str = "ours") -> Path:
     """Write `stem`.mif and `stem`.mid; returns the .mif path. Station names must follow the
-    NIST pattern (`Loading-<pallet>`, `Truck-<n>`, `Dock-<n>`) for `convention="nist"`, which
-    has no lanes."""
+    NIST pattern (`Loading-<pallet>`, `Truck-<n>`, `Dock-<n>`) for `convention="nist"`."""
     if units not in UNITS:
         raise ValueError(f"unknown units {units!r}; choose one of {', '.join(UNITS)}")
     if convention not in CONVENTIONS:
@@ -57,6 +59,9 @@ def write_mif(drawing: Drawing, stem: Path, units: str = "m", convention: str = 
     xs, ys = [x * scale for x, _ in points], [y * scale for _, y in points]
     margin = 10.0 * scale
     columns = ["Description", "Name"] if convention == "nist" else ["kind", "name", "pallet"]
+    rules = any(shape.oneway or shape.capacity for shape in drawing.shapes)
+    if rules:
+        columns += ["oneway", "capacity"]
     head = [
         "Version 300",
         'Charset "Neutral"',
@@ -72,7 +77,8 @@ def write_mif(drawing: Drawing, stem: Path, units: str = "m", convention: str = 
     rows: list[str] = []
     for shape in drawing.shapes:
         body.extend(_object(shape, scale))
-        rows.append(",".join(f'"{value}"' for value in _values(shape, convention)))
+        values = [*_values(shape, convention), *((shape.oneway, shape.capacity) if rules else ())]
+        rows.append(",".join(f'"{value}"' for value in values))
     mif = stem.with_suffix(".mif")
     mif.write_text("\n".join(head + body) + "\n", encoding="utf-8")
     stem.with_suffix(".mid").write_text("\n".join(rows) + "\n", encoding="utf-8")
@@ -93,8 +99,6 @@ def _object(shape: Shape, scale: float) -> list[str]:
 def _values(shape: Shape, convention: str) -> Sequence[str]:
     if convention == "ours":
         return (shape.kind, shape.name, shape.pallet)
-    if shape.kind == "lane":
-        raise ValueError("the NIST convention has no lanes")
     return (_NIST_DESCRIPTION.get(shape.kind, "CSG"), shape.name)
 
 

@@ -37,8 +37,13 @@ class LaneLayout(StrEnum):
     ONE_WAY = "one-way"
 
 
-def lay_out(warehouse: Warehouse, lanes: LaneLayout) -> Warehouse:
-    return one_way_layout(warehouse) if lanes is LaneLayout.ONE_WAY else warehouse
+def lay_out(
+    warehouse: Warehouse, lanes: LaneLayout, two_way: frozenset[str] = frozenset()
+) -> Warehouse:
+    """The lanes as `lanes` says; lanes in `two_way` (drawn `oneway` no) stay two-way."""
+    if lanes is LaneLayout.ONE_WAY:
+        return one_way_layout(warehouse, two_way=two_way)
+    return warehouse
 
 
 def mission_legs(warehouse: Warehouse) -> list[Leg]:
@@ -76,15 +81,19 @@ def total_length(warehouse: Warehouse, legs: list[Leg]) -> float:
 
 
 def one_way_layout(
-    warehouse: Warehouse, legs: list[Leg] | None = None, max_detour: float = 0.10
+    warehouse: Warehouse,
+    legs: list[Leg] | None = None,
+    max_detour: float = 0.10,
+    two_way: frozenset[str] = frozenset(),
 ) -> Warehouse:
-    """The warehouse with contested two-way lanes made one-way where that fits."""
+    """The warehouse with contested two-way lanes (other than those in `two_way`) made one-way
+    where that fits."""
     legs = legs if legs is not None else mission_legs(warehouse)
     if not legs:
         return warehouse
     budget = total_length(warehouse, legs) * (1.0 + max_detour)
     bridges = {frozenset(edge) for edge in nx.bridges(warehouse.graph)}
-    tried: set[str] = set()
+    tried: set[str] = set(two_way)
     while True:
         counts = traffic(warehouse, legs)
         candidates = sorted(

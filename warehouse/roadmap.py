@@ -41,9 +41,12 @@ def skeleton_chains(space: BaseGeometry) -> list[LineString]:
     return _prune_spurs(_merge(list(inside)), space)
 
 
-def explicit_chains(lanes: tuple[BaseGeometry, ...]) -> list[LineString]:
+def explicit_chains(
+    lanes: tuple[BaseGeometry, ...], keep: list[tuple[float, float]] | None = None
+) -> list[LineString]:
     """Drawn lanes noded at crossings, end points snapped within `SNAP_M` to other ends or
-    onto other lanes (a T drawn slightly short still joins)."""
+    onto other lanes (a T drawn slightly short still joins); chains are also cut where they
+    pass within `SNAP_M` of a point of `keep` (drawn ends that must stay nodes)."""
     if not lanes:
         return []
     ends = np.array([c for line in lanes for c in (line.coords[0], line.coords[-1])])
@@ -52,7 +55,23 @@ def explicit_chains(lanes: tuple[BaseGeometry, ...]) -> list[LineString]:
     for index, line in enumerate(snapped):
         others = shapely.union_all(snapped[:index] + snapped[index + 1 :])
         result.append(_snap_onto(line, others))
-    return _merge(list(shapely.get_parts(shapely.union_all(result))))
+    chains = _merge(list(shapely.get_parts(shapely.union_all(result))))
+    return [piece for chain in chains for piece in _cut_at(chain, keep or [])]
+
+
+def _cut_at(chain: LineString, points: list[tuple[float, float]]) -> list[LineString]:
+    """`chain` cut at the inner vertex nearest each of `points` within `SNAP_M`."""
+    coords = shapely.get_coordinates(chain)
+    if not points or len(coords) < 3:
+        return [chain]
+    inner = coords[1:-1]
+    near = set()
+    for point in points:
+        gaps = np.linalg.norm(inner - np.array(point), axis=1)
+        if gaps.min() <= SNAP_M:
+            near.add(int(np.argmin(gaps)) + 1)
+    cuts = [0, *sorted(near), len(coords) - 1]
+    return [LineString(coords[i : j + 1]) for i, j in zip(cuts, cuts[1:], strict=False)]
 
 
 def _snap_ends(line: BaseGeometry, ends: np.ndarray) -> LineString:

@@ -50,7 +50,7 @@ def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
         slots = lane_capacity(lane.length_m, a.radius_m, b.radius_m, AGV.slot_m)
         gap = _follower_gap(lane.geometry) if slots > 1 else math.inf
         bent = lane.capacity == 1 and gap < 2 * AGV.half_diagonal_m + 0.02
-        if lane.capacity != slots and not bent:
+        if lane.capacity != slots and not bent and not _capped(lane.geometry, lane.capacity, plan):
             found.append(f"lane {lane.id}: wrong capacity")
         if lane.capacity > 1 and gap < 2 * AGV.half_diagonal_m - 1e-3:
             found.append(f"lane {lane.id}: two vehicles a slot apart round its bend touch")
@@ -64,6 +64,14 @@ def problems(warehouse: Warehouse, plan: Floorplan) -> list[str]:
         if not touch.is_empty and not allowed.buffer(1e-6).covers(touch):
             found.append(f"lanes {one.id} and {two.id} cross away from a common node")
     return found
+
+
+def _capped(geometry: tuple[tuple[float, float], ...], capacity: int, plan: Floorplan) -> bool:
+    """The lane runs along a lane drawn with this capacity (a drawn cap below what fits)."""
+    middle = LineString(geometry).interpolate(0.5, normalized=True)
+    return any(
+        rule.capacity == capacity and rule.line.distance(middle) <= 0.31 for rule in plan.lane_rules
+    )
 
 
 def _follower_gap(geometry: tuple[tuple[float, float], ...]) -> float:

@@ -37,8 +37,8 @@ def _orders(warehouse: Warehouse, directory: Path) -> list[Path]:
 
 def test_every_layout_class_has_fixtures_in_both_conventions() -> None:
     classes = {p.stem.rsplit("-", 2)[0] for p in PLANS}
-    assert classes == {"dock-row", "wall-corner", "dead-end", "on-lane", "two-rooms"}
-    for name in classes - {"on-lane"}:  # the NIST convention has no lanes
+    assert classes == {"dock-row", "wall-corner", "dead-end", "on-lane", "one-way", "two-rooms"}
+    for name in classes:
         assert {p.stem.rsplit("-", 2)[1] for p in PLANS if p.stem.startswith(name)} == {
             "nist",
             "ours",
@@ -69,7 +69,7 @@ def test_docks_side_by_side_each_get_a_square_bay_of_their_own() -> None:
 
 
 def test_a_station_drawn_on_a_lane_stays_a_leaf_where_it_was_drawn() -> None:
-    warehouse = load_map(FIXTURES / "on-lane-ours-m.mif").warehouse
+    warehouse = load_map(FIXTURES / "on-lane-nist-m.mif").warehouse
     assert warehouse.nodes["Truck-1"].position == (25.0, 6.0)
     assert warehouse.graph.degree("Truck-1") == 1
     assert warehouse.access_lane("Truck-1").length_m < 3.2
