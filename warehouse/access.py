@@ -30,6 +30,7 @@ from warehouse.model import Point as XY
 from warehouse.onlane import drop_stubs, split_at_station
 from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M
+from warehouse.rows import BAY_GAP_M, JUNCTION_GAP_M, Row, tight_rows
 from warehouse.slide import slide_junction
 
 CANDIDATE_STEP_M = 0.25
@@ -39,10 +40,6 @@ SQUARE_ENOUGH = math.radians(12)
 """A bay leaning less than this off square is as good as square (no junction is slid for it)."""
 FINE_SPAN_M = 2.0
 MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.35
-"""A new junction is put at least this far from an existing one (else the existing is used):
-two right-angle T junctions (zones of 0.77 m) with one AGV (0.76 m) between their zones, so
-docks side by side 2.35 m apart each get a junction of their own."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""
 
@@ -57,7 +54,8 @@ def attach_stations(
     """Join every station (in `_attach_order`, for determinism); `reach[name]` is the least
     access-lane length the builder asks for, raised when a junction's zone turns out large."""
     agv = radii.agv
-    marks = sorted(floorplan.stations, key=_attach_order)
+    rows = tight_rows(floorplan.stations)
+    marks = _fanned(sorted(floorplan.stations, key=_attach_order), rows)
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
     stubs: set[str] = set()
     on_lane = 2 * minimum_radius(agv)
@@ -73,7 +71,7 @@ def attach_stations(
         ):
             continue
         try:
-            _attach(draft, mark, clear, others, here, radii, floorplan.source)
+            _attach(draft, mark, clear, others, here, radii, (floorplan.source, rows))
         except MapError:
             if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
                 raise
@@ -85,6 +83,18 @@ def _on_one_way(mark: StationMark, floorplan: Floorplan, within: float) -> bool:
     way in a dead end, so the lane is bent off the station (a bay) before it is cut."""
     here = Point(mark.x, mark.y)
     return any(rule.oneway and rule.line.distance(here) < within for rule in floorplan.lane_rules)
+
+
+def _fanned(marks: list[StationMark], rows: list[Row]) -> list[StationMark]:
+    """`marks` with each tight row's stations, in the places the row takes, joined from its
+    middle outward (`warehouse.rows`)."""
+    by_name = {mark.name: mark for mark in marks}
+    result = list(marks)
+    for row in rows:
+        places = sorted(i for i, mark in enumerate(result) if mark.name in row.names)
+        for place, name in zip(places, row.middle_out(), strict=True):
+            result[place] = by_name[name]
+    return result
 
 
 def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, str]]]:
@@ -157,8 +167,9 @@ def _attach(
     others: list[Point],
     reach: float,
     radii: Radii,
-    where: str,
+    context: tuple[str, list[Row]],
 ) -> None:
+    where, rows = context
     agv = radii.agv
     origin = np.array([mark.x, mark.y])
     points, targets = _candidates(draft, Point(mark.x, mark.y))
@@ -201,15 +212,34 @@ def _attach(
         f"station {mark.name} at ({mark.x:g}, {mark.y:g}) cannot be joined to the lanes: no "
         f"clear straight access lane of at least {reach:.2f} m that keeps "
         f"{2 * minimum_radius(agv):.2f} m from other lanes and stations (the nearest lane is "
-        f"{nearest:.2f} m away); {_remedy(mark, clear, others, nearest, reach)}",
+        f"{nearest:.2f} m away); {_remedy(mark, clear, others, (nearest, reach), rows)}",
     )
 
 
 def _remedy(
-    mark: StationMark, clear: BaseGeometry, others: list[Point], nearest: float, reach: float
+    mark: StationMark,
+    clear: BaseGeometry,
+    others: list[Point],
+    distances: tuple[float, float],
+    rows: list[Row],
 ) -> str:
     """What change to the drawing would let the station have a bay."""
+    nearest, reach = distances
     here = Point(mark.x, mark.y)
+    row = next((row for row in rows if mark.name in row.names), None)
+    if row is not None and row.spacing_m < BAY_GAP_M:
+        return (
+            f"the stations {', '.join(row.names)} stand {row.spacing_m:.2f} m apart; bays side "
+            f"by side need {BAY_GAP_M:.2f} m (an AGV's diagonal plus clearance, since a parked "
+            "AGV turns on the spot): move them apart"
+        )
+    if row is not None:
+        return (
+            f"the stations {', '.join(row.names)} stand {row.spacing_m:.2f} m apart, so their "
+            f"bays fan out and the corridor must run {row.depth_m:.2f} m from the row (it is "
+            f"{nearest:.2f} m): widen the floor in front of the row, split the row, or set "
+            f"the stations {JUNCTION_GAP_M:.2f} m apart (square bays)"
+        )
     crowding = sorted(
         (here.distance(p), p.x, p.y)
         for p in others

@@ -51,6 +51,7 @@ from warehouse.model import (
 from warehouse.model import Point as XY
 from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M, explicit_chains, pull_taut, skeleton_chains
+from warehouse.rows import tight_rows
 from warehouse.setback import set_back
 
 MARGIN_M = 0.15
@@ -87,7 +88,13 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
     else:
         eroded = free.buffer(-(agv.width_m / 2 + MARGIN_M))
         chains = skeleton_chains(eroded)
-        eroded = set_back(eroded, chains, floorplan.stations, first + SET_BACK_SLACK_M)
+        deeper = {
+            name: row.depth_m + SET_BACK_SLACK_M
+            for row in tight_rows(floorplan.stations)
+            if math.isfinite(row.depth_m)
+            for name in row.names
+        }
+        eroded = set_back(eroded, chains, floorplan.stations, first + SET_BACK_SLACK_M, deeper)
         chains = [c.simplify(SIMPLIFY_M) for c in skeleton_chains(eroded)]
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")

@@ -11,6 +11,8 @@ corridor) is left out: the lane must stay, and the station is refused if it crow
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import shapely
 from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
@@ -29,22 +31,36 @@ def set_back(
     chains: list[shapely.LineString],
     stations: tuple[StationMark, ...],
     radius: float,
+    deeper: Mapping[str, float] | None = None,
 ) -> BaseGeometry:
-    """`space` without a disc of `radius` round every station closer than that to `chains`,
-    except discs that would split the space into more pieces. Stations of one kind (a row of
-    docks) are cut out together, their discs joined into one band if that splits nothing,
-    else as they are, else one by one."""
+    """`space` without a disc of `radius` (or of `deeper[name]` where that is larger: a row of
+    fanned bays) round every station closer than that to `chains`, except discs that would
+    split the space into more pieces. Stations of one kind (a row of docks) are cut out
+    together, their discs joined into one band if that splits nothing, else as they are, else
+    one by one; a row's deeper discs that split the space fall back to `radius`."""
     lines = shapely.multilinestrings(chains) if chains else shapely.MultiLineString()
     pieces = _pieces(space)
     kept = space
+    deeper = deeper or {}
     for kind in sorted({mark.kind for mark in stations}):
-        discs = [
-            Point(mark.x, mark.y).buffer(radius)
-            for mark in sorted(stations, key=lambda m: m.name)
-            if mark.kind == kind and lines.distance(Point(mark.x, mark.y)) < radius
-        ]
-        kept = _cut_out(kept, discs, pieces)
+        marks = sorted((m for m in stations if m.kind == kind), key=lambda m: m.name)
+        sizes = [max(radius, deeper.get(m.name, 0.0)) for m in marks]
+        if any(size > radius for size in sizes):
+            deep = _discs(marks, sizes, lines)
+            trial = kept.difference(_band(deep)) if deep else kept
+            if _pieces(trial) <= pieces:
+                kept = trial
+        kept = _cut_out(kept, _discs(marks, [radius] * len(marks), lines), pieces)
     return kept
+
+
+def _discs(marks: list[StationMark], sizes: list[float], lines: BaseGeometry) -> list[BaseGeometry]:
+    """Discs of `sizes` round the stations closer than that to the corridor centres."""
+    return [
+        Point(mark.x, mark.y).buffer(size)
+        for mark, size in zip(marks, sizes, strict=True)
+        if lines.distance(Point(mark.x, mark.y)) < size
+    ]
 
 
 def _cut_out(space: BaseGeometry, discs: list[BaseGeometry], pieces: int) -> BaseGeometry:

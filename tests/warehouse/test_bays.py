@@ -65,10 +65,33 @@ def test_the_corridor_lane_is_set_back_from_docks_by_an_access_lane() -> None:
         assert warehouse.access_lane(dock.id).length_m >= 2.12
 
 
-def test_docks_closer_than_a_junction_each_are_refused_naming_both() -> None:
-    with pytest.raises(MapError, match=r"object \d: station Dock-\d at \(.*\) .* it is 1\.60 m "
-                       r"from the station at .* need 2\.35 m each"):  # fmt: skip
-        build_warehouse(plan(docks(6.0, 1.6, 4) + ENDS, RACKS))
+@pytest.mark.parametrize("spacing", [1.2, 1.6, 2.0])
+def test_docks_closer_than_a_junction_each_get_a_fanned_bay(
+    spacing: float, layout_problems: Problems
+) -> None:
+    floorplan = plan(docks(12.0, spacing, 5) + ENDS, [(5.0, 10.0, 25.0, 11.2)])
+    warehouse = build_warehouse(floorplan)
+    assert layout_problems(warehouse, floorplan) == []
+    junctions = [
+        warehouse.nodes[warehouse.access_lane(d.id).other_end(d.id)] for d in warehouse.docks
+    ]
+    assert len({j.id for j in junctions}) == 5
+    xs = sorted(j.x for j in junctions)
+    assert min(b - a for a, b in zip(xs, xs[1:], strict=False)) >= 2.3
+    assert max(lean(warehouse, d.id) for d in warehouse.docks) <= math.radians(41)
+
+
+def test_docks_closer_than_a_bay_each_are_refused_naming_the_row() -> None:
+    with pytest.raises(MapError, match=r"object \d: station Dock-\d at \(.*\) .* Dock-1, "
+                       r"Dock-2, Dock-3, Dock-4 stand 1\.00 m apart; bays side by side need "
+                       r"1\.12 m"):  # fmt: skip
+        build_warehouse(plan(docks(6.0, 1.0, 4) + ENDS, RACKS))
+
+
+def test_a_tight_row_without_room_for_its_fan_says_how_deep_the_floor_must_be() -> None:
+    with pytest.raises(MapError, match=r"stand 1\.20 m apart, so their bays fan out and the "
+                       r"corridor must run 5\.98 m from the row"):  # fmt: skip
+        build_warehouse(plan(docks(8.0, 1.2, 5) + ENDS, RACKS))
 
 
 def test_a_station_in_a_corridor_too_narrow_for_a_bay_says_how_far_to_set_it_back() -> None:

@@ -37,7 +37,9 @@ def _orders(warehouse: Warehouse, directory: Path) -> list[Path]:
 
 def test_every_layout_class_has_fixtures_in_both_conventions() -> None:
     classes = {p.stem.rsplit("-", 2)[0] for p in PLANS}
-    assert classes == {"dock-row", "wall-corner", "dead-end", "on-lane", "one-way", "two-rooms"}
+    assert classes == {
+        "dock-row", "tight-row", "wall-corner", "dead-end", "on-lane", "one-way", "two-rooms",
+    }  # fmt: skip
     for name in classes:
         assert {p.stem.rsplit("-", 2)[1] for p in PLANS if p.stem.startswith(name)} == {
             "nist",
