@@ -56,6 +56,8 @@ def attach_stations(
     agv = radii.agv
     rows = tight_rows(floorplan.stations)
     marks = _fanned(sorted(floorplan.stations, key=_attach_order), rows)
+    owners = _junction_owners(draft, marks, rows)
+    marks = [m for m in marks if m.name in owners] + [m for m in marks if m.name not in owners]
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
     stubs: set[str] = set()
     on_lane = 2 * minimum_radius(agv)
@@ -83,6 +85,30 @@ def _on_one_way(mark: StationMark, floorplan: Floorplan, within: float) -> bool:
     way in a dead end, so the lane is bent off the station (a bay) before it is cut."""
     here = Point(mark.x, mark.y)
     return any(rule.oneway and rule.line.distance(here) < within for rule in floorplan.lane_rules)
+
+
+def _junction_owners(draft: Draft, marks: list[StationMark], rows: list[Row]) -> set[str]:
+    """Stations whose foot on the roadmap lies within a junction gap of a plain
+    junction (a cross aisle meeting the corridor), the nearest one per junction: they are
+    joined first and take the junction over, so their neighbours in a row of docks keep
+    square bays; joined in row order, the dock before such a junction would lean off it and
+    push every later dock further aslant."""
+    in_rows = {name for row in rows for name in row.names}
+    junctions = [key for key in draft.pos if _plain_junction(draft, key)]
+    if not junctions:
+        return set()
+    lines = multi_lines([line for _, _, line in draft.edges.values()])
+    best: dict[str, tuple[float, str]] = {}
+    for mark in marks:
+        if mark.name in in_rows:
+            continue
+        here = Point(mark.x, mark.y)
+        foot = shapely.ops.nearest_points(lines, here)[0]
+        for key in junctions:
+            gap = foot.distance(Point(draft.pos[key]))
+            if gap < JUNCTION_GAP_M and gap < best.get(key, (math.inf, ""))[0]:
+                best[key] = (gap, mark.name)
+    return {name for _, name in best.values()}
 
 
 def _fanned(marks: list[StationMark], rows: list[Row]) -> list[StationMark]:

@@ -69,3 +69,16 @@ def test_written_hall_reads_back_in_metres_in_either_convention_and_any_unit(
             assert {m.name for m in plan.stations} == {
                 s.name for s in hall.drawing.shapes if s.kind in ("loading", "unloading", "dock")
             }
+
+
+def test_docks_past_a_cross_aisle_keep_square_bays(tmp_path: Path) -> None:
+    """Full-size hall 24: joined in row order, the dock before a cross aisle leaned off its
+    junction and pushed every later dock further aslant until Dock-14 found no bay. The dock
+    nearest the junction now takes it first."""
+    mif, _ = write_hall(generate_hall(24), tmp_path / "24")
+    warehouse = load_map(mif).warehouse
+    leans = []
+    for dock in warehouse.docks:
+        (x0, y0), (x1, y1) = warehouse.access_lane(dock.id).geometry[:2]
+        leans.append(abs(x1 - x0) / abs(y1 - y0))
+    assert max(leans) < 0.5
