@@ -51,13 +51,39 @@ def attach_stations(
     reach: dict[str, float],
     radii: Radii,
 ) -> None:
-    """Join every station (in `_attach_order`, for determinism); `reach[name]` is the least
-    access-lane length the builder asks for, raised when a junction's zone turns out large."""
-    agv = radii.agv
+    """Join every station (in `_attach_order`, for determinism; if one finds no bay, again with
+    the stations nearest a cross aisle's junction first, `_junction_owners`); `reach[name]` is
+    the least access-lane length the builder asks for, raised when a junction's zone turns out
+    large."""
     rows = tight_rows(floorplan.stations)
     marks = _fanned(sorted(floorplan.stations, key=_attach_order), rows)
     owners = _junction_owners(draft, marks, rows)
-    marks = [m for m in marks if m.name in owners] + [m for m in marks if m.name not in owners]
+    first = [m for m in marks if m.name in owners] + [m for m in marks if m.name not in owners]
+    trial = draft.copy()
+    try:
+        _attach_all(trial, floorplan, clear, reach, radii, (marks, rows))
+    except MapError as error:
+        if first == marks:
+            raise
+        trial = draft.copy()
+        try:
+            _attach_all(trial, floorplan, clear, reach, radii, (first, rows))
+        except MapError:
+            raise error from None
+    draft.__dict__.update(trial.__dict__)
+
+
+def _attach_all(
+    draft: Draft,
+    floorplan: Floorplan,
+    clear: BaseGeometry,
+    reach: dict[str, float],
+    radii: Radii,
+    order: tuple[list[StationMark], list[Row]],
+) -> None:
+    """Join the stations in `order[0]`; the first that finds no bay raises `MapError`."""
+    marks, rows = order
+    agv = radii.agv
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
     stubs: set[str] = set()
     on_lane = 2 * minimum_radius(agv)
@@ -88,25 +114,20 @@ def _on_one_way(mark: StationMark, floorplan: Floorplan, within: float) -> bool:
 
 
 def _junction_owners(draft: Draft, marks: list[StationMark], rows: list[Row]) -> set[str]:
-    """Stations whose foot on the roadmap lies within a junction gap of a plain
-    junction (a cross aisle meeting the corridor), the nearest one per junction: they are
-    joined first and take the junction over, so their neighbours in a row of docks keep
-    square bays; joined in row order, the dock before such a junction would lean off it and
-    push every later dock further aslant."""
+    """The station nearest each plain junction (a cross aisle meeting the corridor), if within
+    two junction gaps: joined first, it takes the junction over, so its neighbours in a row of
+    docks keep square bays. Joined in row order, the dock before such a junction may lean off
+    it and push every later dock further aslant until one finds no bay."""
     in_rows = {name for row in rows for name in row.names}
-    junctions = [key for key in draft.pos if _plain_junction(draft, key)]
-    if not junctions:
-        return set()
-    lines = multi_lines([line for _, _, line in draft.edges.values()])
     best: dict[str, tuple[float, str]] = {}
-    for mark in marks:
-        if mark.name in in_rows:
+    for key in draft.pos:
+        if not _plain_junction(draft, key):
             continue
-        here = Point(mark.x, mark.y)
-        foot = shapely.ops.nearest_points(lines, here)[0]
-        for key in junctions:
-            gap = foot.distance(Point(draft.pos[key]))
-            if gap < JUNCTION_GAP_M and gap < best.get(key, (math.inf, ""))[0]:
+        for mark in marks:
+            gap = math.dist(draft.pos[key], (mark.x, mark.y))
+            if mark.name not in in_rows and gap < min(
+                2 * JUNCTION_GAP_M, best.get(key, (math.inf,))[0]
+            ):
                 best[key] = (gap, mark.name)
     return {name for _, name in best.values()}
 

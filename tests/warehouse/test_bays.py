@@ -56,7 +56,7 @@ def test_a_row_of_docks_gets_one_square_bay_each_even_where_a_cross_aisle_meets_
     junctions = {warehouse.access_lane(d.id).other_end(d.id) for d in warehouse.docks}
     assert len(junctions) == 8
     assert max(lean(warehouse, d.id) for d in warehouse.docks) < math.radians(12)
-    assert max(warehouse.access_lane(d.id).length_m for d in warehouse.docks) < 3.55
+    assert max(warehouse.access_lane(d.id).length_m for d in warehouse.docks) < 3.5
 
 
 def test_the_corridor_lane_is_set_back_from_docks_by_an_access_lane() -> None:
