@@ -27,6 +27,7 @@ from shapely.geometry.base import BaseGeometry
 from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
 from warehouse.clearance import (
+    RADIUS_LIMIT_M,
     Conflict,
     LaneShape,
     conflicts,
@@ -303,7 +304,12 @@ def _repair(
         return _move_station(draft, conflict.first, conflict.where, agv)
     if conflict.kind == "turning":
         node = conflict.second
-        raise MapError(where, f"no clear zone fits the lanes at ({_xy(draft.pos[node])})")
+        raise MapError(
+            where,
+            f"no clear zone fits the lanes at ({_xy(draft.pos[node])}): they meet there at "
+            f"too sharp an angle for a zone of at most {RADIUS_LIMIT_M:g} m; widen the floor "
+            "there or move the obstacle that makes the passages meet at a sharp angle",
+        )
     first, second = int(conflict.first), int(conflict.second)
     for edge in (first, second):
         a, b, _ = draft.edges[edge]
@@ -319,7 +325,9 @@ def _repair(
     raise MapError(
         where,
         f"two corridors near ({_xy(conflict.where)}) are too close for two AGVs to pass "
-        "and the lane graph cannot do without either",
+        "and the lane graph cannot do without either: AGVs on two lanes need "
+        f"{2 * minimum_radius(agv):.2f} m between the lanes' centre lines; widen the obstacle "
+        "between the passages there or close one of them off with a wall",
     )
 
 
