@@ -5,7 +5,8 @@ another series, `--keep DIR` to keep the files). Each run draws a hall (`warehou
 writes its MIF/MID and truck orders, builds the lane graph, and if that succeeds simulates the
 orders with 2-24 vehicles (never more than the docks). Prints one JSON object: build rate,
 refusal reasons, collisions, deadlocks and out-of-order deliveries (all should be 0), detour
-factors (lane-graph distance / free-space geodesic between stations), build and run times.
+factors (lane-graph distance / free-space geodesic between stations; all pairs and the median
+over halls of each mission leg's mean), build and run times.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from typing import Any
 from warehouse.errors import InputError, MapError
 from warehouse.generator import SMALL, HallOptions, generate_hall, write_hall
 from warehouse.mapfile import load_map
-from warehouse.quality import quality_report
+from warehouse.quality import MISSION_LEGS, quality_report
 from warehousim.runner import is_clean, run_simulation
 
 MAX_VEHICLES = 24
@@ -52,6 +53,7 @@ def run_one(seed: int, options: HallOptions, directory: Path) -> dict[str, Any]:
         "nodes": quality["nodes"],
         "detour": quality["normalised_mean_shortest_path"],
         "detour_far": quality["normalised_mean_shortest_path_far"],
+        "legs": quality["mission_leg_detour"],
         "vehicles": vehicles,
         "pallets": result["pallets_ordered"],
         "delivered": result["pallets_delivered"],
@@ -88,6 +90,11 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         "detour_factor_far": _spread(
             [r["detour_far"] for r in ran if r["detour_far"] == r["detour_far"]]
         ),
+        "mission_leg_detour_median": {
+            leg: round(statistics.median(values), 4)
+            for leg in MISSION_LEGS
+            if (values := [r["legs"][leg] for r in ran if r["legs"][leg] == r["legs"][leg]])
+        },
         "build_s": _spread([r["build_s"] for r in ran]),
         "sim_wall_s": _spread([r["sim_wall_s"] for r in ran]),
     }
