@@ -52,25 +52,30 @@ def attach_stations(
     radii: Radii,
 ) -> None:
     """Join every station (in `_attach_order`, for determinism; if one finds no bay, again with
-    the stations nearest a cross aisle's junction first, `_junction_owners`); `reach[name]` is
-    the least access-lane length the builder asks for, raised when a junction's zone turns out
-    large."""
+    the stations nearest a cross aisle's junction first, `_junction_owners`, then with every
+    kind's stations in reverse order: a row of docks drifting aslant from one end may fit
+    from the other); the error is the first order's. `reach[name]` is the least access-lane
+    length the builder asks for, raised when a junction's zone turns out large."""
     rows = tight_rows(floorplan.stations)
     marks = _fanned(sorted(floorplan.stations, key=_attach_order), rows)
     owners = _junction_owners(draft, marks, rows)
-    first = [m for m in marks if m.name in owners] + [m for m in marks if m.name not in owners]
-    trial = draft.copy()
-    try:
-        _attach_all(trial, floorplan, clear, reach, radii, (marks, rows))
-    except MapError as error:
-        if first == marks:
-            raise
+    kinds = dict.fromkeys(mark.kind for mark in marks)
+    orders = [
+        marks,
+        [m for m in marks if m.name in owners] + [m for m in marks if m.name not in owners],
+        [m for kind in kinds for m in reversed(marks) if m.kind == kind],  # rows from the end
+    ]
+    errors: list[MapError] = []
+    for order in [o for i, o in enumerate(orders) if o not in orders[:i]]:
         trial = draft.copy()
         try:
-            _attach_all(trial, floorplan, clear, reach, radii, (first, rows))
-        except MapError:
-            raise error from None
-    draft.__dict__.update(trial.__dict__)
+            _attach_all(trial, floorplan, clear, reach, radii, (order, rows))
+        except MapError as error:
+            errors.append(error)
+            continue
+        draft.__dict__.update(trial.__dict__)
+        return
+    raise errors[0]
 
 
 def _attach_all(
