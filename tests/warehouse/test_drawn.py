@@ -180,3 +180,11 @@ def test_nist_lanes_are_lines_described_lane(tmp_path: Path) -> None:
     assert list(first.line.coords) == [(18, 3), (2, 3)]  # -1: driven against the vertex order
     assert (second.oneway, second.capacity) == (None, None)
     assert plan.obstacles.area > 0 and len(plan.lanes) == 2
+
+
+def test_a_closed_one_way_pline_is_driven_round_in_its_vertex_order(tmp_path: Path) -> None:
+    ring = "Pline 5\n2 3\n18 3\n18 9\n2 9\n2 3"
+    warehouse = load_map(_ours(tmp_path, [(ring, "yes", "")]), LaneLayout.TWO_WAY).warehouse
+    loop = _loop_lanes(warehouse)
+    assert len(loop) >= 3 and all(warehouse.lanes[lane].oneway for lane in loop)
+    assert all(_heading_ccw(warehouse, lane) for lane in loop)
