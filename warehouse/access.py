@@ -30,6 +30,7 @@ from warehouse.model import Point as XY
 from warehouse.onlane import drop_stubs, split_at_station
 from warehouse.radii import Radii
 from warehouse.roadmap import SNAP_M
+from warehouse.rows import BAY_GAP_M, JUNCTION_GAP_M, Row, tight_rows
 from warehouse.slide import slide_junction
 
 CANDIDATE_STEP_M = 0.25
@@ -39,10 +40,6 @@ SQUARE_ENOUGH = math.radians(12)
 """A bay leaning less than this off square is as good as square (no junction is slid for it)."""
 FINE_SPAN_M = 2.0
 MIN_ACCESS_ANGLE = math.radians(45)
-JUNCTION_GAP_M = 2.35
-"""A new junction is put at least this far from an existing one (else the existing is used):
-two right-angle T junctions (zones of 0.77 m) with one AGV (0.76 m) between their zones, so
-docks side by side 2.35 m apart each get a junction of their own."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""
 
@@ -54,10 +51,44 @@ def attach_stations(
     reach: dict[str, float],
     radii: Radii,
 ) -> None:
-    """Join every station (in `_attach_order`, for determinism); `reach[name]` is the least
-    access-lane length the builder asks for, raised when a junction's zone turns out large."""
+    """Join every station (in `_attach_order`, for determinism; if one finds no bay, again with
+    the stations nearest a cross aisle's junction first, `_junction_owners`, then with every
+    kind's stations in reverse order: a row of docks drifting aslant from one end may fit
+    from the other); the error is the first order's. `reach[name]` is the least access-lane
+    length the builder asks for, raised when a junction's zone turns out large."""
+    rows = tight_rows(floorplan.stations)
+    marks = _fanned(sorted(floorplan.stations, key=_attach_order), rows)
+    owners = _junction_owners(draft, marks, rows)
+    kinds = dict.fromkeys(mark.kind for mark in marks)
+    orders = [
+        marks,
+        [m for m in marks if m.name in owners] + [m for m in marks if m.name not in owners],
+        [m for kind in kinds for m in reversed(marks) if m.kind == kind],  # rows from the end
+    ]
+    errors: list[MapError] = []
+    for order in [o for i, o in enumerate(orders) if o not in orders[:i]]:
+        trial = draft.copy()
+        try:
+            _attach_all(trial, floorplan, clear, reach, radii, (order, rows))
+        except MapError as error:
+            errors.append(error)
+            continue
+        draft.__dict__.update(trial.__dict__)
+        return
+    raise errors[0]
+
+
+def _attach_all(
+    draft: Draft,
+    floorplan: Floorplan,
+    clear: BaseGeometry,
+    reach: dict[str, float],
+    radii: Radii,
+    order: tuple[list[StationMark], list[Row]],
+) -> None:
+    """Join the stations in `order[0]`; the first that finds no bay raises `MapError`."""
+    marks, rows = order
     agv = radii.agv
-    marks = sorted(floorplan.stations, key=_attach_order)
     snap = SNAP_M if floorplan.lanes else DEAD_END_SNAP_M
     stubs: set[str] = set()
     on_lane = 2 * minimum_radius(agv)
@@ -66,16 +97,56 @@ def attach_stations(
         if _take_over_dead_end(draft, mark, clear, snap, here):
             continue
         others = [Point(m.x, m.y) for m in marks if m is not mark]
-        if floorplan.lanes and split_at_station(
-            draft, mark, clear, (here, on_lane), agv, stubs, others, True
+        if (
+            floorplan.lanes
+            and not _on_one_way(mark, floorplan, on_lane)
+            and split_at_station(draft, mark, clear, (here, on_lane), agv, stubs, others, True)
         ):
             continue
         try:
-            _attach(draft, mark, clear, others, here, radii, floorplan.source)
+            _attach(draft, mark, clear, others, here, radii, (floorplan.source, rows))
         except MapError:
             if not split_at_station(draft, mark, clear, (here, here), agv, stubs, others, False):
                 raise
     drop_stubs(draft, stubs)
+
+
+def _on_one_way(mark: StationMark, floorplan: Floorplan, within: float) -> bool:
+    """The station stands on a lane drawn one-way: cutting the lane there would end its one
+    way in a dead end, so the lane is bent off the station (a bay) before it is cut."""
+    here = Point(mark.x, mark.y)
+    return any(rule.oneway and rule.line.distance(here) < within for rule in floorplan.lane_rules)
+
+
+def _junction_owners(draft: Draft, marks: list[StationMark], rows: list[Row]) -> set[str]:
+    """The station nearest each plain junction (a cross aisle meeting the corridor), if within
+    two junction gaps: joined first, it takes the junction over, so its neighbours in a row of
+    docks keep square bays. Joined in row order, the dock before such a junction may lean off
+    it and push every later dock further aslant until one finds no bay."""
+    in_rows = {name for row in rows for name in row.names}
+    best: dict[str, tuple[float, str]] = {}
+    for key in draft.pos:
+        if not _plain_junction(draft, key):
+            continue
+        for mark in marks:
+            gap = math.dist(draft.pos[key], (mark.x, mark.y))
+            if mark.name not in in_rows and gap < min(
+                2 * JUNCTION_GAP_M, best.get(key, (math.inf,))[0]
+            ):
+                best[key] = (gap, mark.name)
+    return {name for _, name in best.values()}
+
+
+def _fanned(marks: list[StationMark], rows: list[Row]) -> list[StationMark]:
+    """`marks` with each tight row's stations, in the places the row takes, joined from its
+    middle outward (`warehouse.rows`)."""
+    by_name = {mark.name: mark for mark in marks}
+    result = list(marks)
+    for row in rows:
+        places = sorted(i for i, mark in enumerate(result) if mark.name in row.names)
+        for place, name in zip(places, row.middle_out(), strict=True):
+            result[place] = by_name[name]
+    return result
 
 
 def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, str]]]:
@@ -148,8 +219,9 @@ def _attach(
     others: list[Point],
     reach: float,
     radii: Radii,
-    where: str,
+    context: tuple[str, list[Row]],
 ) -> None:
+    where, rows = context
     agv = radii.agv
     origin = np.array([mark.x, mark.y])
     points, targets = _candidates(draft, Point(mark.x, mark.y))
@@ -192,15 +264,34 @@ def _attach(
         f"station {mark.name} at ({mark.x:g}, {mark.y:g}) cannot be joined to the lanes: no "
         f"clear straight access lane of at least {reach:.2f} m that keeps "
         f"{2 * minimum_radius(agv):.2f} m from other lanes and stations (the nearest lane is "
-        f"{nearest:.2f} m away); {_remedy(mark, clear, others, nearest, reach)}",
+        f"{nearest:.2f} m away); {_remedy(mark, clear, others, (nearest, reach), rows)}",
     )
 
 
 def _remedy(
-    mark: StationMark, clear: BaseGeometry, others: list[Point], nearest: float, reach: float
+    mark: StationMark,
+    clear: BaseGeometry,
+    others: list[Point],
+    distances: tuple[float, float],
+    rows: list[Row],
 ) -> str:
     """What change to the drawing would let the station have a bay."""
+    nearest, reach = distances
     here = Point(mark.x, mark.y)
+    row = next((row for row in rows if mark.name in row.names), None)
+    if row is not None and row.spacing_m < BAY_GAP_M:
+        return (
+            f"the stations {', '.join(row.names)} stand {row.spacing_m:.2f} m apart; bays side "
+            f"by side need {BAY_GAP_M:.2f} m (an AGV's diagonal plus clearance, since a parked "
+            "AGV turns on the spot): move them apart"
+        )
+    if row is not None:
+        return (
+            f"the stations {', '.join(row.names)} stand {row.spacing_m:.2f} m apart, so their "
+            f"bays fan out and the corridor must run {row.depth_m:.2f} m from the row (it is "
+            f"{nearest:.2f} m): widen the floor in front of the row, split the row, or set "
+            f"the stations {JUNCTION_GAP_M:.2f} m apart (square bays)"
+        )
     crowding = sorted(
         (here.distance(p), p.x, p.y)
         for p in others

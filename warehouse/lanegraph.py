@@ -27,6 +27,7 @@ from shapely.geometry.base import BaseGeometry
 from warehouse.access import attach_stations
 from warehouse.agv import AGV, AgvSpec
 from warehouse.clearance import (
+    RADIUS_LIMIT_M,
     Conflict,
     LaneShape,
     conflicts,
@@ -35,6 +36,7 @@ from warehouse.clearance import (
     smallest_angle,
 )
 from warehouse.draft import Draft
+from warehouse.drawn import apply_rules
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import (
@@ -49,7 +51,8 @@ from warehouse.model import (
 )
 from warehouse.model import Point as XY
 from warehouse.radii import Radii
-from warehouse.roadmap import explicit_chains, pull_taut, skeleton_chains
+from warehouse.roadmap import SNAP_M, explicit_chains, pull_taut, skeleton_chains
+from warehouse.rows import tight_rows
 from warehouse.setback import set_back
 
 MARGIN_M = 0.15
@@ -82,11 +85,17 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         _check_station_place(mark, floorplan, free, agv)
     first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     if floorplan.lanes:
-        chains = explicit_chains(floorplan.lanes)
+        chains = explicit_chains(floorplan.lanes, _rule_ends(floorplan))
     else:
         eroded = free.buffer(-(agv.width_m / 2 + MARGIN_M))
         chains = skeleton_chains(eroded)
-        eroded = set_back(eroded, chains, floorplan.stations, first + SET_BACK_SLACK_M)
+        deeper = {
+            name: row.depth_m + SET_BACK_SLACK_M
+            for row in tight_rows(floorplan.stations)
+            if math.isfinite(row.depth_m)
+            for name in row.names
+        }
+        eroded = set_back(eroded, chains, floorplan.stations, first + SET_BACK_SLACK_M, deeper)
         chains = [c.simplify(SIMPLIFY_M) for c in skeleton_chains(eroded)]
     if not chains:
         raise MapError(where, "the free floor has no corridor wide enough for the AGV")
@@ -103,7 +112,7 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
         if not short:
             warehouse = _freeze(draft, floorplan, radii)
             _check_reachable(warehouse, floorplan)
-            return warehouse
+            return apply_rules(warehouse, floorplan)
         for name, move in short.items():
             reach[name] = max(
                 reach[name] + REACH_STEP_M, min(move.needed, reach[name] + 3.0) + 0.05
@@ -120,6 +129,25 @@ class _Move:
 
     needed: float
     reason: str
+
+
+def _rule_ends(floorplan: Floorplan) -> list[XY]:
+    """Drawn lane ends that must stay nodes: where lanes with other directions or capacities
+    meet, or two one-way lanes meet head to head or tail to tail (merged into one lane, the
+    built lane could only take one of their rules)."""
+    ends: list[tuple[XY, tuple[bool | None, int | None], int]] = [
+        ((float(x), float(y)), (rule.oneway, rule.capacity), role)
+        for rule in floorplan.lane_rules
+        for role, (x, y) in enumerate((rule.line.coords[0], rule.line.coords[-1]))
+    ]
+    keep = []
+    for point, rule, _ in ends:
+        meeting = [(r, role) for p, r, role in ends if math.dist(p, point) <= SNAP_M]
+        rules = {r for r, _ in meeting}
+        roles = [role for _, role in meeting]
+        if len(rules) > 1 or (rule[0] and len(meeting) == 2 and roles[0] == roles[1]):
+            keep.append(point)
+    return keep
 
 
 # --- stations ----------------------------------------------------------------------------
@@ -276,7 +304,12 @@ def _repair(
         return _move_station(draft, conflict.first, conflict.where, agv)
     if conflict.kind == "turning":
         node = conflict.second
-        raise MapError(where, f"no clear zone fits the lanes at ({_xy(draft.pos[node])})")
+        raise MapError(
+            where,
+            f"no clear zone fits the lanes at ({_xy(draft.pos[node])}): they meet there at "
+            f"too sharp an angle for a zone of at most {RADIUS_LIMIT_M:g} m; widen the floor "
+            "there or move the obstacle that makes the passages meet at a sharp angle",
+        )
     first, second = int(conflict.first), int(conflict.second)
     for edge in (first, second):
         a, b, _ = draft.edges[edge]
@@ -292,7 +325,9 @@ def _repair(
     raise MapError(
         where,
         f"two corridors near ({_xy(conflict.where)}) are too close for two AGVs to pass "
-        "and the lane graph cannot do without either",
+        "and the lane graph cannot do without either: AGVs on two lanes need "
+        f"{2 * minimum_radius(agv):.2f} m between the lanes' centre lines; widen the obstacle "
+        "between the passages there or close one of them off with a wall",
     )
 
 
