@@ -24,10 +24,10 @@ __all__ = ["one_way_moves"]
 
 
 def _directions(
-    grid: Grid, lines: int, across: int, cell_at: Callable[[int, int], int], first: int
+    grid: Grid, lines: int, across: int, cell_at: Callable[[int, int], int]
 ) -> list[bool]:
-    """For each line, True if it is driven towards higher indices (lines `first`, 2 + `first`,
-    ... among each kind)."""
+    """For each line, True if it is driven towards higher indices (every other line among
+    each kind, the first one included)."""
     narrow: list[int] = []
     for line in range(lines):
         for k in range(across):
@@ -39,7 +39,7 @@ def _directions(
                 narrow.append(line)
                 break
     rank = {line: i for i, line in enumerate(narrow)}
-    return [rank.get(line, line) % 2 == first for line in range(lines)]
+    return [rank.get(line, line) % 2 == 0 for line in range(lines)]
 
 
 def one_way_moves(grid: Grid, docks: Collection[int] = ()) -> dict[int, tuple[int, ...]]:
@@ -58,10 +58,11 @@ def one_way_moves(grid: Grid, docks: Collection[int] = ()) -> dict[int, tuple[in
 def _streets(grid: Grid) -> dict[int, tuple[int, ...]]:
     cols = grid.cols
     # a row is a horizontal line: walled in means the cells above and below are not free
-    # the top row westward, the left column southward: on a rectangle with an even number of
-    # rows and of columns the outer ring is then one loop and every street is on one
-    east = _directions(grid, grid.rows, cols, lambda r, c: r * cols + c, 1)
-    south = _directions(grid, cols, grid.rows, lambda c, r: r * cols + c, 0)
+    # the top row and the left column run towards higher indices (making the outer ring of
+    # warehouse_small_200 one loop instead gridlocked it sooner: 2.19 against 3.67 tasks per
+    # step over 1000 steps, bench/lorr/README.md)
+    east = _directions(grid, grid.rows, cols, lambda r, c: r * cols + c)
+    south = _directions(grid, cols, grid.rows, lambda c, r: r * cols + c)
     graph = nx.DiGraph()
     graph.add_nodes_from(grid.free)
     for cell in grid.free:
