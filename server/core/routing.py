@@ -57,5 +57,12 @@ class Router:
 
     def candidates(self, head: str, goal: str, dock: str) -> list[Route]:
         """Routes head -> goal -> dock, the k shortest ways to the goal first."""
+        return list(self.each_candidate(head, goal, dock))
+
+    def each_candidate(self, head: str, goal: str, dock: str) -> Iterator[Route]:
+        """`candidates` one at a time: a caller content with the first route (the usual case)
+        pays one search, not Yen's spur searches for the others."""
         home = self.shortest_path(goal, dock)
-        return [first + home[1:] for first in self._k_shortest(head, goal)]
+        yield self.shortest_path(head, goal) + home[1:]
+        for first in self._k_shortest(head, goal)[1:]:
+            yield first + home[1:]

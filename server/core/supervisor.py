@@ -564,7 +564,7 @@ class Supervisor:
     def _route(self, record: VehicleRecord) -> None:
         position = self.position_of(record.id)
         head = node_of(position)
-        for route in self.router.candidates(head, record.goal, record.dock):
+        for route in self.router.each_candidate(head, record.goal, record.dock):
             candidate = self.fleet.with_path(record.id, route, position)
             verdict = self.policy.admits_state(candidate, record.id)
             self.metrics.decision()
