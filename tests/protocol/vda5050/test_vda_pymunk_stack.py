@@ -150,6 +150,8 @@ async def test_two_pymunk_vda_agents_deliver_a_truck_in_loading_order_never_shar
 async def test_an_agent_killed_with_sigkill_is_lost_by_its_last_will_and_keeps_its_lane(
     schema,
 ) -> None:
+    """...and once lost for lost_reassign_s (60 simulated s) its mission goes back to the pool:
+    handed to the other vehicle if its pallet was not yet lifted, else counted lost."""
     heard = Heard(schema)
     with live_stack("s1", SPEED, vehicles="vda5050", fleet=2) as stack:
         async with listening(stack, heard), httpx.AsyncClient(base_url=stack.service.url) as http:
@@ -163,6 +165,12 @@ async def test_an_agent_killed_with_sigkill_is_lost_by_its_last_will_and_keeps_i
             await asyncio.sleep(2.0)  # 40 simulated seconds
             after = await _vehicle(http, "loadmaster-agv-1")
             other = await _vehicle(http, "loadmaster-agv-2")
+            async with asyncio.timeout(20):  # 60 simulated s are 3 s at SPEED 20
+                while True:
+                    metrics = (await http.get("/status")).json()
+                    if metrics["missions_handed_over"] + metrics["pallets_lost"] >= 1:
+                        break
+                    await asyncio.sleep(0.1)
     assert dead["lost"] is after["lost"] is True
     assert "OnLane" in after["position"] and after["position"] == dead["position"]
     assert after["released"] and after["released"] == dead["released"]
