@@ -149,9 +149,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--exit-when-done", action="store_true")
     p.add_argument(
         "--vehicles",
-        choices=("goto", "vda5050"),
+        choices=("goto", "vda5050", "mixed"),
         default="goto",
-        help="goto: agents over TCP; vda5050: agents over MQTT through a mosquitto of its own",
+        help="goto: agents over TCP; vda5050: agents over MQTT through a mosquitto of its own;"
+        " mixed: every second agent over MQTT, sharing the lanes",
     )
 
     p = sub.add_parser("replay", help="serve the web view replaying a run log")

@@ -9,7 +9,8 @@ for the same scenario, with the ratio of their makespans.
 
 With `--vehicles vda5050` the agents speak VDA 5050 over MQTT instead of GoTo over TCP: the
 demo starts a mosquitto of its own on a free loopback port (`loadmaster.broker`), the
-supervisor with `--mqtt` and the agents with `--protocol vda5050`.
+supervisor with `--mqtt` and the agents with `--protocol vda5050`; with `--vehicles mixed`
+every second agent does, so both kinds share the lanes.
 """
 
 from __future__ import annotations
@@ -114,9 +115,9 @@ def live_stack(
     vehicles: str = "goto",
     fleet: int | None = None,
 ) -> Iterator[LiveStack]:
-    """Start `loadmaster serve` and the agents (`vehicles`: "goto" over TCP or "vda5050"
-    over a mosquitto of the stack's own), one in each dock or in the first `fleet` docks;
-    stop them all however the block ends.
+    """Start `loadmaster serve` and the agents (`vehicles`: "goto" over TCP, "vda5050" over a
+    mosquitto of the stack's own, or "mixed": every second agent speaks VDA 5050), one in
+    each dock or in the first `fleet` docks; stop them all however the block ends.
 
     SIGTERM to this process behaves as Ctrl-C (KeyboardInterrupt) while the stack runs.
     """
@@ -127,17 +128,19 @@ def live_stack(
         tempfile.TemporaryDirectory(prefix="loadmaster-demo-") as tmp,
         _children(Path(tmp)) as children,
     ):
-        broker = _start_broker(children, Path(tmp)) if vehicles == "vda5050" else None
+        broker = _start_broker(children, Path(tmp)) if vehicles != "goto" else None
         service = _start_service(children, map_path, speed, http_port, tcp_port, Path(tmp), broker)
         names = [f"agv-{number}" for number in range(1, len(docks) + 1)]
-        for name, dock in zip(names, docks, strict=True):
+        registered = []
+        for number, (name, dock) in enumerate(zip(names, docks, strict=True)):
             argv = _agent_argv(name, dock, service, map_path)
-            if broker is not None:
+            if broker is not None and (vehicles == "vda5050" or number % 2 == 1):
                 argv += _vda_options(broker, speed)
+                registered.append(f"{VDA_MANUFACTURER}-{name}")
+            else:
+                registered.append(name)
             children.start(name, argv)
-        if broker is not None:
-            names = [f"{VDA_MANUFACTURER}-{name}" for name in names]
-        _wait_for_vehicles(service, children, names)
+        _wait_for_vehicles(service, children, registered)
         yield LiveStack(service, children, order_paths, broker)
 
 

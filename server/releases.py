@@ -23,7 +23,9 @@ from dataclasses import dataclass, field
 
 from shapely.geometry import Point as ShapelyPoint
 
+from protocol import Pose
 from server.core import commands as cmd
+from server.core import events as ev
 from server.core.motion.convoy import Convoy, follow_limit, release_target
 from server.core.motion.legs import (
     EPS,
@@ -49,6 +51,11 @@ ON_LANE_M = 0.5
 FOLLOW_STEP_M = 0.2
 """A follower held back by the vehicle ahead gets a new leg once it may go this much further
 (or as far as its slot, or over a mark): one GOTO per step, not one per POSE."""
+
+
+Foreign = cmd.Proceed | ev.Cleared | ev.Arrived | Pose
+"""What one vehicle adapter hears of another's vehicles (`VehicleAdapter.observe_foreign`):
+their grants, the nodes they clear, the stations they enter, their poses."""
 
 
 @dataclass
@@ -269,6 +276,21 @@ class Releases:
             follower = self.tracks.get(behind) if behind is not None else None
             if behind is not None and follower is not None and follower.geometry.lane == lane:
                 self._advance(behind, follower, outcome, FOLLOW_STEP_M)
+        return outcome
+
+    def foreign_granted(self, proceed: cmd.Proceed) -> None:
+        """A vehicle we do not drive (another adapter's) was granted onto a lane: it joins the
+        convoy, so a follower of ours there is released only a slot behind where it is seen."""
+        if proceed.kind != "enter" and proceed.lane is not None:
+            self.convoy.enter(proceed.vehicle, proceed.lane)
+
+    def foreign_passed(self, vehicle: str, mark: Mark) -> Outcome:
+        """A vehicle we do not drive passed `mark` (the core heard it from its own adapter):
+        leaving a lane moves our followers up."""
+        outcome = Outcome()
+        lane = self.convoy.passed(vehicle, mark)
+        if lane is not None:
+            self._left(vehicle, lane, outcome)
         return outcome
 
     def done(self, vehicle: str, leg: Leg) -> Outcome:

@@ -35,7 +35,7 @@ from server.hub import EventHub
 from server.lane_monitor import LaneMonitor, LaneViolation
 from server.order_desk import OrderDesk
 from server.recorder import HubFeed, Note, Recorder, RunLogWriter, TelemetryFeed
-from server.releases import HeldLane
+from server.releases import Foreign, HeldLane
 from server.safety_monitor import Encounter, SafetyMonitor, Severity
 from server.store import Delivery, HistoryEntry, Store
 from server.telemetry import Telemetry
@@ -195,6 +195,7 @@ class Service:
             self._encountered(encounter)
         for violation in self.lane_monitor.observe(vehicle, (pose.x, pose.y, pose.theta)):
             self._lane_broken(violation)
+        self._tell_others(vehicle, pose)
         if wall - self._published_at.get(vehicle, -math.inf) >= 1.0 / self.settings.pose_stream_hz:
             self._published_at[vehicle] = wall
             self.recorder.note(
@@ -285,6 +286,8 @@ class Service:
         outputs = self.core.handle(event)
         self._commit(event, outputs)
         self.recorder.event(event)
+        if isinstance(event, ev.Cleared | ev.Arrived):
+            self._tell_others(event.vehicle, event)
         for output in outputs:
             self.recorder.output(self.core.now, output)
             self._execute(output)
@@ -329,6 +332,15 @@ class Service:
         for adapter in self.adapters:
             if vehicle is not None and adapter.owns(vehicle):
                 adapter.execute(output)
+        if isinstance(output, cmd.Proceed):
+            self._tell_others(output.vehicle, output)
+
+    def _tell_others(self, vehicle: str, happening: Foreign) -> None:
+        """A mixed fleet shares lanes: each adapter hears of the other adapters' vehicles."""
+        if len(self.adapters) > 1:
+            for adapter in self.adapters:
+                if not adapter.owns(vehicle):
+                    adapter.observe_foreign(vehicle, happening)
 
     # --- timers ----------------------------------------------------------------------------
     async def _timer_loop(self) -> None:

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Protocol
 from server.adapters.goto import GoToLinks
 from server.adapters.vda5050 import VdaVehicles
 from server.core import commands as cmd
-from server.releases import HeldLane
+from server.releases import Foreign, HeldLane
 
 if TYPE_CHECKING:
     from server.runtime import Service
@@ -55,6 +55,12 @@ class VehicleAdapter(Protocol):
 
     def execute(self, output: cmd.Output) -> None:
         """A core output about one of this adapter's vehicles (a grant, a lift, a notice)."""
+        ...
+
+    def observe_foreign(self, vehicle: str, happening: Foreign) -> None:
+        """Another adapter's vehicle was granted a lane, cleared a node, entered a station or
+        reported a pose: an adapter whose followers go by their leader's pose must see leaders
+        of every kind (a GoTo vehicle behind a VDA 5050 one on a shared lane)."""
         ...
 
     def restored(self) -> None:

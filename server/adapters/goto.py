@@ -26,7 +26,7 @@ from server.docks import DockRefused
 from server.liveness import Liveness
 from server.pose_fix import PoseFixer
 from server.recorder import Note
-from server.releases import Claim, HeldLane, Misplaced, Outcome, Releases
+from server.releases import Claim, Foreign, HeldLane, Misplaced, Outcome, Releases
 
 if TYPE_CHECKING:
     from server.runtime import Service
@@ -120,6 +120,17 @@ class GoToLinks:
                 self.releases.forget(output.vehicle)
             case _:
                 pass
+
+    def observe_foreign(self, vehicle: str, happening: Foreign) -> None:
+        match happening:
+            case cmd.Proceed():
+                self.releases.foreign_granted(happening)
+            case ev.Cleared():
+                self._apply(self.releases.foreign_passed(vehicle, ("cleared", happening.node)))
+            case ev.Arrived():
+                self._apply(self.releases.foreign_passed(vehicle, ("arrived", happening.station)))
+            case Pose():
+                self._apply(self.releases.leader_moved(vehicle, happening.x, happening.y))
 
     def restored(self) -> None:
         core = self._service.core

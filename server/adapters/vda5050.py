@@ -32,7 +32,7 @@ from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
 from server.liveness import Liveness
 from server.recorder import Note
-from server.releases import HeldLane
+from server.releases import Foreign, HeldLane
 from server.vda5050 import Fault, Layout, OrderBook, StateTracker, Unreadable
 from server.vda5050.mqtt import MqttLink, Outgoing
 
@@ -142,6 +142,9 @@ class VdaVehicles:
             return
         for message in messages:
             self._outbox.put_nowait(message)
+
+    def observe_foreign(self, vehicle: str, happening: Foreign) -> None:
+        pass  # a VDA 5050 base ends at nodes the core holds for it, whoever else drives there
 
     def restored(self) -> None:
         pass  # books start when the vehicles speak again: see _resume

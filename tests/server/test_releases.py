@@ -195,3 +195,21 @@ def test_follower_is_never_released_within_a_slot_of_where_the_leader_was_seen(
     behind = min(geometry.slot_s(1, SLOT), furthest - SLOT)
     assert released(releases, "v2") <= max(0.0, behind) + 1e-6
     assert released(releases, "v2") >= behind - FOLLOW_STEP_M
+
+
+def test_a_leader_of_another_adapter_holds_our_follower_behind_where_it_is_seen() -> None:
+    """A mixed fleet: v1 speaks VDA 5050 (its adapter drives it), v2 follows it on lane ab."""
+    releases = Releases(corridor(), AGV)
+    geometry = geometry_of(releases)
+    releases.foreign_granted(Proceed("v1", "cross", "a", "ab", "b"))
+    follower = cross_ab(releases, "v2")
+    assert max((leg.end_s for leg in follower), default=0.0) <= 0.0  # v1 not yet seen
+    moved = releases.leader_moved("v1", *at(releases, geometry.stop_s - 2.0))
+    follower += [leg for vehicle, leg in moved.releases if vehicle == "v2"]
+    assert follower[-1].end_s == pytest.approx(geometry.stop_s - 2.0 - SLOT)
+    releases.foreign_granted(Proceed("v1", "cross", "b", "bt", "T"))
+    assert releases.foreign_passed("v1", ("in_front", "b")).releases == []
+    left = releases.foreign_passed("v1", ("cleared", "b"))  # v1 has left lane ab
+    follower += [leg for vehicle, leg in left.releases if vehicle == "v2"]
+    assert follower[-1].end_s == pytest.approx(geometry.stop_s)
+    assert left.marks == []  # the core heard v1's marks from its own adapter

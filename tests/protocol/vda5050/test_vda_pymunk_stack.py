@@ -191,3 +191,23 @@ async def _on_a_lane(http: httpx.AsyncClient, vehicle: str) -> dict[str, Any]:
             if "OnLane" in (record["position"] or {}) and record["released"]:
                 return record
             await asyncio.sleep(0.05)
+
+
+async def test_a_mixed_fleet_of_goto_and_vda5050_agents_shares_the_lanes_without_touching() -> None:
+    """Four agents in S1's docks, every second one over MQTT, one fleet on shared lanes. (This
+    run need not put a GoTo follower right behind a VDA 5050 leader; that rule, the follower
+    going by its leader's reported pose, is tested in tests/server/test_releases.py.)"""
+    with live_stack("s1", SPEED, vehicles="mixed", fleet=4) as stack:
+        posted = post_orders(stack.service, stack.order_paths)
+        status = await asyncio.to_thread(follow, stack, posted)
+        async with httpx.AsyncClient(base_url=stack.service.url) as client:
+            vehicles = (await client.get("/vehicles")).json()
+    assert {v["id"] for v in vehicles} == {
+        "agv-1",
+        "loadmaster-agv-2",
+        "agv-3",
+        "loadmaster-agv-4",
+    }
+    assert status["pallets_delivered"] == status["pallets_ordered"] == 12
+    assert status["order_violations"] == 0 and not status["deadlock"]
+    assert status["footprint_overlaps"] == 0 and status["lane_violations"] == 0
