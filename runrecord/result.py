@@ -84,6 +84,11 @@ class LiveStatus(Figures):
     wall_s: float
     sim_s: float
     live: bool
+    throughput_pallets_per_hour: float | None  # over the last simulated hour
+    lead_time_p50_s: float | None  # order arrival to truck loaded
+    lead_time_p95_s: float | None
+    orders_loaded: int
+    orders_open: int
 
 
 def status_of(result: Figures) -> str:

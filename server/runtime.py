@@ -106,6 +106,11 @@ class Service:
         self.wall = wall
         self.hub = EventHub()
         self.telemetry = Telemetry()
+        self.telemetry.throughput.set_function(
+            lambda: self._lifelong_figure("throughput_pallets_per_hour")
+        )
+        self.telemetry.lead_time_p95.set_function(lambda: self._lifelong_figure("lead_time_p95_s"))
+        self.telemetry.orders_open.set_function(lambda: self._lifelong_figure("orders_open"))
         self.recorder = Recorder([HubFeed(self.hub), TelemetryFeed(self.telemetry)])
         if log is not None:
             self.recorder.observers.append(RunLogWriter(log))
@@ -293,6 +298,10 @@ class Service:
             self._execute(output)
         self.telemetry.decisions.set(self.core.metrics.decisions)
         self._rearm.set()
+
+    def _lifelong_figure(self, key: str) -> float:
+        """For /metrics, read when scraped: the same figure /status shows now."""
+        return float(self.core.metrics.lifelong(self.core.now)[key] or 0.0)
 
     def _commit(self, event: ev.Event, outputs: list[cmd.Output]) -> None:
         """Store what the event changed before any command it caused goes out, so the store

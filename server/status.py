@@ -18,6 +18,7 @@ def status(service: Service) -> dict[str, Any]:
     # a finished run is measured to its last delivery, as WAREHOUSim measures it
     span = metrics.makespan_s if finished else metrics.elapsed_s(core.now)
     row = metrics.table_row(span, at_last_delivery=finished)
+    lifelong = metrics.lifelong(core.now)
     figures: LiveStatus = {
         "map": service.map_name,
         "orders": sorted(service.desk.orders),
@@ -47,6 +48,11 @@ def status(service: Service) -> dict[str, Any]:
         "wall_s": round(service.wall_s, 3),
         "sim_s": round(service.now(), 3),
         "live": True,
+        "throughput_pallets_per_hour": lifelong["throughput_pallets_per_hour"],
+        "lead_time_p50_s": lifelong["lead_time_p50_s"],
+        "lead_time_p95_s": lifelong["lead_time_p95_s"],
+        "orders_loaded": int(lifelong["orders_loaded"] or 0),
+        "orders_open": int(lifelong["orders_open"] or 0),
     }
     return dict(figures)
 

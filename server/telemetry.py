@@ -43,6 +43,19 @@ class Telemetry:
             "Lanes whose reported occupants broke their capacity or drove both ways",
             registry=r,
         )
+        self.throughput = Gauge(
+            "loadmaster_throughput_pallets_per_hour",
+            "Pallets delivered per hour over the last simulated hour",
+            registry=r,
+        )
+        self.lead_time_p95 = Gauge(
+            "loadmaster_order_lead_time_p95_seconds",
+            "95th percentile of order lead time (arrival to truck loaded), simulated seconds",
+            registry=r,
+        )
+        self.orders_open = Gauge(
+            "loadmaster_orders_open", "Orders not yet loaded completely", registry=r
+        )
         self.order_requests = Counter(
             "loadmaster_order_requests", "POST /orders requests by outcome", ["status"], registry=r
         )

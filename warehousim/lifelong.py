@@ -9,13 +9,12 @@ waiting.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from server.core.metrics import FleetMetrics
+from server.core.metrics import FleetMetrics, percentile
 
 if TYPE_CHECKING:
     from warehousim.arrivals import Arrival
@@ -83,16 +82,6 @@ class FleetTotals:
             sum(m.waiting_s for m in vehicles),
             sum(m.distance_m for m in vehicles),
         )
-
-
-def percentile(values: Sequence[float], q: float) -> float | None:
-    """The q-th percentile (0..100) by linear interpolation; None for no values."""
-    if not values:
-        return None
-    ordered = sorted(values)
-    rank = (len(ordered) - 1) * q / 100.0
-    low, high = math.floor(rank), math.ceil(rank)
-    return ordered[low] + (ordered[high] - ordered[low]) * (rank - low)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,12 @@ granted, so WAREHOUSim and the live system measure it the same way.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+
+THROUGHPUT_WINDOW_S = 3600.0
+"""Live throughput is measured over the last simulated hour (or since the first order)."""
 
 
 def fleet_percent(seconds: float, vehicles: int, span_s: float) -> float:
@@ -36,13 +41,38 @@ class FleetMetrics:
     pallets_lost: int = 0
     at_last_delivery: tuple[float, float] = (0.0, 0.0)  # (parked s, waiting s) summed
     first_order_s: float | None = None  # the run's clock starts with the first order
+    delivery_times: list[float] = field(default_factory=list)
+    order_arrived_s: dict[str, float] = field(default_factory=dict)
+    lead_times_s: list[float] = field(default_factory=list)  # arrival to truck loaded
 
     def add_vehicle(self, vehicle: str) -> None:
         self.vehicles[vehicle] = VehicleMetrics()
 
-    def orders_arrived(self, now: float) -> None:
+    def order_arrived(self, order_id: str, now: float) -> None:
         if self.first_order_s is None:
             self.first_order_s = now
+        self.order_arrived_s.setdefault(order_id, now)
+
+    def order_completed(self, order_id: str, now: float) -> None:
+        arrived = self.order_arrived_s.pop(order_id, None)
+        if arrived is not None:
+            self.lead_times_s.append(now - arrived)
+
+    def lifelong(self, now: float) -> dict[str, float | int | None]:
+        """What a service that runs indefinitely reports: pallets per hour over the last
+        simulated hour (or since the first order), order lead times so far, orders open."""
+        start = max(self.first_order_s or now, now - THROUGHPUT_WINDOW_S)
+        recent = sum(1 for t in self.delivery_times if t >= start)
+        p50, p95 = percentile(self.lead_times_s, 50), percentile(self.lead_times_s, 95)
+        return {
+            "throughput_pallets_per_hour": round(3600.0 * recent / (now - start), 2)
+            if now > start
+            else None,
+            "lead_time_p50_s": None if p50 is None else round(p50, 2),
+            "lead_time_p95_s": None if p95 is None else round(p95, 2),
+            "orders_loaded": len(self.lead_times_s),
+            "orders_open": len(self.order_arrived_s),
+        }
 
     def advance(self, start: float, end: float) -> None:
         """Accrue parked time, counted from the first order on (before it, idle is no loss)."""
@@ -71,6 +101,7 @@ class FleetMetrics:
     def delivered(self, now: float, in_order: bool) -> None:
         self.pallets_delivered += 1
         self.last_delivery_s = now
+        self.delivery_times.append(now)
         self.at_last_delivery = self._sums()
         if not in_order:
             self.order_violations += 1
@@ -113,3 +144,13 @@ class FleetMetrics:
             "idle_pct": fleet_percent(parked, n, span_s),
             "waiting_pct": fleet_percent(waiting, n, span_s),
         }
+
+
+def percentile(values: Sequence[float], q: float) -> float | None:
+    """The q-th percentile (0..100) by linear interpolation; None for no values."""
+    if not values:
+        return None
+    ordered = sorted(values)
+    rank = (len(ordered) - 1) * q / 100.0
+    low, high = math.floor(rank), math.ceil(rank)
+    return ordered[low] + (ordered[high] - ordered[low]) * (rank - low)

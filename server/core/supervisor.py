@@ -185,7 +185,7 @@ class Supervisor:
         match event:
             case ev.OrderAdded():
                 self.book.add(event.order_id, event.groups, event.delivered)
-                self.metrics.orders_arrived(self.now)
+                self.metrics.order_arrived(event.order_id, self.now)
                 self._replan_due = True
             case ev.OrderWithdrawn():
                 self.book.withdraw(event.order_id, self._missions_held())
@@ -365,6 +365,7 @@ class Supervisor:
         )
         if delivery.order_done:
             self._out.append(cmd.OrderCompleted(mission.order_id))
+            self.metrics.order_completed(mission.order_id, self.now)
         record.busy, record.carrying, record.mission = False, None, None
         record.enter(Phase.HOMING)
         record.lifted_pallet = False

@@ -45,6 +45,17 @@ async def test_posted_order_is_delivered_in_loading_order_by_a_hand_written_vehi
             assert [p["pallet"] for p in order["loaded"]] == ["B", "A"]
             status = (await client.get("/status")).json()
             assert status["pallets_delivered"] == 2 and status["order_violations"] == 0
+            assert status["orders_loaded"] == 1 and status["orders_open"] == 0
+            assert status["lead_time_p50_s"] == status["lead_time_p95_s"] > 0
+            assert status["throughput_pallets_per_hour"] > 0
+            metrics = (await client.get("/metrics")).text
+            assert "loadmaster_orders_open 0.0" in metrics
+            gauge = next(
+                line
+                for line in metrics.splitlines()
+                if line.startswith("loadmaster_throughput_pallets_per_hour ")
+            )
+            assert float(gauge.split()[1]) > 0  # read at scrape time, as /status is
             vehicles = (await client.get("/vehicles")).json()
             assert vehicles[0]["connected"] is True
         finished.set()

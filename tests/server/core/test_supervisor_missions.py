@@ -193,3 +193,23 @@ def test_a_new_order_never_takes_a_lifted_pallet_away(star: Warehouse) -> None:
 def _order(warehouse: Warehouse, order_id: str, pallet: str) -> tuple[tuple[Mission, ...], ...]:
     order = TruckOrder(id=order_id, truck="Truck-1", stops=[Stop(pallets={pallet: 1})])
     return tuple(tuple(g) for g in plan_missions(order, order_id, warehouse))
+
+
+def test_lifelong_figures_count_the_last_hour_and_time_orders_from_arrival_to_loaded() -> None:
+    from server.core.metrics import FleetMetrics
+
+    metrics = FleetMetrics()
+    assert metrics.lifelong(0.0)["throughput_pallets_per_hour"] is None
+    metrics.order_arrived("A", 100.0)
+    metrics.order_arrived("B", 200.0)
+    for t in (300.0, 400.0):
+        metrics.delivered(t, in_order=True)
+    metrics.order_completed("A", 400.0)
+    early = metrics.lifelong(400.0)  # less than an hour since the first order: since then
+    assert early["throughput_pallets_per_hour"] == round(3600.0 * 2 / 300.0, 2)
+    metrics.delivered(4000.0, in_order=True)
+    figures = metrics.lifelong(4300.0)
+    # the window is the last hour, [700, 4300]: one delivery in it
+    assert figures["throughput_pallets_per_hour"] == 1.0
+    assert figures["lead_time_p50_s"] == figures["lead_time_p95_s"] == 300.0
+    assert figures["orders_loaded"] == 1 and figures["orders_open"] == 1
