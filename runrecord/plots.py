@@ -4,6 +4,7 @@ on the floorplan, and the comparison of several runs. Matplotlib's Agg backend: 
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -83,6 +84,27 @@ def gantt(timeline: Timeline, makespan_s: float, title: str, out: Path) -> None:
     ax.set_title(f"{title}: vehicle phases over time (dashed: last delivery)")
     handles = [Patch(color=colour, label=_LABELS[shown]) for shown, colour in COLOURS.items()]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9)
+    _save(fig, out)
+
+
+def throughput(deliveries: Sequence[float], end_s: float, title: str, out: Path) -> None:
+    """Pallets delivered so far, and the rate over the trailing window: a lifelong run's
+    steady state (or its drift) is seen at a glance."""
+    times = sorted(deliveries)
+    window = max(60.0, min(3600.0, end_s / 10))
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.step([0.0, *times, end_s], [0, *range(1, len(times) + 1), len(times)], where="post")
+    ax.set_xlabel("simulated time (s)")
+    ax.set_ylabel("pallets delivered")
+    rate = ax.twinx()
+    grid = [end_s * k / 200 for k in range(201)]
+    per_hour = [
+        3600.0 * sum(1 for d in times if t - window < d <= t) / window if t >= window else None
+        for t in grid
+    ]
+    rate.plot(grid, [math.nan if r is None else r for r in per_hour], color="#e6550d")
+    rate.set_ylabel(f"pallets/h (last {window:.0f} s)", color="#e6550d")
+    ax.set_title(f"{title}: throughput")
     _save(fig, out)
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
-from runrecord.result import TABLE_III, RunResult
+from runrecord.result import LIFELONG, TABLE_III, RunResult
 from runrecord.schema import HEADER, NEEDS, VERSION, Family, Record
 from warehouse.errors import InputError
 
@@ -117,7 +117,8 @@ def _check_poses(poses: object, where: str) -> None:
 def _result(result: object, where: str) -> RunResult:
     if not isinstance(result, dict):
         raise InputError(where, "result must be an object")
-    missing = [key for key in TABLE_III if not isinstance(result.get(key), int | float)]
+    needed = LIFELONG if "throughput_pallets_per_hour" in result else TABLE_III
+    missing = [key for key in needed if not isinstance(result.get(key), int | float)]
     if missing:
         raise InputError(where, f"result lacks numeric {', '.join(missing)}")
     return cast(RunResult, result)

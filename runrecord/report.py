@@ -86,7 +86,11 @@ def _run_page(index: int, label: str, log: RunLog, out: Path, load_map: MapLoade
     else:
         distance, distance_source = distance_from_poses(log, timeline), "poses"
     computed = computed_metrics(timeline, distance, log.end_s)
-    if log.result is not None:
+    if log.result is not None and "throughput_pallets_per_hour" in log.result:
+        figures = {key: float(value) for key, value in computed.items()}
+        source = "were computed from the records (a lifelong run's result has no makespan)"
+        notes.append(_lifelong_note(log.result))
+    elif log.result is not None:
         written: Mapping[str, Any] = log.result
         figures = {key: float(written[key]) for key in computed}
         source = "are the run's own metrics (its result line)"
@@ -100,13 +104,15 @@ def _run_page(index: int, label: str, log: RunLog, out: Path, load_map: MapLoade
     plot_files = [
         ("Vehicle states over time", f"{prefix}-gantt.png"),
         ("Distance per vehicle", f"{prefix}-distance.png"),
+        ("Throughput over time", f"{prefix}-throughput.png"),
     ]
     plots.gantt(timeline, figures["makespan_s"], label, out / plot_files[0][1])
     plots.distance_bars(distance, distance_source, label, out / plot_files[1][1])
+    plots.throughput(timeline.deliveries, log.end_s, label, out / plot_files[2][1])
     if bundle is not None:
         plot_files.append(("Where vehicles were held", f"{prefix}-held.png"))
         plots.held_heat_map(
-            bundle.floorplan, bundle.warehouse, timeline, label, out / plot_files[2][1]
+            bundle.floorplan, bundle.warehouse, timeline, label, out / plot_files[3][1]
         )
     held_top = sorted(timeline.held_at_node.items(), key=lambda kv: -kv[1])[:10]
     return RunPage(
@@ -120,6 +126,15 @@ def _run_page(index: int, label: str, log: RunLog, out: Path, load_map: MapLoade
         held_top=[(node, seconds) for node, seconds in held_top if seconds > 0],
         plots=plot_files,
         notes=notes,
+    )
+
+
+def _lifelong_note(result: Mapping[str, Any]) -> str:
+    return (
+        f"Lifelong run to {result.get('horizon_s')} s (warm-up {result.get('warmup_s')} s): "
+        f"{result['throughput_pallets_per_hour']} pallets/h, order lead time p50 "
+        f"{result.get('lead_time_p50_s')} s, p95 {result.get('lead_time_p95_s')} s, "
+        f"utilisation {result.get('utilisation_pct')} %."
     )
 
 

@@ -11,6 +11,8 @@ from collections.abc import Mapping
 from typing import Any, NotRequired, TypedDict
 
 TABLE_III = ("distance_m", "makespan_s", "idle_pct", "waiting_pct", "pallets_delivered")
+LIFELONG = ("throughput_pallets_per_hour", "idle_pct", "waiting_pct", "pallets_delivered")
+"""What a lifelong run's result line must hold instead (it runs to a horizon: no makespan)."""
 """The figures a result line must carry as numbers (the report's Table III)."""
 
 

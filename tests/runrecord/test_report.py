@@ -145,7 +145,11 @@ def report(runs: dict[str, Any], tmp_path_factory: pytest.TempPathFactory) -> tu
 
 def test_report_has_every_plot_of_every_run_as_valid_png(report: tuple[Path, str]) -> None:
     out, html = report
-    expected = [f"run{i}-{kind}.png" for i in range(3) for kind in ("gantt", "distance", "held")]
+    expected = [
+        f"run{i}-{kind}.png"
+        for i in range(3)
+        for kind in ("gantt", "distance", "throughput", "held")
+    ]
     assert sorted(images_in(html)) == sorted([*expected, "comparison.png"])
     for name in images_in(html):
         assert_png(out / name)
@@ -219,7 +223,7 @@ def test_unavailable_map_falls_back_to_poses_and_says_why(
         "utf-8"
     )
     assert "Map unavailable" in html and "distance from poses" in html
-    assert sorted(images_in(html)) == ["run0-distance.png", "run0-gantt.png"]
+    assert sorted(images_in(html)) == ["run0-distance.png", "run0-gantt.png", "run0-throughput.png"]
     lanes = runs["results"]["modified_bankers"]["distance_m"]
     assert figures_in(html)["run0-distance_m"] == pytest.approx(lanes, rel=0.1)
 
@@ -293,10 +297,28 @@ def test_report_of_scenario_s1_has_every_plot_and_its_metrics(tmp_path: Path) ->
         result = run_scenario("s1", log=sink)
     run(argparse.Namespace(logs=[log], out=tmp_path / "report"))
     html = (tmp_path / "report" / "report.html").read_text(encoding="utf-8")
-    assert sorted(images_in(html)) == ["run0-distance.png", "run0-gantt.png", "run0-held.png"]
+    assert sorted(images_in(html)) == [
+        "run0-distance.png",
+        "run0-gantt.png",
+        "run0-held.png",
+        "run0-throughput.png",
+    ]
     for name in images_in(html):
         assert_png(tmp_path / "report" / name)
     figures = figures_in(html)
     for key in ("distance_m", "makespan_s", "idle_pct", "waiting_pct", "pallets_delivered"):
         assert figures[f"run0-{key}"] == result[key]
     assert str(REFERENCE_MAP) in html
+
+
+def test_a_lifelong_run_is_reported_with_its_throughput_over_time(tmp_path: Path) -> None:
+    from warehousim.lifelong_run import run_lifelong
+
+    log_path = tmp_path / "lifelong.jsonl"
+    with log_path.open("w") as log:
+        result = run_lifelong(REFERENCE_MAP, 1800.0, stream=30.0, warmup_s=300.0, log=log)
+    assert result["pallets_delivered"] > 0
+    html = write_report([log_path], tmp_path / "out").read_text(encoding="utf-8")
+    assert "run0-throughput.png" in images_in(html)
+    assert_png(tmp_path / "out" / "run0-throughput.png")
+    assert f"{result['throughput_pallets_per_hour']} pallets/h" in html
