@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from server.core.settings import LifelongSettings
 from warehouse.errors import InputError
 from warehouse.model import Warehouse
 from warehouse.orders import plan_missions, read_order_file, read_order_json
@@ -31,7 +32,7 @@ from warehouse.orders.model import Stop, TruckOrder
 from warehouse.orders.source import SourcedOrder
 from warehousim.engine import SimOrder
 
-__all__ = ["Arrival", "StreamMix", "all_at_start", "read_arrivals", "random_stream"]
+__all__ = ["Arrival", "all_at_start", "read_arrivals", "random_stream"]
 
 
 @dataclass(frozen=True)
@@ -45,14 +46,6 @@ class Arrival:
     def truck(self) -> str:
         """The unloading station (node id) the order loads."""
         return self.order.groups[0][0].truck
-
-
-@dataclass(frozen=True)
-class StreamMix:
-    """What a random order looks like: stops and pallets per stop drawn uniformly in ranges."""
-
-    stops: tuple[int, int] = (1, 3)
-    pallets_per_stop: tuple[int, int] = (1, 3)
 
 
 def all_at_start(orders: Sequence[SimOrder]) -> list[Arrival]:
@@ -106,7 +99,7 @@ def random_stream(
     orders_per_hour: float,
     horizon_s: float,
     seed: int = 0,
-    mix: StreamMix | None = None,
+    mix: LifelongSettings | None = None,
 ) -> list[Arrival]:
     """A Poisson stream of random orders from t = 0 up to `horizon_s` (same seed, same stream).
 
@@ -121,7 +114,7 @@ def random_stream(
     pallets = sorted({n.pallet for n in warehouse.loading_stations if n.pallet is not None})
     if not trucks or not pallets:
         raise InputError(warehouse.name, "a stream needs a truck and a loading station")
-    mix = mix or StreamMix()
+    mix = mix or LifelongSettings()
     rng = random.Random(seed)
     arrivals: list[Arrival] = []
     at = rng.expovariate(orders_per_hour / 3600.0)
@@ -135,7 +128,7 @@ def random_stream(
 
 
 def _random_order(
-    rng: random.Random, order_id: str, trucks: list[str], pallets: list[str], mix: StreamMix
+    rng: random.Random, order_id: str, trucks: list[str], pallets: list[str], mix: LifelongSettings
 ) -> TruckOrder:
     stops: list[Stop] = []
     for _ in range(rng.randint(*mix.stops)):

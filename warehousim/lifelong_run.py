@@ -18,7 +18,7 @@ from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.oneway import LaneLayout
-from warehousim.arrivals import Arrival, StreamMix, random_stream, read_arrivals
+from warehousim.arrivals import Arrival, random_stream, read_arrivals
 from warehousim.engine import Engine
 from warehousim.lifelong import FleetTotals, WindowStats
 from warehousim.runner import check_strategy_names, sim_config
@@ -37,9 +37,8 @@ def _arrivals(
     if arrivals_path is not None:
         return read_arrivals(arrivals_path, warehouse), {"file": str(arrivals_path)}
     assert stream is not None
-    mix = StreamMix(**asdict(lifelong))
-    source = {"orders_per_hour": stream, "seed": seed, **asdict(mix)}
-    return random_stream(warehouse, stream, horizon_s, seed, mix), source
+    source = {"orders_per_hour": stream, "seed": seed, **asdict(lifelong)}
+    return random_stream(warehouse, stream, horizon_s, seed, lifelong), source
 
 
 def run_lifelong(

@@ -43,8 +43,8 @@ class SimSettings:
 
 @dataclass(frozen=True)
 class LifelongSettings:
-    """What a random order of a lifelong stream looks like (`warehousim.arrivals.StreamMix`):
-    stops and pallets per stop drawn uniformly in these inclusive ranges."""
+    """What a random order of a lifelong stream looks like (`warehousim.arrivals.random_stream`
+    draws them): stops and pallets per stop drawn uniformly in these inclusive ranges."""
 
     stops: tuple[int, int] = (1, 3)
     pallets_per_stop: tuple[int, int] = (1, 3)

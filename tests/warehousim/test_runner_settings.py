@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, replace
+from dataclasses import replace
 
 from server.core.settings import PAPER, LifelongSettings, Settings
 from warehouse.assets import REFERENCE_MAP
 from warehouse.oneway import LaneLayout
-from warehousim.arrivals import StreamMix
 from warehousim.engine import SimConfig
 from warehousim.lifelong_run import run_lifelong
 from warehousim.runner import run_scenario, sim_config
@@ -15,7 +14,6 @@ from warehousim.runner import run_scenario, sim_config
 
 def test_the_default_tree_derives_the_simulators_default_configuration() -> None:
     assert sim_config(Settings()) == SimConfig()
-    assert StreamMix(**asdict(Settings().lifelong)) == StreamMix()
 
 
 def test_every_section_of_the_tree_reaches_the_simulator() -> None:
