@@ -255,9 +255,10 @@ def _check_coordinates(coords: np.ndarray, scale: float, where: str) -> None:
     if beyond.any():
         index = int(np.argmax(beyond))
         x, y = coords[index]
+        reach = float(largest[index]) * scale  # a Python float: inf, not a numpy overflow
         raise MapError(
             where,
-            f"vertex ({x:g}, {y:g}) reaches {largest[index] * scale:.3g} m, beyond the "
+            f"vertex ({x:g}, {y:g}) reaches {reach:.3g} m, beyond the "
             f"{MAX_COORDINATE_M:g} m allowed from the origin (see maps/README.md)",
         )
 

@@ -132,3 +132,10 @@ def test_load_map_turns_a_geos_failure_in_the_builder_into_a_map_error(
     path = narrow_with(tmp_path, "22.5 0")  # a copy: load_map caches by file
     with pytest.raises(MapError, match=r"narrow\.mif: geometry GEOS cannot process \(Illegal"):
         load_map(path)
+
+
+def test_a_coordinate_that_overflows_once_scaled_to_metres_is_refused_not_warned(
+    tmp_path: Path,
+) -> None:
+    with pytest.raises(MapError, match=r"object 1: vertex .* reaches inf m, beyond the 1e\+06 m"):
+        read_floorplan(hall_in(tmp_path, "km", 1e306, 2000))
