@@ -11,9 +11,9 @@ from collections.abc import Mapping
 from typing import Any, NotRequired, TypedDict
 
 TABLE_III = ("distance_m", "makespan_s", "idle_pct", "waiting_pct", "pallets_delivered")
+"""The figures a result line must carry as numbers (the report's Table III)."""
 LIFELONG = ("throughput_pallets_per_hour", "idle_pct", "waiting_pct", "pallets_delivered")
 """What a lifelong run's result line must hold instead (it runs to a horizon: no makespan)."""
-"""The figures a result line must carry as numbers (the report's Table III)."""
 
 
 class Figures(TypedDict):
@@ -31,6 +31,51 @@ class Figures(TypedDict):
     lower_bound_s: float | None
     moves_held: int
     safety_violations: NotRequired[list[dict[str, Any]]]
+
+
+class WindowFigures(TypedDict):
+    """A lifelong run's steady-state figures over [warm-up, horizon] (`WindowStats`)."""
+
+    warmup_s: float
+    horizon_s: float
+    throughput_pallets_per_hour: float
+    pallets_in_window: int
+    orders_loaded_in_window: int
+    lead_time_p50_s: float | None
+    lead_time_p95_s: float | None
+    lead_time_max_s: float | None
+    utilisation_pct: float
+    idle_pct: float
+    waiting_pct: float
+    distance_in_window_m: float
+    orders_released: int
+    orders_loaded: int
+    orders_open_at_horizon: int
+
+
+class LifelongResult(WindowFigures):
+    """One lifelong WAREHOUSim run (`loadmaster sim --stream/--arrivals --json`)."""
+
+    map: str
+    arrivals: dict[str, Any]
+    vehicles: int
+    planner: str
+    policy: str
+    seed: int
+    pallets_delivered: int
+    collisions: int
+    deadlock: bool
+    deadlock_detail: str | None
+    order_violations: int
+    safety_violations: list[dict[str, Any]]
+    decisions: int
+    moves_held: int
+    min_center_distance_m: float
+    simulated_end_s: float
+    wall_s: float
+    parameters: dict[str, Any]
+    timing: dict[str, Any]
+    settings: dict[str, Any]
 
 
 class Bounds(TypedDict):

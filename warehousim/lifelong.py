@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from runrecord.result import WindowFigures
 from server.core.metrics import FleetMetrics, percentile
 
 if TYPE_CHECKING:
@@ -107,7 +108,7 @@ class WindowStats:
     def _share(self, seconds: float) -> float:
         return round(100.0 * seconds / max(1, self.vehicles) / max(self.span_s, 1e-9), 2)
 
-    def as_dict(self) -> dict[str, float | int | None]:
+    def as_dict(self) -> WindowFigures:
         pallets = sum(1 for t in self.deliveries if self.start.at <= t <= self.end.at)
         leads = [
             done - self.line.arrived[order]

@@ -12,6 +12,7 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
 
+from runrecord.result import LifelongResult
 from runrecord.writer import RecordWriter
 from server.core.settings import LifelongSettings, Settings
 from warehouse.errors import InputError
@@ -55,7 +56,7 @@ def run_lifelong(
     log: IO[str] | None = None,
     settings: Settings | None = None,
     lanes: LaneLayout | None = None,
-) -> dict[str, Any]:
+) -> LifelongResult:
     """One lifelong run of `settings` to `horizon_s`, figures over [`warmup_s`, `horizon_s`];
     planner, policy, seed and lanes, where given, override the tree's values."""
     settings = (settings or Settings()).overridden(
@@ -89,7 +90,7 @@ def run_lifelong_on(
     vehicles: int | None = None,
     log: IO[str] | None = None,
     settings: Settings | None = None,
-) -> dict[str, Any]:
+) -> LifelongResult:
     """`run_lifelong` on a lane graph already built (a map file's, or one made in code for a
     benchmark at a scale no drawing in the repository has)."""
     settings = settings or Settings()
@@ -122,7 +123,7 @@ def run_lifelong_on(
         start, FleetTotals.of(metrics, engine.now), count, engine.delivery_times, engine.line
     )
     collisions = [v for v in outcome.violations if v.kind == "collision"]
-    result: dict[str, Any] = {
+    result: LifelongResult = {
         "map": map_name,
         "arrivals": source,
         "vehicles": count,
