@@ -183,8 +183,11 @@ class VdaVehicles:
             return
         vehicle = tracker.vehicle
         self.liveness.heard(vehicle, service.wall())
-        for out in tracker.receive(topic.subtopic, payload, service.now()):
+        outs = tracker.receive(topic.subtopic, payload, service.now())
+        for out in outs:
             self._handle(vehicle, out)
+        if topic.subtopic == "state" and not any(isinstance(o, Unreadable) for o in outs):
+            service.vehicle_back(vehicle)  # lost for its silence, it speaks again: it is back
         self._show_pose(vehicle, tracker.state)
         self._follow_up()
 

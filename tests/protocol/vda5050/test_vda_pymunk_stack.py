@@ -211,3 +211,29 @@ async def test_a_mixed_fleet_of_goto_and_vda5050_agents_shares_the_lanes_without
     assert status["pallets_delivered"] == status["pallets_ordered"] == 12
     assert status["order_violations"] == 0 and not status["deadlock"]
     assert status["footprint_overlaps"] == 0 and status["lane_violations"] == 0
+
+
+async def test_an_agent_silent_past_lost_after_s_is_back_when_it_speaks_and_the_truck_loads(
+    schema,
+) -> None:
+    """SIGSTOP an agent on a lane for longer than the 5 s of silence that make it lost, then
+    SIGCONT: its next state brings it back (before, it stayed lost and the fleet stalled)."""
+    with live_stack("s1", SPEED, vehicles="vda5050", fleet=2) as stack:
+        async with httpx.AsyncClient(base_url=stack.service.url) as http:
+            posted = post_orders(stack.service, stack.order_paths[:1])
+            await _on_a_lane(http, "loadmaster-agv-1")
+            agent = stack.children.process("agv-1")
+            agent.send_signal(signal.SIGSTOP)
+            try:
+                async with asyncio.timeout(20):
+                    while not (await _vehicle(http, "loadmaster-agv-1"))["lost"]:
+                        await asyncio.sleep(0.1)
+            finally:
+                agent.send_signal(signal.SIGCONT)
+            async with asyncio.timeout(20):
+                while (await _vehicle(http, "loadmaster-agv-1"))["lost"]:
+                    await asyncio.sleep(0.1)
+            status = await asyncio.to_thread(follow, stack, posted)
+    assert status["pallets_delivered"] == status["pallets_ordered"] == 6
+    assert status["order_violations"] == 0 and not status["deadlock"]
+    assert status["footprint_overlaps"] == 0
