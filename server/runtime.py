@@ -291,11 +291,13 @@ class Service:
         outputs = self.core.handle(event)
         self._commit(event, outputs)
         self.recorder.event(event)
-        if isinstance(event, ev.Cleared | ev.Arrived):
-            self._tell_others(event.vehicle, event)
         for output in outputs:
             self.recorder.output(self.core.now, output)
             self._execute(output)
+        if isinstance(event, ev.Cleared | ev.Arrived):
+            # after this event's own outputs: what the others do about it (a follower moved
+            # up, its marks fed) comes after, in the core's order, never in the middle
+            self._tell_others(event.vehicle, event)
         self.telemetry.decisions.set(self.core.metrics.decisions)
         self._rearm.set()
 

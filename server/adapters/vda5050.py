@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import logging
 import math
 import time
 from typing import TYPE_CHECKING
@@ -38,6 +39,8 @@ from server.vda5050.mqtt import MqttLink, Outgoing
 
 if TYPE_CHECKING:
     from server.runtime import Service
+
+log = logging.getLogger(__name__)
 
 AT_DOCK_M = 1.0
 """A vehicle that appears further than this from every free dock is not given one."""
@@ -172,8 +175,16 @@ class VdaVehicles:
 
     # --- messages --------------------------------------------------------------------------
     def _received(self, topic: Topic, payload: bytes) -> None:
+        """One message. A fault in handling it is logged with its traceback and alarmed, and the
+        link goes on: one link carries every VDA 5050 vehicle, and ending it would silence the
+        whole fleet (each would be lost, its lanes held)."""
         with self._service.telemetry.vda_message_seconds.time():
-            self._receive(topic, payload)
+            try:
+                self._receive(topic, payload)
+            except Exception as error:  # noqa: BLE001 - any fault: keep the fleet's link
+                log.exception("handling %s/%s failed", topic.agv, topic.subtopic)
+                vehicle = _vehicle_id(topic.agv)
+                self._service.alarm(vehicle, f"internal error on its {topic.subtopic}: {error!r}")
 
     def _receive(self, topic: Topic, payload: bytes) -> None:
         service = self._service
