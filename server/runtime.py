@@ -15,7 +15,7 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -284,6 +284,11 @@ class Service:
 
     # --- the core --------------------------------------------------------------------------
     def feed(self, event: ev.Event) -> None:
+        """One event for the core. An adapter stamps a batch of events with the time it read
+        them; if handling one of them fed others first (a follower's marks), the clock has moved
+        on: the rest happen now, not in the past the core refuses."""
+        if event.time < self.core.now:
+            event = replace(event, time=self.core.now)
         with self.telemetry.event_seconds.time():
             self._feed(event)
 

@@ -52,3 +52,16 @@ async def test_reconnected_vehicle_is_released_its_grant_again_from_where_it_sta
     ]
     assert "agv-1" not in service.lost
     await service.stop()
+
+
+async def test_an_event_stamped_before_the_clock_moved_on_happens_now(
+    db_path: Path, make_service: Callable[..., Service]
+) -> None:
+    """An adapter stamps a batch when it reads it; feeding the first may feed others first (a
+    follower's marks) and move the core's clock past the rest, which must not be refused."""
+    from server.core import events as ev
+
+    service = make_service(db_path)
+    service.feed(ev.Tick(10.0))
+    service.feed(ev.Tick(9.5))  # would raise in the core: older than its clock
+    assert service.core.now == 10.0
