@@ -288,9 +288,7 @@ class Releases:
         """A vehicle we do not drive passed `mark` (the core heard it from its own adapter):
         leaving a lane moves our followers up."""
         outcome = Outcome()
-        lane = self.convoy.passed(vehicle, mark)
-        if lane is not None:
-            self._left(vehicle, lane, outcome)
+        self._passed(vehicle, mark, outcome)
         return outcome
 
     def done(self, vehicle: str, leg: Leg) -> Outcome:
@@ -307,11 +305,15 @@ class Releases:
         """The vehicle passed these marks: report them; leaving a lane moves followers up."""
         outcome.marks.extend((vehicle, mark) for mark in marks)
         for mark in marks:
-            lane = self.convoy.passed(vehicle, mark)
-            if lane is not None:
-                self._left(vehicle, lane, outcome)
-                if mark[0] == "arrived":
-                    self.tracks.pop(vehicle, None)
+            self._passed(vehicle, mark, outcome)
+
+    def _passed(self, vehicle: str, mark: Mark, outcome: Outcome) -> None:
+        """Leaving a lane by `mark` moves the followers there up; arriving ends the track."""
+        lane = self.convoy.passed(vehicle, mark)
+        if lane is not None:
+            self._left(vehicle, lane, outcome)
+            if mark[0] == "arrived":
+                self.tracks.pop(vehicle, None)
 
     def lanes_of(self, vehicle: str) -> list[HeldLane]:
         """The lanes `vehicle` is on or has been granted and not yet cleared, tail first: what
