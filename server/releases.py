@@ -37,7 +37,7 @@ from server.core.motion.legs import (
     lane_marks,
     split,
 )
-from server.core.motion.marks import Mark, PlacedMark
+from server.core.motion.marks import Mark, MarkKind, PlacedMark
 from server.core.scheduling.fleet_state import OnLane, Position
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
@@ -166,7 +166,7 @@ class Releases:
             outcome = Outcome()
             self.tracks[vehicle] = LaneTrack(geometry, start)
             self.convoy.drive(vehicle, lane)
-            self._reached(vehicle, [("arrived", station)], outcome)
+            self._reached(vehicle, [(MarkKind.ARRIVED, station)], outcome)
             return outcome
         leg = enter_leg(geometry, start)
         self.tracks[vehicle] = LaneTrack(geometry, leg.end_s, leg, True)
@@ -190,7 +190,7 @@ class Releases:
         self._check_order(vehicle, geometry, vehicles, start)
         marks = lane_marks(geometry, ahead)
         if not claim.clearing:
-            marks = [(s, m) for s, m in marks if m[0] != "cleared"]
+            marks = [(s, m) for s, m in marks if m[0] is not MarkKind.CLEARED]
         limit = self._leader_limit(geometry, vehicle)
         end = release_target(start, geometry.slot_s(ahead, self.agv.slot_m), limit)
         legs, passed = split(geometry, start, end, [(s, m) for s, m in marks if s <= end + EPS])
@@ -312,7 +312,7 @@ class Releases:
         lane = self.convoy.passed(vehicle, mark)
         if lane is not None:
             self._left(vehicle, lane, outcome)
-            if mark[0] == "arrived":
+            if mark[0] is MarkKind.ARRIVED:
                 self.tracks.pop(vehicle, None)
 
     def lanes_of(self, vehicle: str) -> list[HeldLane]:
@@ -352,7 +352,7 @@ class Releases:
                 if ahead == 0 and not track.in_front_due:
                     track.in_front_due = True
                     track.pending.append(
-                        (track.geometry.approach_s, ("in_front", track.geometry.to))
+                        (track.geometry.approach_s, (MarkKind.IN_FRONT, track.geometry.to))
                     )
                 self._advance(follower, track, outcome)
 

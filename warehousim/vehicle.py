@@ -16,7 +16,7 @@ from typing import Literal
 
 from server.core.motion.convoy import release_target
 from server.core.motion.legs import LaneGeometry
-from server.core.motion.marks import Mark, PlacedMark
+from server.core.motion.marks import Mark, MarkKind, PlacedMark
 from warehouse.agv import AgvSpec, VehicleTiming
 from warehousim.kinematics import Profile
 from warehousim.track import Track, turn_between
@@ -71,7 +71,7 @@ class SimVehicle:
         body clears the node it leaves at the clear point."""
         start = self.track.length
         self.track.extend(geometry.path.coords)
-        mark = (start + geometry.clear_s, ("cleared", geometry.via))
+        mark = (start + geometry.clear_s, (MarkKind.CLEARED, geometry.via))
         self.release_approach = start + geometry.approach_s
         self._release(t, start + geometry.stop_s, geometry.to, False, [mark])
 
@@ -90,7 +90,7 @@ class SimVehicle:
         self.marks += marks
         self.retarget(t, s_before)
 
-    def start_action(self, t: float, kind: str) -> None:
+    def start_action(self, t: float, kind: Literal["lift", "drop"]) -> None:
         duration = self.timing.lift_s if kind == "lift" else self.timing.drop_s
         self.action = (kind, t + duration)
 
@@ -175,9 +175,9 @@ class SimVehicle:
             and not self.marks
         ):
             self.arrived_sent = True
-            out.append(("arrived", self.release_node))
+            out.append((MarkKind.ARRIVED, self.release_node))
         close = s_now >= self.release_approach - 1e-6
         if not self.in_front_sent and self.ahead == 0 and not self.marks and close:
             self.in_front_sent = True
-            out.append(("in_front", self.release_node))
+            out.append((MarkKind.IN_FRONT, self.release_node))
         return out

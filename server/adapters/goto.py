@@ -20,7 +20,7 @@ from protocol.messages import REFUSED, Command, gotos
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.motion.legs import Leg
-from server.core.motion.marks import mark_event
+from server.core.motion.marks import MarkKind, mark_event
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
 from server.liveness import Liveness
@@ -126,9 +126,13 @@ class GoToLinks:
             case cmd.Proceed():
                 self.releases.foreign_granted(happening)
             case ev.Cleared():
-                self._apply(self.releases.foreign_passed(vehicle, ("cleared", happening.node)))
+                self._apply(
+                    self.releases.foreign_passed(vehicle, (MarkKind.CLEARED, happening.node))
+                )
             case ev.Arrived():
-                self._apply(self.releases.foreign_passed(vehicle, ("arrived", happening.station)))
+                self._apply(
+                    self.releases.foreign_passed(vehicle, (MarkKind.ARRIVED, happening.station))
+                )
             case Pose():
                 self._apply(self.releases.leader_moved(vehicle, happening.x, happening.y))
 

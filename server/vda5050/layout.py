@@ -23,7 +23,7 @@ from shapely.geometry import LineString, Point
 from shapely.ops import substring
 
 from server.core.motion.legs import EPS, LaneGeometry
-from server.core.motion.marks import Mark
+from server.core.motion.marks import Mark, MarkKind
 from warehouse.agv import AGV, AgvSpec
 from warehouse.model import Warehouse
 
@@ -80,10 +80,10 @@ class Layout:
         end = geometry.slot_s(ahead, self.agv.slot_m)
         to = geometry.to
         candidates: list[tuple[float, str, tuple[Mark, ...]]] = [
-            (geometry.clear_s, "clear", (("cleared", geometry.via),))
+            (geometry.clear_s, "clear", ((MarkKind.CLEARED, geometry.via),))
         ]
         if in_front and ahead == 0:
-            candidates.append((geometry.approach_s, "approach", (("in_front", to),)))
+            candidates.append((geometry.approach_s, "approach", ((MarkKind.IN_FRONT, to),)))
         candidates.append((end, "stop" if ahead == 0 else f"slot{ahead}", ()))
         # the clear point is always in a lane's first release, so only InFront can be late
         late = tuple(

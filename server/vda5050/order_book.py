@@ -44,7 +44,7 @@ from protocol.vda5050 import (
 )
 from server.core import commands as cmd
 from server.core.motion.legs import LaneGeometry
-from server.core.motion.marks import Mark
+from server.core.motion.marks import Mark, MarkKind
 from server.vda5050.layout import Layout, Waypoint
 
 Route = tuple[str, ...]
@@ -139,7 +139,7 @@ class OrderBook:
             raise ValueError(f"route {route} of {self.vehicle} does not start at {proceed.to}")
         if proceed.kind == "enter":
             lane = self._lane_to(proceed.to)
-            released = [self.layout.lane_end(lane, self._end.s, (("arrived", proceed.to),))]
+            released = [self.layout.lane_end(lane, self._end.s, ((MarkKind.ARRIVED, proceed.to),))]
             self._lane = None
             return self._order(released, ())
         assert proceed.lane is not None

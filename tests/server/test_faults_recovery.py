@@ -7,6 +7,7 @@ from pathlib import Path
 
 from protocol import GoTo, Hello, Lift, Pose
 from protocol.messages import Command
+from server.core.motion.marks import MarkKind
 from server.runtime import Service
 
 
@@ -73,7 +74,7 @@ def _drive_past_an_approach_point(service: Service, link: _Link) -> tuple[float,
         leg = service.goto.states["agv-1"].by_seq.get(seq)
         track = service.goto.releases.tracks.get("agv-1")
         marks = getattr(leg, "marks", [])
-        if any(kind == "in_front" for kind, _ in marks) and track is not None:
+        if any(kind is MarkKind.IN_FRONT for kind, _ in marks) and track is not None:
             geometry = track.geometry
             if geometry.stop_s - geometry.approach_s > 0.1:
                 return geometry.point_at(geometry.stop_s - 0.02)

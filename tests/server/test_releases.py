@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from server.core.commands import Proceed
 from server.core.motion.legs import LaneGeometry, Leg
+from server.core.motion.marks import MarkKind
 from server.releases import FOLLOW_STEP_M, Releases
 from warehouse.agv import AGV
 from warehouse.model import Lane, Node, NodeKind, Point, Warehouse
@@ -101,7 +102,7 @@ def test_cleared_mark_waits_until_the_follower_is_released_past_the_clear_point(
     short = releases.leader_moved("v1", *at(releases, clear + SLOT - 0.5))
     assert [leg.marks for _, leg in short.releases] == [[]]
     past = releases.leader_moved("v1", *at(releases, clear + SLOT + 1.0))
-    assert [leg.marks for _, leg in past.releases] == [[("cleared", "a")], []]
+    assert [leg.marks for _, leg in past.releases] == [[(MarkKind.CLEARED, "a")], []]
     assert past.releases[0][1].end_s == pytest.approx(clear)
 
 
@@ -156,11 +157,11 @@ def test_leader_leaving_the_lane_gives_the_follower_the_stop_point_and_its_in_fr
     releases.leader_moved("v1", *at(releases, geometry.stop_s - 3.0))
     follower = cross_ab(releases, "v2")
     leader = releases.grant(Proceed("v1", "cross", "b", "bt", "T"))
-    assert all(("in_front", "b") not in leg.marks for leg in follower)
+    assert all((MarkKind.IN_FRONT, "b") not in leg.marks for leg in follower)
     outcome = releases.done("v1", leader[0])  # v1 has cleared b: it left lane ab
     follower += [leg for vehicle, leg in outcome.releases if vehicle == "v2"]
     assert follower[-1].end_s == pytest.approx(geometry.stop_s)
-    in_front = [leg for leg in follower if ("in_front", "b") in leg.marks]
+    in_front = [leg for leg in follower if (MarkKind.IN_FRONT, "b") in leg.marks]
     assert len(in_front) == 1 and in_front[0].end_s == pytest.approx(geometry.approach_s)
     assert releases.leader_moved("v1", 13.0, 0.0).releases == []  # no longer ahead of v2
 
@@ -174,9 +175,9 @@ def test_in_front_of_a_follower_already_past_the_approach_point_rides_on_its_ope
     assert follower[-1].end_s > geometry.approach_s
     leader = releases.grant(Proceed("v1", "cross", "b", "bt", "T"))
     outcome = releases.done("v1", leader[0])
-    assert ("v2", ("in_front", "b")) not in outcome.marks
-    assert ("in_front", "b") in follower[-1].marks
-    assert releases.done("v2", follower[-1]).marks[-1] == ("v2", ("in_front", "b"))
+    assert ("v2", (MarkKind.IN_FRONT, "b")) not in outcome.marks
+    assert (MarkKind.IN_FRONT, "b") in follower[-1].marks
+    assert releases.done("v2", follower[-1]).marks[-1] == ("v2", (MarkKind.IN_FRONT, "b"))
 
 
 @given(st.lists(st.floats(0.0, 12.0), min_size=1, max_size=30))
@@ -208,8 +209,8 @@ def test_a_leader_of_another_adapter_holds_our_follower_behind_where_it_is_seen(
     follower += [leg for vehicle, leg in moved.releases if vehicle == "v2"]
     assert follower[-1].end_s == pytest.approx(geometry.stop_s - 2.0 - SLOT)
     releases.foreign_granted(Proceed("v1", "cross", "b", "bt", "T"))
-    assert releases.foreign_passed("v1", ("in_front", "b")).releases == []
-    left = releases.foreign_passed("v1", ("cleared", "b"))  # v1 has left lane ab
+    assert releases.foreign_passed("v1", (MarkKind.IN_FRONT, "b")).releases == []
+    left = releases.foreign_passed("v1", (MarkKind.CLEARED, "b"))  # v1 has left lane ab
     follower += [leg for vehicle, leg in left.releases if vehicle == "v2"]
     assert follower[-1].end_s == pytest.approx(geometry.stop_s)
     assert left.marks == []  # the core heard v1's marks from its own adapter

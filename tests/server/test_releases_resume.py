@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import pytest
 
+from server.core.motion.marks import MarkKind
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.releases import Claim, Misplaced, Releases
 from warehouse.agv import AGV
@@ -34,7 +35,7 @@ def test_a_vehicle_braked_mid_lane_is_released_to_its_slot_from_where_it_stands(
     assert first.waypoints[0][0] > 8.0, "it drives on, never back"
     last = outcome.releases[-1][1]
     assert last.waypoints[-1][0] == pytest.approx(releases.geometry("main", "west").stop_s)
-    assert [m for _, leg in outcome.releases for m in leg.marks] == [("in_front", "east")]
+    assert [m for _, leg in outcome.releases for m in leg.marks] == [(MarkKind.IN_FRONT, "east")]
 
 
 def test_a_follower_waits_for_its_leader_to_be_seen_and_then_keeps_a_slot_behind(
@@ -71,7 +72,7 @@ def test_a_vehicle_still_on_its_tail_lane_drives_through_the_node_and_clears_it(
     outcome = releases.resume("v", claim, (-1.2, 0.0), "Dock-1")
     legs = [leg for _, leg in outcome.releases]
     assert legs[0].waypoints[0] == (0.0, 0.0), "through the node centre first"
-    assert legs[0].marks == [("cleared", "west")]
+    assert legs[0].marks == [(MarkKind.CLEARED, "west")]
     assert outcome.marks == []
 
 
@@ -82,7 +83,7 @@ def test_a_vehicle_that_reached_the_station_while_nobody_listened_has_arrived(
     releases.restore({"v": ("truck", "Truck-1")}, {})
     claim = Claim(AtStation("Truck-1"), clearing=True, tail_lane="truck")
     outcome = releases.resume("v", claim, (22.9, 0.0), "Dock-1")
-    assert outcome.marks == [("v", ("arrived", "Truck-1"))]
+    assert outcome.marks == [("v", (MarkKind.ARRIVED, "Truck-1"))]
     assert releases.convoy.on("truck") == []
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from server.core.motion.legs import LaneGeometries, lane_legs
+from server.core.motion.marks import MarkKind
 from warehouse.agv import AGV, VehicleTiming
 from warehouse.model import Warehouse
 from warehousim.track import Track
@@ -39,6 +40,6 @@ def test_a_follower_asks_for_nothing_until_it_is_at_the_front(grid: Warehouse) -
     vehicle = SimVehicle("v2", "d", Track(geometry.point_at(0.0), 0.0), AGV, VehicleTiming())
     vehicle.ahead = 1
     vehicle.release_lane(0.0, geometry)
-    assert [mark for _, mark in drive(vehicle)] == [("cleared", "n0_0")]
+    assert [mark for _, mark in drive(vehicle)] == [(MarkKind.CLEARED, "n0_0")]
     vehicle.ahead = 0
-    assert [mark for _, mark in drive(vehicle)] == [("in_front", "n0_1")]
+    assert [mark for _, mark in drive(vehicle)] == [(MarkKind.IN_FRONT, "n0_1")]

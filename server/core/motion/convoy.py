@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from server.core.motion.marks import Mark
+from server.core.motion.marks import Mark, MarkKind
 
 
 def follow_limit(leader_s: float, slot_m: float) -> float:
@@ -68,9 +68,9 @@ class Convoy:
         """The vehicle passed `mark`; returns the lane it left by that, if any: clearing a node
         leaves the tail lane, arriving in a station leaves the lane it drove in on."""
         kind, _node = mark
-        if kind == "cleared":
+        if kind is MarkKind.CLEARED:
             lane = self.tail.pop(vehicle, None)
-        elif kind == "arrived":
+        elif kind is MarkKind.ARRIVED:
             lane = self.lane.pop(vehicle, None)
         else:
             return None

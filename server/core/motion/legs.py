@@ -20,7 +20,7 @@ from shapely.geometry import Point as ShapelyPoint
 from shapely.ops import substring
 
 from server.core.motion.convoy import release_target
-from server.core.motion.marks import Mark, PlacedMark
+from server.core.motion.marks import Mark, MarkKind, PlacedMark
 from warehouse.agv import AgvSpec
 from warehouse.model import Point, Warehouse
 
@@ -114,9 +114,9 @@ def split(
 
 def lane_marks(geometry: LaneGeometry, ahead: int) -> list[PlacedMark]:
     """The marks of a lane grant and where they lie: `InFront` only for the front vehicle."""
-    marks: list[PlacedMark] = [(geometry.clear_s, ("cleared", geometry.via))]
+    marks: list[PlacedMark] = [(geometry.clear_s, (MarkKind.CLEARED, geometry.via))]
     if ahead == 0:
-        marks.append((geometry.approach_s, ("in_front", geometry.to)))
+        marks.append((geometry.approach_s, (MarkKind.IN_FRONT, geometry.to)))
     return marks
 
 
@@ -139,7 +139,7 @@ def enter_leg(geometry: LaneGeometry, start: float) -> Leg:
     station's centre (the lane's end); its DONE is `Arrived`."""
     end = geometry.path.length
     points = _points(geometry.path, start, end) if end > start + EPS else (geometry.point_at(end),)
-    return Leg(points, [("arrived", geometry.to)], end)
+    return Leg(points, [(MarkKind.ARRIVED, geometry.to)], end)
 
 
 def _points(path: LineString, start: float, end: float) -> tuple[Point, ...]:

@@ -9,10 +9,21 @@ and WAREHOUSim's vehicles pass them on their track; each turns them into core ev
 
 from __future__ import annotations
 
+from enum import StrEnum
+
 from server.core import events as ev
 
-Mark = tuple[str, str]
-"""("cleared" | "in_front" | "arrived", node id)."""
+
+class MarkKind(StrEnum):
+    """What passing a mark tells the core (the event it becomes)."""
+
+    CLEARED = "cleared"
+    IN_FRONT = "in_front"
+    ARRIVED = "arrived"
+
+
+Mark = tuple[MarkKind, str]
+"""(kind, node id)."""
 
 PlacedMark = tuple[float, Mark]
 """A mark and how far along the vehicle's path it lies."""
@@ -23,10 +34,11 @@ MarkEvent = ev.Cleared | ev.InFront | ev.Arrived
 def mark_event(time: float, vehicle: str, mark: Mark) -> MarkEvent:
     """The core event for `vehicle` passing `mark` at `time`."""
     kind, node = mark
-    if kind == "cleared":
-        return ev.Cleared(time, vehicle, node)
-    if kind == "in_front":
-        return ev.InFront(time, vehicle, node)
-    if kind == "arrived":
-        return ev.Arrived(time, vehicle, node)
-    raise ValueError(f"unknown mark kind {kind!r}")
+    return _EVENTS[kind](time, vehicle, node)
+
+
+_EVENTS: dict[MarkKind, type[MarkEvent]] = {
+    MarkKind.CLEARED: ev.Cleared,
+    MarkKind.IN_FRONT: ev.InFront,
+    MarkKind.ARRIVED: ev.Arrived,
+}

@@ -8,6 +8,7 @@ import pytest
 
 from protocol.vda5050 import Order
 from server.core import commands as cmd
+from server.core.motion.marks import MarkKind
 from server.vda5050 import Layout, OrderBook
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 
@@ -80,13 +81,13 @@ def test_reaching_released_nodes_stands_for_the_core_events(book):
     to_loading(book)
     marks = {m.node_id: m.marks for m in book.milestones.values()}
     assert marks == {
-        "L0>n1:clear": (("cleared", "Dock-1"),),
-        "L0>n1:approach": (("in_front", "n1"),),
-        "L1>n2:clear": (("cleared", "n1"),),
-        "L1>n2:approach": (("in_front", "n2"),),
-        "L2>Loading-A:clear": (("cleared", "n2"),),
-        "L2>Loading-A:approach": (("in_front", "Loading-A"),),
-        "Loading-A": (("arrived", "Loading-A"),),
+        "L0>n1:clear": ((MarkKind.CLEARED, "Dock-1"),),
+        "L0>n1:approach": ((MarkKind.IN_FRONT, "n1"),),
+        "L1>n2:clear": ((MarkKind.CLEARED, "n1"),),
+        "L1>n2:approach": ((MarkKind.IN_FRONT, "n2"),),
+        "L2>Loading-A:clear": ((MarkKind.CLEARED, "n2"),),
+        "L2>Loading-A:approach": ((MarkKind.IN_FRONT, "Loading-A"),),
+        "Loading-A": ((MarkKind.ARRIVED, "Loading-A"),),
     }
 
 
@@ -187,12 +188,12 @@ def test_a_follower_stops_a_slot_behind_and_asks_only_once_it_is_the_front(book)
     order = book.grant(DEPART, ROUTE, ahead=1)
     released = ids(order, True)
     assert released[-1] == ("L0>n1:slot1", 4)
-    assert all(m[0] != "in_front" for ms in book.milestones.values() for m in ms.marks)
+    assert all(m[0] is not MarkKind.IN_FRONT for ms in book.milestones.values() for m in ms.marks)
     moved = book.move_up(0, ROUTE)
     assert moved.order_update_id == 1
     assert [n for n, _ in ids(moved, True)] == ["L0>n1:slot1", "L0>n1:stop"]
     stop = book.milestones[6]
-    assert (stop.node_id, stop.marks) == ("L0>n1:stop", (("in_front", "n1"),))
+    assert (stop.node_id, stop.marks) == ("L0>n1:stop", ((MarkKind.IN_FRONT, "n1"),))
 
 
 def test_points_at_the_same_place_merge_their_marks():
@@ -210,7 +211,7 @@ def test_points_at_the_same_place_merge_their_marks():
     book = OrderBook("v", AgvId("m", "s"), Layout(Warehouse(nodes, lanes)), "D", map_id="m")
     order = book.grant(cmd.Proceed("v", "depart", "D", "a", "n"), ("n", "S"))
     assert [n for n, _ in ids(order, True)] == ["D", "a>n:clear", "a>n:stop"]
-    assert book.milestones[2].marks == (("cleared", "D"), ("in_front", "n"))
+    assert book.milestones[2].marks == ((MarkKind.CLEARED, "D"), (MarkKind.IN_FRONT, "n"))
 
 
 def test_cancel_withdraws_the_order_and_the_next_starts_where_the_vehicle_stopped(book):

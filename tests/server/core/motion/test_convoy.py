@@ -8,6 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from server.core.motion.convoy import Convoy, follow_limit, release_target
+from server.core.motion.marks import MarkKind
 
 
 def test_a_grant_queues_behind_and_the_old_lane_becomes_the_tail() -> None:
@@ -27,11 +28,11 @@ def test_clearing_leaves_the_tail_lane_and_arriving_the_lane_driven() -> None:
     convoy.enter("v1", "ab")
     convoy.enter("v2", "ab")
     convoy.enter("v1", "bt")
-    assert convoy.passed("v1", ("in_front", "T")) is None
-    assert convoy.passed("v1", ("cleared", "b")) == "ab"
+    assert convoy.passed("v1", (MarkKind.IN_FRONT, "T")) is None
+    assert convoy.passed("v1", (MarkKind.CLEARED, "b")) == "ab"
     assert convoy.on("ab") == ["v2"] and convoy.ahead("v2", "ab") == 0
-    assert convoy.passed("v1", ("cleared", "b")) is None  # once only
-    assert convoy.passed("v1", ("arrived", "T")) == "bt"
+    assert convoy.passed("v1", (MarkKind.CLEARED, "b")) is None  # once only
+    assert convoy.passed("v1", (MarkKind.ARRIVED, "T")) == "bt"
     assert convoy.on("bt") == [] and "v1" not in convoy.lane
 
 
@@ -75,7 +76,7 @@ def test_every_vehicle_is_on_the_lane_it_drives_once_and_on_at_most_two_lanes(
         elif operation == "forget":
             convoy.forget(vehicle)
         else:
-            convoy.passed(vehicle, (operation, "n"))
+            convoy.passed(vehicle, (MarkKind(operation), "n"))
         for each in ("v1", "v2", "v3"):
             lanes = [name for name, queue in convoy.queues.items() if each in queue]
             assert all(convoy.queues[name].count(each) == 1 for name in lanes)

@@ -6,6 +6,7 @@ import pytest
 
 from server.core.commands import Proceed
 from server.core.motion.legs import LaneGeometry, lane_legs
+from server.core.motion.marks import MarkKind
 from server.releases import Releases
 from warehouse.agv import AGV
 from warehouse.model import Lane, Node, NodeKind, Warehouse
@@ -29,7 +30,11 @@ def corridor(length: float = 12.0, capacity: int = 3) -> Warehouse:
 def test_cross_becomes_clear_approach_and_stop_legs_from_the_node_centre() -> None:
     geometry = LaneGeometry.of(corridor(), AGV, "ab", "a")
     legs = lane_legs(geometry, ahead=0, slot_m=AGV.slot_m, from_node=True)
-    assert [leg.marks for leg in legs] == [[("cleared", "a")], [("in_front", "b")], []]
+    assert [leg.marks for leg in legs] == [
+        [(MarkKind.CLEARED, "a")],
+        [(MarkKind.IN_FRONT, "b")],
+        [],
+    ]
     assert legs[0].waypoints[0] == (0.0, 0.0)
     assert legs[0].waypoints[-1][0] == pytest.approx(0.6 + AGV.length_m / 2)
     assert legs[2].waypoints[-1][0] == pytest.approx(12.0 - 0.6 - AGV.length_m / 2)
@@ -40,7 +45,7 @@ def test_cross_becomes_clear_approach_and_stop_legs_from_the_node_centre() -> No
 def test_short_lane_reports_cleared_and_in_front_on_one_done() -> None:
     geometry = LaneGeometry.of(corridor(length=3.0, capacity=1), AGV, "ab", "a")
     legs = lane_legs(geometry, ahead=0, slot_m=AGV.slot_m, from_node=False)
-    assert legs[0].marks == [("cleared", "a"), ("in_front", "b")]
+    assert legs[0].marks == [(MarkKind.CLEARED, "a"), (MarkKind.IN_FRONT, "b")]
 
 
 def test_follower_stops_a_slot_behind_and_asks_once_the_leader_has_left() -> None:
@@ -49,12 +54,12 @@ def test_follower_stops_a_slot_behind_and_asks_once_the_leader_has_left() -> Non
     ahead = releases.tracks["v1"].geometry
     releases.leader_moved("v1", *ahead.point_at(ahead.stop_s))  # v1 waits at its stop point
     follower = releases.grant(Proceed("v2", "cross", "a", "ab", "b"))
-    assert all(("in_front", "b") not in leg.marks for leg in follower)
+    assert all((MarkKind.IN_FRONT, "b") not in leg.marks for leg in follower)
     geometry = releases.tracks["v2"].geometry
     assert follower[-1].end_s == pytest.approx(geometry.stop_s - AGV.slot_m)
     for leg in follower:
         releases.done("v2", leg)
     leader = releases.grant(Proceed("v1", "cross", "b", "bt", "T"))
     outcome = releases.done("v1", leader[0])  # v1 has cleared b: it left lane ab
-    assert ("v2", ("in_front", "b")) in outcome.marks
+    assert ("v2", (MarkKind.IN_FRONT, "b")) in outcome.marks
     assert outcome.releases[-1][1].end_s == pytest.approx(geometry.stop_s)
