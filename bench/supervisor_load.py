@@ -74,12 +74,13 @@ async def _serve(vehicles: int, db: Path) -> None:
 
     from server.api import create_app
     from server.core.config import SupervisorConfig
+    from server.core.settings import LiveSettings
     from server.runtime import Service, ServiceSettings
     from server.store import Store
 
     warehouse = docked_grid(vehicles)
     settings = ServiceSettings(
-        speed=20.0, supervisor=SupervisorConfig(planner="munkres"), lost_after_s=30.0
+        LiveSettings(speed=20.0, lost_after_s=30.0), SupervisorConfig(planner="munkres")
     )
     app = create_app(lambda: Service(warehouse, None, Store(db), settings), "127.0.0.1", 0)
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))

@@ -92,14 +92,14 @@ async def _serve(vehicles: int, db: Path, broker: int) -> None:
 
     from server.api import create_app
     from server.core.config import SupervisorConfig
+    from server.core.settings import LiveSettings
     from server.runtime import Service, ServiceSettings
     from server.store import Store
 
     warehouse = docked_grid(vehicles)
     settings = ServiceSettings(
-        speed=20.0,
-        supervisor=SupervisorConfig(planner="munkres"),
-        lost_after_s=30.0,
+        LiveSettings(speed=20.0, lost_after_s=30.0),
+        SupervisorConfig(planner="munkres"),
         adapters=("goto", "vda5050"),  # as `loadmaster serve --mqtt` runs them
         mqtt=("127.0.0.1", broker),
         map_id="bench",

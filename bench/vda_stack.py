@@ -20,6 +20,7 @@ from typing import Any
 
 from loadmaster.broker import mosquitto
 from protocol.vda5050 import AgvId
+from server.core.settings import LiveSettings
 from server.runtime import Service, ServiceSettings
 from server.status import status, vehicle_view
 from server.store import Store
@@ -70,7 +71,9 @@ async def vda_fleet(map_path: Path, vehicles: int, speed: float) -> AsyncIterato
     warehouse = load_map(map_path).warehouse
     with tempfile.TemporaryDirectory() as tmp, mosquitto(Path(tmp)) as broker:
         settings = ServiceSettings(
-            speed=speed, adapters=("vda5050",), mqtt=("127.0.0.1", broker.port), lost_after_s=30.0
+            LiveSettings(speed=speed, lost_after_s=30.0),
+            adapters=("vda5050",),
+            mqtt=("127.0.0.1", broker.port),
         )
         store = Store(Path(tmp) / "s.db")
         service = Service(warehouse, None, store, settings, map_name=map_path.stem)

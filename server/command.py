@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
                 "planner": supervisor.planner,
                 "policy": supervisor.policy,
                 "seed": supervisor.seed,
-                "speed": settings.speed,
+                "speed": settings.live.speed,
             },
             "settings": tree.recorded(),
         },

@@ -44,10 +44,10 @@ class Connection:
         s = fleet.service.settings
         self.session = SupervisorSide(
             s.vehicle_token,
-            s.speed,
+            s.live.speed,
             admit=fleet.links.admit,
-            ping_after=s.ping_after_s,
-            lost_after=s.lost_after_s,
+            ping_after=s.live.ping_after_s,
+            lost_after=s.live.lost_after_s,
             now=time.monotonic(),
         )
         self.vehicle: str | None = None

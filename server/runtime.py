@@ -15,7 +15,7 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -28,7 +28,7 @@ from server.core import commands as cmd
 from server.core import events as ev
 from server.core import recovery
 from server.core.config import SupervisorConfig
-from server.core.settings import Settings
+from server.core.settings import LiveSettings, Settings
 from server.core.supervisor import Supervisor
 from server.docks import DockRegistry
 from server.hub import EventHub
@@ -49,19 +49,10 @@ class ServiceSettings:
     """The live service's configuration: `derived` builds it from the settings tree (its
     `live` section and the core's `supervisor`) plus what only a deployment knows."""
 
-    speed: float = 1.0
+    live: LiveSettings = field(default_factory=LiveSettings)
     supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
     vehicle_token: str | Mapping[str, str] | None = None  # one for all, or per vehicle
     api_token: str | None = None
-    lost_after_s: float = 5.0  # wall seconds of silence before VehicleLost
-    ping_after_s: float = 2.0
-    pose_stream_hz: float = 10.0
-    stall_s: float = 1200.0  # simulated seconds without progress that count as a deadlock
-    housekeeping_s: float = 0.25
-    # wall seconds a restarted supervisor waits for the vehicles that hold lanes to come back
-    # before it declares the missing ones lost (they keep their lanes) and grants again
-    recovery_grace_s: float = 15.0
-    stop_on_overlap: bool = True  # halt the whole fleet when two reported footprints overlap
     adapters: tuple[str, ...] = ("goto",)
     mqtt: tuple[str, int] | None = None  # the broker VDA 5050 vehicles use (adapter vda5050)
     vda_interface: str = "uagv"
@@ -71,7 +62,7 @@ class ServiceSettings:
     def derived(cls, settings: Settings, **deployment: Any) -> ServiceSettings:
         """From the tree; `deployment`: tokens, adapters, broker and map id (never settings,
         so a recorded tree carries no secret)."""
-        return cls(supervisor=settings.supervisor, **asdict(settings.live), **deployment)
+        return cls(settings.live, settings.supervisor, **deployment)
 
 
 @dataclass
@@ -102,7 +93,7 @@ class Service:
         self.warehouse, self.floorplan, self.store, self.agv = warehouse, floorplan, store, agv
         self.map_name = map_name or warehouse.name
         self.core = Supervisor(warehouse, s.supervisor)
-        self.clock = SimClock(s.speed, store.clock(), wall)
+        self.clock = SimClock(s.live.speed, store.clock(), wall)
         self.wall = wall
         self.hub = EventHub()
         self.telemetry = Telemetry()
@@ -176,7 +167,7 @@ class Service:
             for adapter in self.adapters:
                 adapter.restored()
             self.lost = set(self.core.vehicles)
-            self._recovery_ends = self.wall() + self.settings.recovery_grace_s
+            self._recovery_ends = self.wall() + self.settings.live.recovery_grace_s
         for order_id in withdrawn:
             self.feed(ev.OrderWithdrawn(self.now(), order_id))
 
@@ -201,7 +192,10 @@ class Service:
         for violation in self.lane_monitor.observe(vehicle, (pose.x, pose.y, pose.theta)):
             self._lane_broken(violation)
         self._tell_others(vehicle, pose)
-        if wall - self._published_at.get(vehicle, -math.inf) >= 1.0 / self.settings.pose_stream_hz:
+        if (
+            wall - self._published_at.get(vehicle, -math.inf)
+            >= 1.0 / self.settings.live.pose_stream_hz
+        ):
             self._published_at[vehicle] = wall
             self.recorder.note(
                 Note.POSE,
@@ -252,7 +246,7 @@ class Service:
             gap_m=round(encounter.gap_m, 3),
         )
         self.alarm(a, reason)
-        if encounter.severity is Severity.OVERLAP and self.settings.stop_on_overlap:
+        if encounter.severity is Severity.OVERLAP and self.settings.live.stop_on_overlap:
             self.halt(f"safety monitor: {reason}")
 
     def _lane_broken(self, violation: LaneViolation) -> None:
@@ -376,7 +370,7 @@ class Service:
         """Lost vehicles, the end of recovery, the stored clock and the pose log."""
         last_poses: dict[str, list[float]] = {}
         while True:
-            await asyncio.sleep(self.settings.housekeeping_s)
+            await asyncio.sleep(self.settings.live.housekeeping_s)
             wall = self.wall()
             for adapter in self.adapters:
                 adapter.check_silence(wall)
@@ -403,7 +397,7 @@ class Service:
     @property
     def deadlock(self) -> bool:
         busy = [r for r in self.core.vehicles.values() if r.mission is not None]
-        stalled = self.now() - self._last_progress > self.settings.stall_s
+        stalled = self.now() - self._last_progress > self.settings.live.stall_s
         return bool(busy) and all(r.held is not None for r in busy) and stalled
 
     @property

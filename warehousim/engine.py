@@ -25,6 +25,7 @@ from server.core.motion.convoy import Convoy, follow_limit
 from server.core.motion.legs import LaneGeometries
 from server.core.motion.marks import mark_event
 from server.core.records import event_record, output_record
+from server.core.settings import SimSettings
 from server.core.supervisor import Supervisor
 from warehouse.agv import AGV, AgvSpec, VehicleTiming
 from warehouse.model import Warehouse
@@ -42,14 +43,12 @@ LogSink = Callable[[dict[str, Any]], None]
 
 @dataclass(frozen=True)
 class SimConfig:
+    """The settings tree's sections a run uses (`warehousim.runner.sim_config`)."""
+
     supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
     timing: VehicleTiming = field(default_factory=VehicleTiming)
     agv: AgvSpec = AGV
-    sample_dt: float = 0.2  # footprint checker and pose log period, simulated seconds
-    follow_dt: float = 0.25  # how often a follower looks again at a leader that is moving
-    pose_log_dt: float = 0.5
-    max_time_s: float = 4 * 3600.0
-    stall_s: float = 1200.0  # no delivery and no lane cleared for this long: a deadlock
+    sim: SimSettings = field(default_factory=SimSettings)
 
 
 @dataclass
@@ -142,10 +141,10 @@ class Engine:
                 continue
             if self.horizon_s is not None and at > self.horizon_s:
                 break
-            if at > self.config.max_time_s:
+            if at > self.config.sim.max_time_s:
                 deadlock, detail = True, self._describe_stuck("time limit reached")
                 break
-            if at - self._last_progress > self.config.stall_s and not self._finished():
+            if at - self._last_progress > self.config.sim.stall_s and not self._finished():
                 deadlock, detail = True, self._describe_stuck("no progress")
                 break
             self._sample_until(at)
@@ -265,7 +264,9 @@ class Engine:
                 follower.retarget(self.now)
             binding = leader is not None and limit < follower.release_end
             moving = leader is not None and (not leader.settled or leader.turning is not None)
-            follower.follow_check = self.now + self.config.follow_dt if binding and moving else None
+            follower.follow_check = (
+                self.now + self.config.sim.follow_dt if binding and moving else None
+            )
 
     def _reschedule(self) -> None:
         self._follow_leaders()
@@ -336,11 +337,11 @@ class Engine:
             poses = {v.id: v.pose(t) for v in self.vehicles.values()}
             self.footprints.check(t, poses)
             if self.log and t >= self._next_pose_log - 1e-9:
-                self._next_pose_log = t + self.config.pose_log_dt
+                self._next_pose_log = t + self.config.sim.pose_log_dt
                 self.log(
                     {
                         "t": round(t, 3),
                         "poses": {k: [round(c, 3) for c in p] for k, p in poses.items()},
                     }
                 )
-            self._next_sample += self.config.sample_dt
+            self._next_sample += self.config.sim.sample_dt

@@ -103,7 +103,9 @@ def run_lifelong_on(
     if not 1 <= count <= len(docks):
         raise InputError(map_name, f"{count} vehicles asked for, the map has {len(docks)}")
     config = sim_config(settings)
-    config = replace(config, max_time_s=max(config.max_time_s, horizon_s))
+    config = replace(
+        config, sim=replace(config.sim, max_time_s=max(config.sim.max_time_s, horizon_s))
+    )
     writer = RecordWriter(log) if log else None
     if writer:
         writer.header(

@@ -73,12 +73,7 @@ def check_strategy_names(planner: str, policy: str) -> None:
 
 def sim_config(settings: Settings) -> SimConfig:
     """WAREHOUSim's configuration, derived from the settings tree."""
-    return SimConfig(
-        supervisor=settings.supervisor,
-        timing=settings.timing,
-        agv=settings.vehicle,
-        **asdict(settings.sim),
-    )
+    return SimConfig(settings.supervisor, settings.timing, settings.vehicle, settings.sim)
 
 
 def run_simulation(

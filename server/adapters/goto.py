@@ -83,7 +83,7 @@ class GoToLinks:
         self.releases = Releases(service.warehouse, service.agv)
         self._pose_fixer = PoseFixer(service.warehouse, self.releases.geometry)
         self.states: dict[str, LinkState] = {}
-        self.liveness = Liveness(service.settings.lost_after_s)
+        self.liveness = Liveness(service.settings.live.lost_after_s)
 
     # --- the adapter interface -------------------------------------------------------------
     async def start(self) -> None:

@@ -62,7 +62,7 @@ class VdaVehicles:
         self.books: dict[str, OrderBook] = {}
         self.trackers: dict[AgvId, StateTracker] = {}
         self._ahead: dict[str, int] = {}  # vehicle -> vehicles ahead on the lane it was sent
-        self.liveness = Liveness(settings.lost_after_s)
+        self.liveness = Liveness(settings.live.lost_after_s)
         # the last `connection` of a vehicle not known yet: it comes before its first state
         self._early: dict[AgvId, bytes] = {}
         self._outbox: asyncio.Queue[Outgoing] = asyncio.Queue()

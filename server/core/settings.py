@@ -32,7 +32,7 @@ from warehouse.oneway import LaneLayout
 
 @dataclass(frozen=True)
 class SimSettings:
-    """WAREHOUSim's own periods and limits, in simulated seconds (`SimConfig`'s scalars)."""
+    """WAREHOUSim's own periods and limits, in simulated seconds (`SimConfig.sim`)."""
 
     sample_dt: float = 0.2  # footprint checker and pose log period
     follow_dt: float = 0.25  # how often a follower looks again at a leader that is moving
@@ -52,7 +52,8 @@ class LifelongSettings:
 
 @dataclass(frozen=True)
 class LiveSettings:
-    """The live service's clock and periods (`server.runtime.ServiceSettings` minus deployment)."""
+    """The live service's clock and periods (`server.runtime.ServiceSettings.live`; the rest
+    of that is deployment)."""
 
     speed: float = 1.0  # simulated seconds per wall second
     lost_after_s: float = 5.0  # wall seconds of silence before VehicleLost

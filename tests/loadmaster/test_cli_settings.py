@@ -80,7 +80,7 @@ def test_serve_derives_the_service_settings_from_the_tree_and_its_flags() -> Non
     args = _parser().parse_args(["serve", "--preset", "paper", "--speed", "5"])
     args.tree = settings_from_args(args)
     settings = settings_from(args, credentials_from(args))
-    assert settings.supervisor == PAPER.supervisor and settings.speed == 5.0
+    assert settings.supervisor == PAPER.supervisor and settings.live.speed == 5.0
     assert args.tree.layout.lanes == PAPER.layout.lanes
 
 

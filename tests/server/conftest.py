@@ -5,12 +5,14 @@ from __future__ import annotations
 import asyncio
 import contextlib
 from collections.abc import Callable, Iterator
+from dataclasses import fields
 from pathlib import Path
 from typing import TextIO
 
 import pytest
 from shapely.geometry import box
 
+from server.core.settings import LiveSettings
 from server.runtime import Service, ServiceSettings
 from server.store import Store
 from warehouse.floorplan import Floorplan
@@ -36,13 +38,18 @@ def small_floorplan() -> Floorplan:
 def _make_service(
     db: Path, speed: float = 200.0, log: TextIO | None = None, **settings: object
 ) -> Service:
+    """A service on the small warehouse; `settings` are `LiveSettings` fields or deployment."""
+    live = {name: settings.pop(name) for name in LIVE_FIELDS & settings.keys()}
     return Service(
         small_warehouse(),
         small_floorplan(),
         Store(db),
-        ServiceSettings(speed=speed, **settings),  # type: ignore[arg-type]
+        ServiceSettings(LiveSettings(speed=speed, **live), **settings),  # type: ignore[arg-type]
         log=log,
     )
+
+
+LIVE_FIELDS = {f.name for f in fields(LiveSettings)}
 
 
 def corridor(capacity: int) -> Warehouse:

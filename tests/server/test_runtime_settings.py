@@ -18,7 +18,7 @@ def test_the_tree_gives_the_core_and_the_periods_and_the_deployment_the_rest() -
     tree = replace(PAPER, live=replace(PAPER.live, speed=20.0, lost_after_s=9.0))
     settings = ServiceSettings.derived(tree, api_token="secret", map_id="hall")
     assert settings.supervisor == PAPER.supervisor
-    assert settings.speed == 20.0 and settings.lost_after_s == 9.0
+    assert settings.live.speed == 20.0 and settings.live.lost_after_s == 9.0
     assert settings.api_token == "secret" and settings.map_id == "hall"
     assert "secret" not in str(tree.recorded())
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from server.core.config import SupervisorConfig
+from server.core.settings import SimSettings
 from warehousim.arrivals import Arrival, all_at_start, random_stream, read_arrivals
 from warehousim.engine import Engine, SimConfig
 from warehousim.lifelong import FleetTotals, TruckLine, WindowStats, percentile
@@ -82,7 +83,7 @@ def test_orders_due_at_one_time_reach_the_core_at_that_time(grid, make_order):
 
 def test_an_idle_fleet_waiting_for_orders_is_not_a_deadlock(grid, make_order):
     late = make_order(grid, "late", "Truck-1", [{"A": 1}])
-    config = SimConfig(stall_s=100.0)
+    config = SimConfig(sim=SimSettings(stall_s=100.0))
     docks = [d.id for d in grid.docks]
     engine = Engine(grid, [], docks, config, None, [Arrival(500.0, late)], 1500.0)
     outcome = engine.run()

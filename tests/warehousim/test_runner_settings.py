@@ -26,7 +26,7 @@ def test_every_section_of_the_tree_reaches_the_simulator() -> None:
     config = sim_config(tree)
     assert config.supervisor == PAPER.supervisor
     assert config.agv.max_accel_m_s2 == 0.5 and config.timing.lift_s == 3.0
-    assert config.stall_s == 300.0
+    assert config.sim.stall_s == 300.0
 
 
 def test_a_paper_run_records_its_tree_and_drives_the_lanes_both_ways() -> None:

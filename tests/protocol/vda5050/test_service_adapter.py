@@ -8,6 +8,7 @@ from pathlib import Path
 
 from protocol.vda5050 import AgvId
 from server.adapters.vda5050 import VdaVehicles
+from server.core.settings import LiveSettings
 from server.runtime import Service, ServiceSettings
 from server.status import status
 from server.store import Store
@@ -26,11 +27,10 @@ async def test_two_vda5050_vehicles_join_at_their_docks_and_load_the_truck(
     broker, start_agv, warehouse: Warehouse, tmp_path: Path
 ) -> None:
     settings = ServiceSettings(
-        speed=10.0,
+        LiveSettings(speed=10.0, lost_after_s=30.0),
         adapters=("vda5050",),
         mqtt=("127.0.0.1", broker.port),
         map_id="hall",
-        lost_after_s=30.0,
     )
     service = Service(warehouse, None, Store(tmp_path / "s.db"), settings)
     await service.start()
