@@ -41,12 +41,18 @@ one wall cost two access lanes however the roads run, which dominates the all-pa
 
 
 def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
-    """The figures named in the module docstring plus counts; lengths in metres."""
-    warehouse = bundle.warehouse
-    free = bundle.floorplan.free_space
-    pairs = path_ratios(warehouse, free, agv)
-    return {
-        "map": str(bundle.path),
+    """`loadmaster map`'s figures: the map file, what `lane_quality` measures, the build time."""
+    figures = lane_quality(bundle.warehouse, bundle.floorplan.free_space, agv)
+    return {"map": str(bundle.path), **figures, "build_s": round(bundle.build_s, 4)}
+
+
+def lane_quality(
+    warehouse: Warehouse, free: BaseGeometry | None, agv: AgvSpec = AGV
+) -> dict[str, Any]:
+    """The figures named in the module docstring plus counts; lengths in metres. Without the
+    free space (a service run on a lane graph alone) the figures that compare with it or with
+    the walls are None."""
+    graph_only = {
         "nodes": len(warehouse.nodes),
         "lanes": len(warehouse.lanes),
         "total_lane_length_m": round(warehouse.total_lane_length_m, 3),
@@ -55,17 +61,29 @@ def quality_report(bundle: MapBundle, agv: AgvSpec = AGV) -> dict[str, Any]:
             for kind in (NodeKind.LOADING, NodeKind.UNLOADING, NodeKind.DOCK)
         },
         "all_stations_reachable_from_every_dock": all_reachable(warehouse),
-        "min_wall_clearance_m": round(min_wall_clearance(warehouse, free), 3),
-        "normalised_mean_shortest_path": round(_mean(pairs, 0.0), 4),
-        "normalised_mean_shortest_path_far": round(_mean(pairs, FAR_M), 4),
-        "mission_leg_detour": {
-            leg: round(ratio, 4) for leg, ratio in mission_leg_detours(warehouse, free, agv).items()
-        },
         "sharp_turn_share": round(sharp_turn_share(warehouse), 4),
         "one_way_share": round(one_way_share(warehouse), 4),
         "min_lane_separation_m": round(min_lane_separation(warehouse), 3),
-        "build_s": round(bundle.build_s, 4),
     }
+    if free is None:
+        against_free_space: dict[str, Any] = dict.fromkeys(
+            (
+                "min_wall_clearance_m",
+                "normalised_mean_shortest_path",
+                "normalised_mean_shortest_path_far",
+                "mission_leg_detour",
+            )
+        )
+    else:
+        pairs = path_ratios(warehouse, free, agv)
+        detours = mission_leg_detours(warehouse, free, agv)
+        against_free_space = {
+            "min_wall_clearance_m": round(min_wall_clearance(warehouse, free), 3),
+            "normalised_mean_shortest_path": round(_mean(pairs, 0.0), 4),
+            "normalised_mean_shortest_path_far": round(_mean(pairs, FAR_M), 4),
+            "mission_leg_detour": {leg: round(ratio, 4) for leg, ratio in detours.items()},
+        }
+    return {**graph_only, **against_free_space}
 
 
 def _mean(pairs: list[tuple[float, float]], min_geodesic_m: float) -> float:

@@ -26,6 +26,7 @@ from server.runtime import Service
 from server.status import order_view, status, vehicle_ids, vehicle_view
 from server.web import mount_web
 from warehouse.orders import MAX_BYTES
+from warehouse.quality import lane_quality
 
 KEEPALIVE_S = 15.0
 
@@ -43,6 +44,7 @@ def create_app(
         await service.start()
         await fleet.start(tcp_host, tcp_port)
         app.state.service, app.state.fleet = service, fleet
+        app.state.quality = None  # the lane graph's figures, measured when first asked for
         try:
             yield
         finally:
@@ -209,6 +211,23 @@ def _routes(app: FastAPI) -> None:
         data = service.warehouse.to_geojson()
         data["floorplan"] = _floorplan(service)
         return data
+
+    @app.get(
+        "/map/quality",
+        summary="The lane graph's quality figures, as `loadmaster map --json` prints them "
+        "(detour on mission legs, sharp turns, one-way share, clearances)",
+        dependencies=READ,
+        responses=problems(401),
+    )
+    async def get_map_quality(request: Request) -> dict[str, Any]:
+        if request.app.state.quality is None:
+            service = _service(request)
+            free = service.floorplan.free_space if service.floorplan is not None else None
+            request.app.state.quality = await asyncio.to_thread(
+                lane_quality, service.warehouse, free, service.agv
+            )
+        quality: dict[str, Any] = request.app.state.quality
+        return quality
 
     @app.get(
         "/map/floorplan",

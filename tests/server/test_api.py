@@ -15,6 +15,7 @@ from protocol import GoTo, Hello, Pose
 from server.adapters.goto import MemoryLink
 from server.api import create_app
 from server.runtime import Service
+from warehouse.quality import lane_quality
 
 XML = {"content-type": "application/xml"}
 
@@ -169,6 +170,36 @@ async def test_map_has_lane_graph_and_floorplan(client: httpx.AsyncClient) -> No
         "floor",
         "obstacles",
     }
+
+
+async def test_map_quality_is_what_loadmaster_map_prints_for_the_served_lanes(
+    app: FastAPI, client: httpx.AsyncClient
+) -> None:
+    service: Service = app.state.service
+    assert service.floorplan is not None
+    expected = lane_quality(service.warehouse, service.floorplan.free_space)
+    quality = (await client.get("/map/quality")).json()
+    assert quality == expected
+    assert quality["mission_leg_detour"]["dock_to_loading"] >= 1.0
+    assert quality["all_stations_reachable_from_every_dock"] is True
+    assert (await client.get("/map/quality")).json() == quality  # measured once, then kept
+
+
+async def test_map_quality_without_a_floorplan_leaves_out_only_what_needs_the_walls(
+    db_path: Path, make_service: Callable[..., Service]
+) -> None:
+    def without_floorplan() -> Service:
+        service = make_service(db_path)
+        service.floorplan = None
+        return service
+
+    app = create_app(without_floorplan)
+    async with LifespanManager(app):
+        transport = httpx.ASGITransport(app=app)
+        async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
+            quality = (await c.get("/map/quality")).json()
+    assert quality["mission_leg_detour"] is None and quality["min_wall_clearance_m"] is None
+    assert quality["lanes"] == len(app.state.service.warehouse.lanes)
 
 
 async def test_metrics_count_order_requests(client: httpx.AsyncClient, order_xml: bytes) -> None:
