@@ -17,10 +17,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import shapely  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from shapely.geometry import LineString  # noqa: E402
 from shapely.geometry.base import BaseGeometry  # noqa: E402
 
 from warehouse.mapfile import MapBundle  # noqa: E402
-from warehouse.model import NodeKind  # noqa: E402
+from warehouse.model import NodeKind, Point  # noqa: E402
 
 _STATION_STYLE = {
     NodeKind.LOADING: ("s", "tab:green", "loading"),
@@ -78,6 +79,8 @@ def _draw_lanes(ax: Axes, bundle: MapBundle) -> list[Line2D]:
     for lane in bundle.warehouse.lanes.values():
         xs, ys = zip(*lane.geometry, strict=True)
         ax.plot(xs, ys, color=_capacity_colour(lane.capacity), linewidth=2.2, zorder=2)
+        if lane.oneway:
+            _draw_direction(ax, lane.geometry)
     labels: dict[str, str] = {}
     for capacity in capacities:
         labels.setdefault(_capacity_label(capacity), _capacity_colour(capacity))
@@ -89,7 +92,26 @@ def _draw_lanes(ax: Axes, bundle: MapBundle) -> list[Line2D]:
     handles.append(
         Line2D([], [], marker="o", color="black", linestyle="", markersize=3, label="junction")
     )
+    if any(lane.oneway for lane in bundle.warehouse.lanes.values()):
+        handles.append(
+            Line2D([], [], marker=">", color="black", linestyle="", label="one-way, this way")
+        )
     return handles
+
+
+def _draw_direction(ax: Axes, geometry: tuple[Point, ...]) -> None:
+    """An arrowhead halfway along a one-way lane, pointing the way it is driven (a to b)."""
+    line = LineString(geometry)
+    middle = line.length / 2
+    step = min(0.3, middle)
+    tail, head = line.interpolate(middle - step), line.interpolate(middle + step)
+    ax.annotate(
+        "",
+        xy=(head.x, head.y),
+        xytext=(tail.x, tail.y),
+        arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 1.0, "mutation_scale": 14},
+        zorder=3,
+    )
 
 
 def _capacity_label(capacity: int) -> str:
