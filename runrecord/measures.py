@@ -55,5 +55,6 @@ def computed_metrics(
         "makespan_s": round(span, 2),
         "idle_pct": fleet_percent(timeline.time_in(Phase.PARKED, span), n, span),
         "waiting_pct": fleet_percent(timeline.time_in(None, span, held=True), n, span),
+        "drop_gate_pct": fleet_percent(timeline.time_in(Phase.WAITING_TO_DROP, span), n, span),
         "pallets_delivered": len(timeline.deliveries),
     }

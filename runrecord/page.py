@@ -27,6 +27,7 @@ TABLE_III = (
     ("pallets_delivered", "pallets"),
     ("idle_pct", "idle"),
     ("waiting_pct", "waiting"),
+    ("drop_gate_pct", "at drop gate"),
 )
 
 

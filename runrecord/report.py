@@ -92,7 +92,8 @@ def _run_page(index: int, label: str, log: RunLog, out: Path, load_map: MapLoade
         notes.append(_lifelong_note(log.result))
     elif log.result is not None:
         written: Mapping[str, Any] = log.result
-        figures = {key: float(written[key]) for key in computed}
+        # a log written before a figure existed has the records' value for it
+        figures = {key: float(written.get(key, computed[key])) for key in computed}
         source = "are the run's own metrics (its result line)"
         notes += _disagreements(figures, computed, distance_source)
         notes += _status(log.result)

@@ -23,6 +23,7 @@ class Figures(TypedDict):
     makespan_s: float
     idle_pct: float
     waiting_pct: float
+    drop_gate_pct: float
     pallets_delivered: int
     pallets_ordered: int
     collisions: int

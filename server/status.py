@@ -32,6 +32,7 @@ def status(service: Service) -> dict[str, Any]:
         "pallets_ordered": core.book.pallets_ordered,
         "idle_pct": row["idle_pct"],
         "waiting_pct": row["waiting_pct"],
+        "drop_gate_pct": row["drop_gate_pct"],
         "collisions": service.collisions,
         "footprint_overlaps": service.monitor.overlaps,
         "near_misses": service.monitor.near_misses,

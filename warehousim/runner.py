@@ -136,6 +136,7 @@ def run_simulation(
         "makespan_s": row["makespan_s"],
         "idle_pct": row["idle_pct"],
         "waiting_pct": row["waiting_pct"],
+        "drop_gate_pct": row["drop_gate_pct"],
         "pallets_delivered": metrics.pallets_delivered,
         "pallets_ordered": supervisor.book.pallets_ordered,
         "collisions": len(collisions),

@@ -26,6 +26,7 @@ class VehicleMetrics:
     distance_m: float = 0.0
     parked_s: float = 0.0
     waiting_s: float = 0.0
+    gated_s: float = 0.0  # standing with a pallet until the truck's earlier groups are in
     is_parked: bool = True
 
 
@@ -39,7 +40,7 @@ class FleetMetrics:
     last_delivery_s: float = 0.0
     missions_handed_over: int = 0
     pallets_lost: int = 0
-    at_last_delivery: tuple[float, float] = (0.0, 0.0)  # (parked s, waiting s) summed
+    at_last_delivery: tuple[float, float, float] = (0.0, 0.0, 0.0)  # parked, waiting, gated
     first_order_s: float | None = None  # the run's clock starts with the first order
     delivery_times: list[float] = field(default_factory=list)
     order_arrived_s: dict[str, float] = field(default_factory=dict)
@@ -89,6 +90,9 @@ class FleetMetrics:
     def waited(self, vehicle: str, seconds: float) -> None:
         self.vehicles[vehicle].waiting_s += seconds
 
+    def gated(self, vehicle: str, seconds: float) -> None:
+        self.vehicles[vehicle].gated_s += seconds
+
     def hold_started(self) -> None:
         self.moves_held += 1
 
@@ -126,23 +130,28 @@ class FleetMetrics:
     def distance_m(self) -> float:
         return sum(m.distance_m for m in self.vehicles.values())
 
-    def _sums(self) -> tuple[float, float]:
+    def _sums(self) -> tuple[float, float, float]:
         parked = sum(m.parked_s for m in self.vehicles.values())
-        return parked, sum(m.waiting_s for m in self.vehicles.values())
+        waiting = sum(m.waiting_s for m in self.vehicles.values())
+        return parked, waiting, sum(m.gated_s for m in self.vehicles.values())
 
     def table_row(self, span_s: float, at_last_delivery: bool) -> dict[str, float]:
         """Table III figures: distance, time, idle % and waiting % averaged over vehicles.
 
         With `at_last_delivery` the percentages cover [0, last delivery] (a finished run, as in
-        the paper); otherwise [0, now] with the totals accrued so far (a live run).
+        the paper); otherwise [0, now] with the totals accrued so far (a live run). Waiting is
+        the paper's: held by the scheduler. Standing at the drop gate of pipelined loading (a
+        later group's pallet on board, the truck's earlier groups still out) is waiting of
+        another kind, `drop_gate_pct`, counted apart so Table III's column keeps its meaning.
         """
         n = len(self.vehicles)
-        parked, waiting = self.at_last_delivery if at_last_delivery else self._sums()
+        parked, waiting, gated = self.at_last_delivery if at_last_delivery else self._sums()
         return {
             "distance_m": round(self.distance_m, 2),
             "makespan_s": round(span_s, 2),
             "idle_pct": fleet_percent(parked, n, span_s),
             "waiting_pct": fleet_percent(waiting, n, span_s),
+            "drop_gate_pct": fleet_percent(gated, n, span_s),
         }
 
 

@@ -454,6 +454,8 @@ class Supervisor:
         for record in self.vehicles.values():
             if record.held_since is not None:
                 self.metrics.waited(record.id, time - self.now)
+            elif record.phase is Phase.WAITING_TO_DROP:
+                self.metrics.gated(record.id, time - self.now)
         self.metrics.advance(self.now, time)
         self.now = time
 
