@@ -63,6 +63,9 @@ class LifelongResult(WindowFigures):
     planner: str
     policy: str
     seed: int
+    throughput_bound_pallets_per_hour: float
+    throughput_bound_limit: str
+    bound_over_throughput: float | None
     pallets_delivered: int
     collisions: int
     deadlock: bool

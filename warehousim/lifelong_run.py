@@ -8,6 +8,7 @@ throughput, lead times, utilisation and waiting (see `warehousim.lifelong.Window
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import IO, Any
@@ -20,8 +21,10 @@ from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.oneway import LaneLayout
 from warehousim.arrivals import Arrival, random_stream, read_arrivals
-from warehousim.engine import Engine
+from warehousim.engine import Engine, SimConfig
+from warehousim.leg_times import LegTimes
 from warehousim.lifelong import FleetTotals, WindowStats
+from warehousim.lifelong_bound import ThroughputBound, throughput_bound
 from warehousim.runner import check_strategy_names, sim_config
 
 
@@ -124,6 +127,8 @@ def run_lifelong_on(
     window = WindowStats(
         start, FleetTotals.of(metrics, engine.now), count, engine.delivery_times, engine.line
     )
+    bound = _bound(engine, arrivals, docks[:count], window, config)
+    throughput = window.as_dict()["throughput_pallets_per_hour"]
     collisions = [v for v in outcome.violations if v.kind == "collision"]
     result: LifelongResult = {
         "map": map_name,
@@ -133,6 +138,9 @@ def run_lifelong_on(
         "policy": config.supervisor.policy,
         "seed": config.supervisor.seed,
         **window.as_dict(),
+        "throughput_bound_pallets_per_hour": round(bound.per_hour, 2),
+        "throughput_bound_limit": bound.limit,
+        "bound_over_throughput": round(bound.per_hour / throughput, 3) if throughput else None,
         "pallets_delivered": metrics.pallets_delivered,
         "collisions": len(collisions),
         "deadlock": outcome.deadlock,
@@ -152,3 +160,34 @@ def run_lifelong_on(
     if writer:
         writer.result(outcome.end_s, result)
     return result
+
+
+def _bound(
+    engine: Engine,
+    arrivals: Sequence[Arrival],
+    docks: Sequence[str],
+    window: WindowStats,
+    config: SimConfig,
+) -> ThroughputBound:
+    """The window's interference-free throughput bound (`warehousim.lifelong_bound`)."""
+    ordered = [
+        mission
+        for arrival in arrivals
+        if arrival.at <= window.end.at
+        for group in arrival.order.groups
+        for mission in group
+    ]
+    before = sum(1 for t in engine.delivery_times if t < window.start.at)
+    legs = LegTimes(engine.warehouse, config.agv, config.timing.turn_rate_rad_s)
+    timing = config.timing
+    return throughput_bound(
+        ordered,
+        before,
+        len(docks),
+        docks,
+        window.span_s,
+        legs,
+        timing.lift_s,
+        timing.drop_s,
+        config.supervisor.pallet_respawn_s,
+    )
