@@ -2,6 +2,7 @@
 
 Poses are droppable: a client whose queue is full misses them. A notice for a full queue
 pushes out the oldest queued item instead, so a slow client loses history, never the server.
+`SentViews` keeps a stream of vehicle views (live or replayed) to the views that changed.
 """
 
 from __future__ import annotations
@@ -10,6 +11,10 @@ import asyncio
 from typing import Any
 
 QUEUE_SIZE = 256
+VIEW = "vehicle_view"
+"""The stream item carrying one vehicle's view, as `/vehicles/{id}` returns it."""
+GONE = "vehicle_gone"
+"""The stream item naming a vehicle no view is made of any more (it left before joining)."""
 
 
 class EventHub:
@@ -38,3 +43,30 @@ class EventHub:
                     continue
                 queue.get_nowait()
             queue.put_nowait(item)
+
+
+class SentViews:
+    """The vehicle views a stream has sent, so that it sends a vehicle's view only when it
+    changed. Poses are left out of the comparison: they have a stream of their own."""
+
+    def __init__(self) -> None:
+        self._sent: dict[str, dict[str, Any]] = {}
+
+    def reset(self, views: list[dict[str, Any]]) -> None:
+        """The client starts over from `views` (a snapshot)."""
+        self._sent = {view["id"]: _shown(view) for view in views}
+
+    def changed(self, views: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], list[str]]:
+        """The views of `views` unlike the ones last sent, and the vehicles no longer there;
+        both count as sent from now on."""
+        fresh = [view for view in views if self._sent.get(view["id"]) != _shown(view)]
+        gone = sorted(self._sent.keys() - {view["id"] for view in views})
+        for view in fresh:
+            self._sent[view["id"]] = _shown(view)
+        for vehicle in gone:
+            del self._sent[vehicle]
+        return fresh, gone
+
+
+def _shown(view: dict[str, Any]) -> dict[str, Any]:
+    return {key: value for key, value in view.items() if key != "pose"}

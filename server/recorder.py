@@ -2,12 +2,15 @@
 
 The service reports each core event, each core output and each fact its shells observe (poses,
 alarms, safety encounters, halts) to one `Recorder`; observers pick what they need: the run log
-writes JSON lines in WAREHOUSim's shapes, the event hub streams to the web page, telemetry
-counts for /metrics. None of them decides anything, and the service knows none of them.
+writes JSON lines in WAREHOUSim's shapes, the event hub streams them, the view feed streams the
+vehicle views they changed (what the web page shows), telemetry counts for /metrics. None of
+them decides anything, and the service knows none of them.
 """
 
 from __future__ import annotations
 
+import asyncio
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, Protocol, TextIO
@@ -17,7 +20,7 @@ from runrecord.writer import RecordWriter
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core.records import event_record, fields_of, output_record
-from server.hub import EventHub
+from server.hub import GONE, VIEW, EventHub, SentViews
 from server.telemetry import Telemetry
 
 
@@ -101,6 +104,52 @@ class HubFeed:
         if note is Note.POSES:
             return
         self.hub.publish({"type": str(note), **record}, droppable=note is Note.POSE)
+
+
+@dataclass
+class ViewFeed:
+    """The live page's vehicle views: after the core's events and outputs (and what the service
+    did about them) each vehicle whose view changed, so the page folds nothing itself.
+
+    `views` builds every known vehicle's view now (`server.status.vehicle_views`), `now` is
+    the service's time to stamp them with. They are compared when the current step is over (on
+    the loop's next turn: a step's grants are executed after its outputs are recorded), so a
+    burst of events costs one comparison and the stream carries each state a reader of
+    `/vehicles` could have seen.
+    """
+
+    hub: EventHub
+    views: Callable[[], list[dict[str, Any]]]
+    now: Callable[[], float]
+    _sent: SentViews = field(default_factory=SentViews)
+    _due: bool = False
+
+    def event(self, event: ev.Event, record: dict[str, Any]) -> None:
+        self._schedule()
+
+    def output(self, output: cmd.Output, record: dict[str, Any]) -> None:
+        self._schedule()
+
+    def note(self, note: Note, record: dict[str, Any]) -> None:
+        pass
+
+    def _schedule(self) -> None:
+        if not self._due and self.hub.clients:
+            self._due = True
+            asyncio.get_running_loop().call_soon(self.publish)
+
+    def publish(self) -> list[dict[str, Any]]:
+        """Send each view that changed since it was last sent (and the vehicles gone); return
+        every view, the snapshot a new client starts from."""
+        self._due = False
+        views = self.views()
+        t = round(self.now(), 3)
+        fresh, gone = self._sent.changed(views)
+        for view in fresh:
+            self.hub.publish({"type": VIEW, "t": t, VIEW: view})
+        for vehicle in gone:
+            self.hub.publish({"type": GONE, "t": t, GONE: vehicle})
+        return views
 
 
 @dataclass

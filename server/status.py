@@ -101,6 +101,11 @@ def vehicle_ids(service: Service) -> list[str]:
     return sorted(service.known_vehicles)
 
 
+def vehicle_views(service: Service) -> list[dict[str, Any]]:
+    """Every known vehicle's view, by id: `/vehicles` and the event stream's views."""
+    return [vehicle_view(service, v) for v in vehicle_ids(service)]
+
+
 def order_view(service: Service, order_id: str) -> dict[str, Any]:
     progress = service.core.book.orders[order_id]
     info = service.desk.orders[order_id]

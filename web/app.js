@@ -1,7 +1,9 @@
-// Loadmaster live page: draws the lane graph and the fleet, folds the /events stream (records
-// shaped like the run log: {"t", "event"|"output"|"poses"|"snapshot"|"clock"}) into vehicle
-// state (the core's phases, server/core/supervisor.py Phase, as runrecord/fold.py folds them),
-// polls /status and /orders, uploads truck orders and drives the replay clock.
+// Loadmaster live page: draws the lane graph and the fleet and shows what the server folded.
+// The /events stream (live service or replay, the same shapes) carries a snapshot of every
+// vehicle's view on connect, then each vehicle view that changed ({"t", "vehicle_view"}, shaped
+// as /vehicles returns one vehicle: the core's phases, server/core/supervisor.py Phase), poses,
+// and notices; the page folds no record itself. It polls /status and /orders, uploads truck
+// orders and drives the replay clock.
 // Pose updates are only stored when they arrive; each animation frame applies the newest pose
 // per vehicle and interpolates towards it, so 50 vehicles at 10 Hz cost one redraw per frame.
 "use strict";
@@ -259,7 +261,7 @@ function updateHover(sx, sy) {
   tip.hidden = false;
 }
 
-// --- vehicle state from records: the rules of runrecord/fold.py -----------------------------
+// --- vehicle views, as the server folds them -------------------------------------------------
 function vehicle(id) {
   let v = app.vehicles.get(id);
   if (!v) {
@@ -288,111 +290,40 @@ function advanceRoute(v, node) {
   if (at >= 0) v.routeIndex = at;
 }
 
-const HANDLERS = {
-  VehicleRegistered(r) {
-    const v = vehicle(r.vehicle);
-    v.dock = r.dock;
-    const atDock = !r.position || (r.position.AtStation && r.position.AtStation.node === r.dock);
-    const carrying = r.carrying ? palletOfMission(r.mission) || "" : null;
-    const phase = atDock ? "parked" : carrying !== null ? "to_drop" : r.mission ? "to_pickup" : "homing";
-    Object.assign(v, { phase, held: null, mission: r.mission ?? null, route: [], grants: [], carrying });
-    const node = app.nodes.get(r.dock);
-    if (node && !v.placed) placeAt(v, node.x, node.y, 0);
-  },
-  MissionAssigned(r) {
-    const v = vehicle(r.vehicle);
-    v.mission = r.mission;
-    v.route = r.route || [];
-    v.routeIndex = 0;
-    if (v.phase === "parked" || v.phase === "homing") v.phase = "to_pickup";
-  },
-  Rerouted(r) {
-    const v = vehicle(r.vehicle);
-    v.route = r.route || [];
-    v.routeIndex = 0;
-    if (v.phase === "parked") v.phase = v.mission ? "to_pickup" : "homing";
-  },
-  Proceed(r) {
-    const v = vehicle(r.vehicle);
-    v.grants.push({ via: r.via, lane: r.lane, to: r.to });
-    advanceRoute(v, r.to);
-    v.held = null;
-  },
-  Hold(r) { vehicle(r.vehicle).held = r.reason || "held"; },
-  Cleared(r) {
-    const v = vehicle(r.vehicle);
-    const at = v.grants.findIndex((g) => g.to === r.node);
-    if (at >= 0) v.grants.splice(0, at + 1);
-  },
-  Arrived(r) {
-    const v = vehicle(r.vehicle);
-    v.grants = [];
-    if (v.phase === "waiting_to_drop") return;
-    if (v.carrying !== null) v.phase = "unloading";
-    else if (v.mission) v.phase = "loading";
-  },
-  Lifted(r) {
-    const v = vehicle(r.vehicle);
-    v.phase = "to_drop";
-    v.carrying = palletOfMission(v.mission) || "";
-  },
-  WaitingToDrop(r) { vehicle(r.vehicle).phase = "waiting_to_drop"; },
-  DropReleased(r) { vehicle(r.vehicle).phase = "to_drop"; },
-  Dropped(r) {
-    const v = vehicle(r.vehicle);
-    Object.assign(v, { phase: "homing", carrying: null, mission: null });
-  },
-  Parked(r) {
-    const v = vehicle(r.vehicle);
-    Object.assign(v, { phase: "parked", held: null, mission: null, carrying: null, route: [], grants: [] });
-  },
-  VehicleLost(r) { vehicle(r.vehicle).lost = true; },
-  VehicleBack(r) { vehicle(r.vehicle).lost = false; },
-  Delivered(r) {
-    const v = vehicle(r.vehicle);
-    if (v.mission === r.mission) v.mission = null;
-    scheduleOrders();
-  },
-  OrderAdded() { scheduleOrders(); },
-  OrderCompleted() { scheduleOrders(); },
-  OrderWithdrawn() { scheduleOrders(); },
-};
-
-function applyVehicleList(list) {
-  const seen = new Set();
-  for (const item of list) {
-    const v = vehicle(item.id);
-    seen.add(item.id);
-    v.dock = item.dock ?? v.dock;
-    v.phase = item.phase || "parked";
-    v.held = item.held ?? null;
-    v.mission = item.mission ?? null;
-    v.route = item.route || [];
-    v.routeIndex = 0;
-    v.grants = item.grants || (item.released || []).map((lane) => ({ lane }));
-    const last = v.grants[v.grants.length - 1];
-    if (last && last.to) advanceRoute(v, last.to);
-    v.carrying = item.carrying ?? item.pose?.load ?? null;
-    v.lost = Boolean(item.lost);
-    const x = item.pose?.x ?? item.x;
-    const y = item.pose?.y ?? item.y;
-    const h = item.pose?.theta ?? item.heading ?? 0;
-    if (typeof x === "number" && typeof y === "number") placeAt(v, x, y, h);
-  }
-  for (const id of [...app.vehicles.keys()]) if (!seen.has(id)) app.vehicles.delete(id);
-  app.pending.clear();
+// One vehicle's view (an item of /vehicles); `place` puts it at the view's pose, which a view
+// from the stream does only for a vehicle not drawn yet (poses come on their own).
+function applyVehicleView(item, place) {
+  const v = vehicle(item.id);
+  v.dock = item.dock ?? v.dock;
+  v.phase = item.phase || "parked";
+  v.held = item.held ?? null;
+  v.mission = item.mission ?? null;
+  v.route = item.route || [];
+  v.routeIndex = 0;
+  v.grants = item.grants || [];
+  const last = v.grants[v.grants.length - 1];
+  if (last && last.to) advanceRoute(v, last.to);
+  v.carrying = item.carrying ?? null;
+  v.lost = Boolean(item.lost);
+  const pose = item.pose;
+  if (pose && (place || !v.placed)) placeAt(v, pose.x, pose.y, pose.theta ?? 0);
   app.dirty = true;
   app.listDirty = true;
 }
 
+function applyVehicleList(list) {
+  for (const item of list) applyVehicleView(item, true);
+  const seen = new Set(list.map((item) => item.id));
+  for (const id of [...app.vehicles.keys()]) if (!seen.has(id)) app.vehicles.delete(id);
+  app.pending.clear();
+}
+
+// notices after which the orders panel asks /orders again (it also polls)
+const ORDER_NOTICES = new Set(["OrderAdded", "OrderCompleted", "OrderWithdrawn", "Delivered"]);
+
 function handleRecord(record) {
   if (record.type === "pose") {
     app.pending.set(record.vehicle, [record.x, record.y, record.theta]);
-    const v = app.vehicles.get(record.vehicle);
-    if (v && (v.carrying ?? null) !== (record.load ?? null)) {
-      v.carrying = record.load ?? null;
-      app.listDirty = true;
-    }
     return;
   }
   if (record.poses) {
@@ -404,17 +335,22 @@ function handleRecord(record) {
     scheduleOrders();
     return;
   }
+  if (record.vehicle_view) {
+    applyVehicleView(record.vehicle_view, false);
+    return;
+  }
+  if (record.vehicle_gone) {
+    app.vehicles.delete(record.vehicle_gone);
+    app.pending.delete(record.vehicle_gone);
+    app.dirty = true;
+    app.listDirty = true;
+    return;
+  }
   if (record.clock) {
     showClock(record.clock);
     return;
   }
-  const kind = record.event || record.output || record.type;
-  const handler = HANDLERS[kind];
-  if (handler && (record.vehicle === undefined || typeof record.vehicle === "string")) {
-    handler(record);
-    app.dirty = true;
-    app.listDirty = true;
-  }
+  if (ORDER_NOTICES.has(record.event || record.output || record.type)) scheduleOrders();
 }
 
 function applyPendingPoses(now) {
@@ -879,25 +815,13 @@ function connectEvents() {
     if (Array.isArray(record)) record.forEach(handleRecord); else handleRecord(record);
   };
   source.onmessage = receive;
-  // the live service names each event after its record type (`event: pose`, `event: Hold`)
-  for (const type of ["pose", ...Object.keys(HANDLERS), "fail", "protocol_error"]) {
+  // the live service names each event after its record type (`event: pose`, `event: Hold`);
+  // every (re)connection starts with a snapshot, so nothing missed while away is kept
+  for (const type of ["snapshot", "vehicle_view", "vehicle_gone", "pose", ...ORDER_NOTICES]) {
     source.addEventListener(type, receive);
   }
-  let broken = false;
-  source.onopen = async () => {
-    setMode(app.mode);
-    if (!broken) return;
-    broken = false; // events were missed while away: start again from the service's view
-    try {
-      applyVehicleList(await getJSON("/vehicles"));
-    } catch (error) {
-      console.warn(error);
-    }
-  };
-  source.onerror = () => {
-    broken = true;
-    setMode("offline");
-  };
+  source.onopen = () => setMode(app.mode);
+  source.onerror = () => setMode("offline");
 }
 
 async function start() {
@@ -908,11 +832,6 @@ async function start() {
     await loadMap();
   } catch (error) {
     showMessage(`could not load the map: ${error.message}`, true);
-  }
-  try {
-    applyVehicleList(await getJSON("/vehicles"));
-  } catch (error) {
-    console.warn(error);
   }
   await refreshOrders();
   connectEvents();

@@ -22,8 +22,9 @@ from server.api.openapi import ORDER_BODY, EventStream, PrometheusText, problems
 from server.api.problems import Problem, install
 from server.fleet import FleetServer
 from server.intake import IntakeError, body_format
+from server.recorder import ViewFeed
 from server.runtime import Service
-from server.status import order_view, status, vehicle_ids, vehicle_view
+from server.status import order_view, status, vehicle_ids, vehicle_view, vehicle_views
 from server.web import mount_web
 from warehouse.orders import MAX_BYTES
 from warehouse.quality import lane_quality
@@ -40,10 +41,12 @@ def create_app(
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         service = factory()
+        views = ViewFeed(service.hub, lambda: vehicle_views(service), service.now)
+        service.recorder.observers.append(views)
         fleet = FleetServer(service)
         await service.start()
         await fleet.start(tcp_host, tcp_port)
-        app.state.service, app.state.fleet = service, fleet
+        app.state.service, app.state.fleet, app.state.views = service, fleet, views
         app.state.quality = None  # the lane graph's figures, measured when first asked for
         try:
             yield
@@ -159,8 +162,7 @@ def _routes(app: FastAPI) -> None:
         responses=problems(401),
     )
     async def get_vehicles(request: Request) -> list[dict[str, Any]]:
-        service = _service(request)
-        return [vehicle_view(service, v) for v in vehicle_ids(service)]
+        return vehicle_views(_service(request))
 
     @app.get(
         "/vehicles/{vehicle_id}",
@@ -240,18 +242,28 @@ def _routes(app: FastAPI) -> None:
 
     @app.get(
         "/events",
-        summary="Server-sent events: poses and core notices as JSON",
+        summary="Server-sent events: a snapshot of every vehicle's view, then each vehicle "
+        "view that changed, poses and core notices, as JSON",
         dependencies=READ,
         response_class=EventStream,
         responses=problems(401),
     )
     async def get_events(request: Request) -> EventStream:
         service = _service(request)
+        views: ViewFeed = request.app.state.views
+        # what changed is sent to the clients there are, then this one starts from all of it
+        vehicles = views.publish()
+        snapshot = {
+            "type": "snapshot",
+            "t": round(service.now(), 3),
+            "snapshot": {"vehicles": vehicles},
+        }
         queue = service.hub.subscribe()
 
         async def stream() -> AsyncIterator[str]:
             try:
                 yield ": connected\n\n"
+                yield f"event: snapshot\ndata: {json.dumps(snapshot)}\n\n"
                 while True:
                     try:
                         async with asyncio.timeout(KEEPALIVE_S):

@@ -4,8 +4,9 @@ The log is the one WAREHOUSim (or the live service) writes: a header line, then 
 `{"t", "event"|"output"|"poses", ...}` and possibly a closing `{"t", "result"}`. A replay clock
 (play, pause, speed, seek) picks the time; `ReplayState` folds every record up to that time
 into what the live service's endpoints report (vehicles, orders, Table III status), and
-`/events` streams the records as they come due, as the live service does. After a seek the
-stream first sends a `snapshot` record so the page can start over from the folded state.
+`/events` streams the vehicle views the records change as they come due, with the records, as
+the live service does. On connect and after a seek the stream first sends a `snapshot` record
+so the page can start over from the folded state.
 
 The run record reads the log (`runrecord.reader`) and folds it (`runrecord.views`); here
 `maps` loads the map its header names, `clock` keeps replay time, `session` ties the three

@@ -1,7 +1,9 @@
 """One replay session: a run log, its clock and the state folded up to the clock's time.
 
-Folding is incremental: moving forward applies only the records that came due since the last
-call, and only a rewind refolds from the start, so polling endpoints stay cheap.
+Folding is incremental (`LogFold`): moving forward applies only the records that came due since
+the last call, and only a rewind refolds from the start, so polling endpoints stay cheap. The
+endpoints share the session's fold; each event stream folds on its own, record time by record
+time, so that it sees every state the log passes through.
 """
 
 from __future__ import annotations
@@ -15,15 +17,13 @@ from server.replay.clock import ReplayClock
 from warehouse.model import Warehouse
 
 
-class Replay:
-    """One log, one clock, and the folded state at the clock's time (refolded after a rewind)."""
+class LogFold:
+    """A log folded up to some time; the same state is advanced until a rewind refolds it."""
 
-    def __init__(self, log: RunLog, warehouse: Warehouse, floorplan: dict[str, Any]) -> None:
+    def __init__(self, log: RunLog, warehouse: Warehouse) -> None:
         self.log = log
         self.warehouse = warehouse
-        self.floorplan = floorplan
         self.times = [r.t for r in log.records]
-        self.clock = ReplayClock(log.end_s)
         self._state = self._fresh()
         self._applied = 0
 
@@ -44,3 +44,12 @@ class Replay:
 
     def _fresh(self) -> ReplayState:
         return ReplayState(self.warehouse, str(self.log.path))
+
+
+class Replay(LogFold):
+    """One log, one clock, and the folded state at the clock's time the endpoints report."""
+
+    def __init__(self, log: RunLog, warehouse: Warehouse, floorplan: dict[str, Any]) -> None:
+        super().__init__(log, warehouse)
+        self.floorplan = floorplan
+        self.clock = ReplayClock(log.end_s)
