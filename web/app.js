@@ -582,7 +582,8 @@ function renderVehicleList() {
   app.listDirty = false;
   const items = [...app.vehicles.values()].sort((a, b) => a.id.localeCompare(b.id, undefined, { numeric: true }));
   $("vehicles").replaceChildren(...items.map((v) => el("li", {
-    "data-vehicle": v.id, "data-phase": v.phase, "data-held": v.held ? "yes" : "no", style: `border-left-color:hsl(${vehicleHue(v)}, 70%, 45%)`,
+    "data-vehicle": v.id, "data-phase": v.phase, "data-held": v.held ? "yes" : "no",
+    "data-mission": v.mission || "", style: `border-left-color:hsl(${vehicleHue(v)}, 70%, 45%)`,
   },
     el("span", { class: "dot", style: `background:${stateColour(v)}` }),
     el("strong", {}, v.id),

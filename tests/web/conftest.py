@@ -12,11 +12,13 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import httpx
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
@@ -180,3 +182,37 @@ def open_page(chromium: Any) -> Iterator[Callable[..., PageWatch]]:
     finally:
         for context in contexts:
             context.close()
+
+
+SHOWN = """() => Object.fromEntries([...document.querySelectorAll('#vehicles li')].map(
+  (li) => [li.dataset.vehicle, [li.dataset.phase, li.dataset.held, li.dataset.mission]]))"""
+
+
+def told(url: str) -> dict[str, list[str]]:
+    """What `/vehicles` says of each registered vehicle, as the page's list marks it."""
+    views = httpx.get(f"{url}/vehicles", timeout=5).json()
+    return {
+        v["id"]: [v["phase"], "yes" if v["held"] else "no", v["mission"] or ""]
+        for v in views
+        if v["registered"]
+    }
+
+
+@pytest.fixture
+def shown_as_told() -> Callable[[Any, str, float], dict[str, list[str]]]:
+    """Wait until the page's vehicle list (phase, held, mission of each vehicle) is what the
+    server says at that moment (read before and after the page, so a change in between does
+    not count), and return it; fail after `timeout_s` with both sides."""
+
+    def _wait(page: Any, url: str, timeout_s: float = 10.0) -> dict[str, list[str]]:
+        deadline = time.monotonic() + timeout_s
+        while True:
+            before = told(url)
+            shown = page.evaluate(SHOWN)
+            if shown == before == told(url):
+                return before
+            if time.monotonic() > deadline:
+                raise AssertionError(f"the page shows {shown}, the server says {before}")
+            page.wait_for_timeout(100)
+
+    return _wait

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import httpx
 import pytest
 
 pytestmark = pytest.mark.browser
@@ -78,4 +80,27 @@ def test_order_file_dropped_on_the_page_is_posted_as_xml(
     )
     page.wait_for_selector("[data-order='S1-T2']", timeout=10_000)
     assert page.locator("#drop-hint").is_hidden()
+    assert watch.errors == []
+
+
+def test_list_shows_each_phase_the_server_folds_as_the_vehicle_works(
+    live_url: str, open_page: Callable[..., Any], shown_as_told: Callable[..., Any]
+) -> None:
+    watch = open_page(live_url)
+    page = watch.page
+    page.wait_for_selector("#vehicles li[data-vehicle='agv-1']")
+    posted = httpx.post(
+        f"{live_url}/orders",
+        content=ORDER.read_bytes(),
+        headers={"content-type": "application/xml"},
+        timeout=5,
+    )
+    assert posted.status_code in (201, 409)  # 409: an earlier test posted it, agv-1 is at it
+    phases: set[str] = set()
+    deadline = time.monotonic() + 90
+    while len(phases) < 3:  # the page follows the stream's views, never /vehicles
+        assert time.monotonic() < deadline, f"only {sorted(phases)} seen"
+        phases.add(shown_as_told(page, live_url, 15)["agv-1"][0])
+        page.wait_for_timeout(200)
+    assert phases <= {"parked", "to_pickup", "loading", "to_drop", "unloading", "homing"}
     assert watch.errors == []

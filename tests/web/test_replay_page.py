@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -180,4 +181,29 @@ def test_fifty_vehicles_at_ten_hertz_are_drawn_once_per_frame_at_their_newest_po
     assert result["maxPending"] <= 50  # one pending pose per vehicle, never a backlog
     assert result["draws"] <= result["frames"] + 1
     assert result["x"] == pytest.approx(24.5) and result["y"] == pytest.approx(1.9)
+    assert watch.errors == []
+
+
+def test_list_follows_the_replayed_views_to_a_hold_and_a_wait_to_drop(
+    replay_url: str, open_page: Callable[..., Any], shown_as_told: Callable[..., Any]
+) -> None:
+    # the log (tests/conftest.py): agv-2 is held from 9.8 s to 26.2 s, agv-3 waits to drop
+    # from 21.0 s to 67.6 s; the page starts at 5 s and gets there by the stream alone
+    control(replay_url, t=5, playing=False)
+    watch = open_page(replay_url)
+    page = watch.page
+    page.wait_for_function("() => window.loadmaster.vehicles.size === 4")
+    before = shown_as_told(page, replay_url)
+    assert before["agv-2"][1] == "no" and before["agv-3"][0] == "to_pickup"
+    control(replay_url, playing=True, speed=3)  # no seek: no snapshot after this
+    deadline = time.monotonic() + 20
+    while control(replay_url)["t"] < 23.0:
+        assert time.monotonic() < deadline, "the replay clock did not get to 23 s"
+        page.wait_for_timeout(50)
+    paused = control(replay_url, playing=False)["t"]
+    assert paused < 26.0, "paused too late to see the hold"
+    after = shown_as_told(page, replay_url)
+    assert after["agv-2"][:2] == ["to_pickup", "yes"]
+    assert after["agv-3"][0] == "waiting_to_drop"
+    assert page.locator("#vehicles li[data-vehicle='agv-2'] .reason").is_visible()
     assert watch.errors == []

@@ -13,6 +13,7 @@ import pytest
 from loadmaster.cli import main
 from runrecord.reader import read_run_log
 from server import replay as rp
+from server.core.supervisor import Phase
 from server.replay import clock as replay_clock
 from warehouse.errors import InputError
 
@@ -115,3 +116,27 @@ def test_floorplan_of_a_mif_map_becomes_floor_and_obstacle_polygons(tmp_path: Pa
     kinds = {f["properties"]["kind"] for f in floorplan["features"]}
     assert kinds == {"floor", "obstacles"}
     assert warehouse.docks
+
+
+def test_event_stream_carries_each_changed_vehicle_view_of_the_fold(replay_url: str) -> None:
+    httpx.post(f"{replay_url}/replay", json={"playing": True, "t": 0, "speed": 50}, timeout=5)
+    views: list[dict[str, Any]] = []
+    with httpx.stream("GET", f"{replay_url}/events", timeout=10) as stream:
+        for line in stream.iter_lines():
+            item = json.loads(line.removeprefix("data: ")) if line.startswith("data: ") else {}
+            if "vehicle_view" in item:
+                views.append(item["vehicle_view"])
+            if "clock" in item and item["clock"]["t"] >= item["clock"]["end_s"]:
+                break
+    now = httpx.get(f"{replay_url}/vehicles", timeout=5).json()
+    assert {v["phase"] for v in views} <= {str(phase) for phase in Phase}
+    assert {v["id"] for v in views if v["held"]} >= {"agv-2", "agv-3"}  # as the log has it
+    assert "agv-3" in {v["id"] for v in views if v["phase"] == "waiting_to_drop"}
+    for vehicle in {v["id"] for v in now}:
+        shown = [without_pose(v) for v in views if v["id"] == vehicle]
+        assert all(a != b for a, b in zip(shown, shown[1:], strict=False)), "a view was resent"
+        assert shown[-1] == without_pose(next(v for v in now if v["id"] == vehicle))
+
+
+def without_pose(view: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in view.items() if k != "pose"}
