@@ -88,7 +88,8 @@ class RunLogWriter:
 
 @dataclass
 class HubFeed:
-    """The live page's event stream: what changed, as it happens."""
+    """The event stream's records: core events and outputs, poses and notes, as they happen
+    (the page draws the poses; what it shows of each vehicle comes from `ViewFeed`)."""
 
     hub: EventHub
     _QUIET = (ev.Tick, ev.OrderAdded)
