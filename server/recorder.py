@@ -116,7 +116,8 @@ class ViewFeed:
     the service's time to stamp them with. They are compared when the current step is over (on
     the loop's next turn: a step's grants are executed after its outputs are recorded), so a
     burst of events costs one comparison and the stream carries each state a reader of
-    `/vehicles` could have seen.
+    `/vehicles` could have seen after a core step (a link that opens or closes without one
+    shows with the vehicle's next step).
     """
 
     hub: EventHub
