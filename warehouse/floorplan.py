@@ -61,3 +61,8 @@ class Floorplan:
             if not geometry.is_empty
         ]
         return {"type": "FeatureCollection", "features": features}
+
+
+def floorplan_geojson(plan: Floorplan | None) -> dict[str, Any]:
+    """What `/map/floorplan` serves: the plan's polygons, none for a lane graph alone."""
+    return plan.to_geojson() if plan is not None else {"type": "FeatureCollection", "features": []}

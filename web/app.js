@@ -141,6 +141,21 @@ async function loadMap() {
   computeBounds();
   fitView();
   renderLegend();
+  getJSON("/map/quality").then(renderQuality, (error) => console.warn("no lane quality", error));
+}
+
+// The lane graph's quality figures, as `loadmaster map --json` prints them.
+function renderQuality(q) {
+  const pct = (share) => (share === null || share === undefined ? "–" : `${fmt(100 * share)} %`);
+  const detours = q.mission_leg_detour || {};
+  const rows = [
+    ["Lanes", `${q.lanes} (${pct(q.one_way_share)} one-way)`],
+    ["Sharp turns", pct(q.sharp_turn_share)],
+    ...Object.entries(detours).map(([leg, ratio]) => [`Detour ${leg.replaceAll("_", " ")}`, fmt(ratio, 2)]),
+    ["Wall clearance", q.min_wall_clearance_m === null ? "–" : `${fmt(q.min_wall_clearance_m, 2)} m`],
+    ["Every station reachable", q.all_stations_reachable_from_every_dock ? "yes" : "no"],
+  ];
+  $("quality").replaceChildren(...rows.flatMap(([k, v]) => [el("dt", {}, k), el("dd", { "data-quality": k }, v)]));
 }
 
 // --- view: pan and zoom -------------------------------------------------------------------
@@ -427,6 +442,38 @@ function drawLanes() {
   }
 }
 
+// Over the routes, so a reserved lane still shows which way it is driven.
+function drawLaneDirections() {
+  const width = Math.max(2, 0.18 * app.view.scale);
+  for (const lane of app.lanes.values()) if (lane.oneway) drawDirection(lane.points, width);
+}
+
+// An arrowhead halfway along a one-way lane, pointing the way it is driven (from -> to).
+function drawDirection(points, width) {
+  const lengths = points.slice(1).map(([x, y], i) => Math.hypot(x - points[i][0], y - points[i][1]));
+  let left = lengths.reduce((a, b) => a + b, 0) / 2;
+  let i = 0;
+  while (i < lengths.length - 1 && left > lengths[i]) left -= lengths[i++];
+  const [ax, ay] = points[i], [bx, by] = points[i + 1];
+  const f = lengths[i] > 0 ? left / lengths[i] : 0;
+  const [sx, sy] = toScreen(ax + f * (bx - ax), ay + f * (by - ay));
+  const [tx, ty] = toScreen(bx, by);
+  const [fx, fy] = toScreen(ax, ay);
+  const angle = Math.atan2(ty - fy, tx - fx);
+  const size = Math.max(5, 2.2 * width);
+  ctx.save();
+  ctx.translate(sx, sy);
+  ctx.rotate(angle);
+  ctx.fillStyle = "#202124";
+  ctx.beginPath();
+  ctx.moveTo(size * 0.6, 0);
+  ctx.lineTo(-size * 0.4, size * 0.5);
+  ctx.lineTo(-size * 0.4, -size * 0.5);
+  ctx.closePath();
+  ctx.fill();
+  ctx.restore();
+}
+
 function routePoints(v) {
   const points = [];
   for (let i = Math.max(v.routeIndex, 0); i < v.route.length; i++) {
@@ -562,6 +609,7 @@ function draw(now) {
     drawPolygons();
     drawLanes();
     drawRoutesAndReservations();
+    drawLaneDirections();
     drawStations();
     drawVehicles();
     app.dirty = false;
@@ -600,6 +648,7 @@ function renderLegend() {
     ...[...app.nodes.values()].filter((n) => n.kind === "loading" && n.pallet)
       .map((n) => n.pallet).sort().map((p) => [`pallet ${p}`, palletColour(p)]),
     ...CAPACITY_COLOURS.map((c, i) => [`lane cap ${i + 1}${i === CAPACITY_COLOURS.length - 1 ? "+" : ""}`, c]),
+    ...([...app.lanes.values()].some((lane) => lane.oneway) ? [["one-way lane: arrow", "#202124"]] : []),
   ];
   $("legend").replaceChildren(...entries.map(([label, c]) => el("span", { style: `--c:${c}` }, label)));
 }

@@ -26,6 +26,7 @@ from server.recorder import ViewFeed
 from server.runtime import Service
 from server.status import order_view, status, vehicle_ids, vehicle_view, vehicle_views
 from server.web import mount_web
+from warehouse.floorplan import floorplan_geojson
 from warehouse.orders import MAX_BYTES
 from warehouse.quality import lane_quality
 
@@ -289,5 +290,4 @@ def _routes(app: FastAPI) -> None:
 
 
 def _floorplan(service: Service) -> dict[str, Any]:
-    plan = service.floorplan
-    return plan.to_geojson() if plan is not None else {"type": "FeatureCollection", "features": []}
+    return floorplan_geojson(service.floorplan)

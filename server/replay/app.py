@@ -6,6 +6,7 @@ the clock, and `POST /orders` is refused because a recorded run cannot take new 
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -17,6 +18,8 @@ from server.api.problems import problem_response
 from server.replay.session import Replay
 from server.replay.stream import event_stream
 from server.web import mount_web
+from warehouse.floorplan import floorplan_geojson
+from warehouse.quality import lane_quality
 
 
 class ReplayControl(BaseModel):
@@ -30,6 +33,7 @@ class ReplayControl(BaseModel):
 def build_app(replay: Replay) -> FastAPI:
     """The live service's read endpoints, the page, `/replay` control and `/events`."""
     app = FastAPI(title="Loadmaster replay", docs_url=None, redoc_url=None)
+    app.state.quality = None  # the lane graph's figures, measured when first asked for
 
     def now_state() -> ReplayState:
         return replay.state_at(replay.clock.now())
@@ -40,7 +44,15 @@ def build_app(replay: Replay) -> FastAPI:
 
     @app.get("/map/floorplan")
     async def floorplan() -> dict[str, Any]:
-        return replay.floorplan
+        return floorplan_geojson(replay.floorplan)
+
+    @app.get("/map/quality")
+    async def quality() -> dict[str, Any]:
+        if app.state.quality is None:
+            free = replay.floorplan.free_space if replay.floorplan is not None else None
+            app.state.quality = await asyncio.to_thread(lane_quality, replay.warehouse, free)
+        figures: dict[str, Any] = app.state.quality
+        return figures
 
     @app.get("/status")
     async def status() -> dict[str, Any]:

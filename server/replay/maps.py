@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
 
 from runrecord.reader import RunLog
 from warehouse.errors import InputError
+from warehouse.floorplan import Floorplan
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.oneway import LaneLayout
@@ -19,8 +19,8 @@ from warehouse.oneway import LaneLayout
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
-def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
-    """The warehouse named in the log's header and its floorplan as GeoJSON polygons.
+def load_replay_map(log: RunLog) -> tuple[Warehouse, Floorplan | None]:
+    """The warehouse named in the log's header and its floorplan.
 
     A `.geojson`/`.json` map is a lane graph only (no floorplan); anything else goes through
     the MIF/MID reader. Relative paths are tried as given, from the log's folder, then from the
@@ -35,11 +35,11 @@ def load_replay_map(log: RunLog) -> tuple[Warehouse, dict[str, Any]]:
     if path.suffix.lower() in (".geojson", ".json"):
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
-            return Warehouse.from_geojson(data), {"type": "FeatureCollection", "features": []}
+            return Warehouse.from_geojson(data), None
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise InputError(str(path), f"not a lane graph GeoJSON ({error})") from None
     bundle = load_map(path, LaneLayout(log.header.get("lanes", LaneLayout.TWO_WAY)))
-    return bundle.warehouse, bundle.floorplan.to_geojson()
+    return bundle.warehouse, bundle.floorplan
 
 
 def _find_map(path: Path, log_dir: Path) -> Path | None:

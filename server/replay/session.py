@@ -9,11 +9,11 @@ time, so that it sees every state the log passes through.
 from __future__ import annotations
 
 import bisect
-from typing import Any
 
 from runrecord.reader import RunLog
 from runrecord.views import ReplayState
 from server.replay.clock import ReplayClock
+from warehouse.floorplan import Floorplan
 from warehouse.model import Warehouse
 
 
@@ -49,7 +49,7 @@ class LogFold:
 class Replay(LogFold):
     """One log, one clock, and the folded state at the clock's time the endpoints report."""
 
-    def __init__(self, log: RunLog, warehouse: Warehouse, floorplan: dict[str, Any]) -> None:
+    def __init__(self, log: RunLog, warehouse: Warehouse, floorplan: Floorplan | None) -> None:
         super().__init__(log, warehouse)
         self.floorplan = floorplan
         self.clock = ReplayClock(log.end_s)

@@ -104,3 +104,39 @@ def test_list_shows_each_phase_the_server_folds_as_the_vehicle_works(
         page.wait_for_timeout(200)
     assert phases <= {"parked", "to_pickup", "loading", "to_drop", "unloading", "homing"}
     assert watch.errors == []
+
+
+def test_the_lanes_panel_shows_the_maps_quality_and_one_way_lanes_carry_arrows(
+    live_url: str, open_page: Callable[..., Any]
+) -> None:
+    quality = httpx.get(f"{live_url}/map/quality", timeout=30).json()
+    watch = open_page(live_url)
+    page = watch.page
+    page.wait_for_selector("#quality [data-quality='Detour loading to truck']")
+    shown = page.locator("#quality [data-quality='Detour loading to truck']").inner_text()
+    assert shown == f"{quality['mission_leg_detour']['loading_to_truck']:.2f}"
+    one_way = f"{100 * quality['one_way_share']:.1f} % one-way"
+    assert one_way in page.locator("#quality [data-quality='Lanes']").inner_text()
+    page.wait_for_timeout(300)  # a frame drawn
+    dark = page.evaluate(
+        """() => {
+      const canvas = document.getElementById("map");
+      const ctx = canvas.getContext("2d");
+      const ratio = window.devicePixelRatio || 1;
+      const lanes = [...window.loadmaster.lanes.values()].filter((lane) => lane.oneway);
+      return lanes.map((lane) => {
+        const pts = lane.points;
+        const seg = pts.slice(1).map(([x, y], i) => Math.hypot(x - pts[i][0], y - pts[i][1]));
+        let left = seg.reduce((a, b) => a + b, 0) / 2, i = 0;
+        while (i < seg.length - 1 && left > seg[i]) left -= seg[i++];
+        const f = seg[i] > 0 ? left / seg[i] : 0;
+        const [sx, sy] = toScreen(pts[i][0] + f * (pts[i + 1][0] - pts[i][0]),
+                                  pts[i][1] + f * (pts[i + 1][1] - pts[i][1]));
+        const at = [Math.round(sx * ratio), Math.round(sy * ratio)];
+        const [r, g, b] = ctx.getImageData(at[0], at[1], 1, 1).data;
+        return r < 80 && g < 80 && b < 80;
+      });
+    }"""
+    )
+    assert dark and sum(dark) >= 0.8 * len(dark)  # a vehicle may stand on one
+    assert watch.errors == []

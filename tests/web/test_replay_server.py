@@ -15,6 +15,7 @@ from runrecord.reader import read_run_log
 from server import replay as rp
 from server.core.supervisor import Phase
 from server.replay import clock as replay_clock
+from tests.web.conftest import start_server, stop
 from warehouse.errors import InputError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -81,6 +82,10 @@ def test_endpoints_answer_like_the_live_service_and_refuse_orders(replay_url: st
         assert {"distance_m", "idle_pct", "waiting_pct", "pallets_ordered"} <= status.keys()
         lanes = client.get("/map").json()
         assert {f["geometry"]["type"] for f in lanes["features"]} == {"Point", "LineString"}
+        quality = client.get("/map/quality").json()  # a lane graph alone: no wall figures
+        assert quality["lanes"] == sum(1 for f in lanes["features"] if f["properties"].get("to"))
+        assert quality["all_stations_reachable_from_every_dock"] is True
+        assert quality["mission_leg_detour"] is None
         vehicles = client.get("/vehicles").json()
         assert {"id", "pose", "phase", "route", "held", "released"} <= vehicles[0].keys()
         assert [o["id"] for o in client.get("/orders").json()] == ["T1", "T2"]
@@ -113,9 +118,19 @@ def test_floorplan_of_a_mif_map_becomes_floor_and_obstacle_polygons(tmp_path: Pa
     log = tmp_path / "run.jsonl"
     log.write_text(json.dumps({"header": "loadmaster-run", "map": str(reference)}) + "\n")
     warehouse, floorplan = rp.load_replay_map(read_run_log(log))
-    kinds = {f["properties"]["kind"] for f in floorplan["features"]}
+    assert floorplan is not None
+    kinds = {f["properties"]["kind"] for f in floorplan.to_geojson()["features"]}
     assert kinds == {"floor", "obstacles"}
     assert warehouse.docks
+    proc, found = start_server(
+        ["replay", str(log), "--http-port", "0", "--no-browser"],
+        r"loadmaster replay: (http://\S+)",
+    )
+    try:
+        quality = httpx.get(f"{found.group(1).rstrip('/')}/map/quality", timeout=30).json()
+    finally:
+        stop(proc)
+    assert quality["mission_leg_detour"]["loading_to_truck"] >= 1.0
 
 
 def test_event_stream_carries_each_changed_vehicle_view_of_the_fold(replay_url: str) -> None:
