@@ -43,7 +43,7 @@ from warehouse.geometry_errors import geometry_errors
 from warehouse.mapfile import load_map
 from warehouse.model import Warehouse
 from warehouse.orders import parse_order_xml
-from warehouse.orders.command import plan_file
+from warehouse.orders.orders_command import plan_file
 from warehouse.quality import quality_report
 
 REPO = Path(__file__).resolve().parent.parent

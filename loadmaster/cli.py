@@ -36,10 +36,10 @@ _SETTLED = ("sim", "serve")  # the subcommands that run from a settings tree
 # subcommand -> module whose run(args) implements it
 _COMMANDS = {
     "map": "warehouse.map_command",
-    "orders": "warehouse.orders.command",
-    "sim": "warehousim.command",
-    "serve": "server.command",
-    "agent": "agents.command",
+    "orders": "warehouse.orders.orders_command",
+    "sim": "warehousim.sim_command",
+    "serve": "server.serve_command",
+    "agent": "agents.agent_command",
     "demo": "loadmaster.demo",
     "replay": "server.replay",
     "report": "runrecord.report",

@@ -23,7 +23,6 @@ from protocol import Pose
 from runrecord.writer import RecordWriter
 from server.adapters import VehicleAdapter, make_adapter
 from server.adapters.goto import GoToLinks
-from server.clock import SimClock
 from server.core import commands as cmd
 from server.core import events as ev
 from server.core import recovery
@@ -37,6 +36,7 @@ from server.order_desk import OrderDesk
 from server.recorder import HubFeed, Note, Recorder, RunLogWriter, TelemetryFeed
 from server.releases import Foreign, HeldLane
 from server.safety_monitor import Encounter, SafetyMonitor, Severity
+from server.sim_clock import SimClock
 from server.store import Delivery, HistoryEntry, Store
 from server.telemetry import Telemetry
 from warehouse.agv import AGV, AgvSpec

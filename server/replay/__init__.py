@@ -9,16 +9,16 @@ the live service does. On connect and after a seek the stream first sends a `sna
 so the page can start over from the folded state.
 
 The run record reads the log (`runrecord.reader`) and folds it (`runrecord.views`); here
-`maps` loads the map its header names, `clock` keeps replay time, `session` ties the three
-together, `stream` and `app` serve them, and `command` is the CLI entry point
-(`loadmaster.cli` calls `run`).
+`maps` loads the map its header names, `replay_clock` keeps replay time, `replay_session`
+ties the three together, `stream` and `replay_app` serve them, and `replay_command` is the CLI
+entry point (`loadmaster.cli` calls `run`).
 """
 
-from server.replay.app import ReplayControl, build_app
-from server.replay.clock import ReplayClock
-from server.replay.command import run
 from server.replay.maps import load_replay_map
-from server.replay.session import Replay
+from server.replay.replay_app import ReplayControl, build_app
+from server.replay.replay_clock import ReplayClock
+from server.replay.replay_command import run
+from server.replay.replay_session import Replay
 
 __all__ = [
     "Replay",

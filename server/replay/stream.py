@@ -19,7 +19,7 @@ from fastapi import Request
 
 from runrecord.schema import Family
 from server.hub import VIEW, SentViews
-from server.replay.session import LogFold, Replay
+from server.replay.replay_session import LogFold, Replay
 
 STREAM_PERIOD_S = 0.1
 """How often (wall seconds) the event stream checks the clock and sends what came due."""

@@ -12,8 +12,8 @@ import httpx
 import pytest
 
 from loadmaster.cli import _parser, main, settings_from_args
-from server.command import credentials_from, settings_from
 from server.core.settings import PAPER
+from server.serve_command import credentials_from, settings_from
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -18,13 +18,7 @@ REPO = Path(__file__).resolve().parents[2]
 SPEED = 25.0
 VEHICLES = ("agv-1", "agv-2", "agv-3", "agv-4")
 
-pytestmark = [
-    pytest.mark.skipif(
-        not (REPO / "server" / "command.py").exists(),
-        reason="server/command.py (loadmaster serve) does not exist yet",
-    ),
-    pytest.mark.timeout(150),
-]
+pytestmark = pytest.mark.timeout(150)
 
 
 @pytest.fixture(scope="module")

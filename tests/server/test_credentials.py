@@ -7,7 +7,6 @@ from pathlib import Path
 import pytest
 
 from loadmaster.cli import _parser, main, settings_from_args
-from server.command import credentials_from, settings_from
 from server.credentials import (
     API_TOKEN_ENV,
     Credentials,
@@ -16,6 +15,7 @@ from server.credentials import (
     token,
     vehicle_tokens,
 )
+from server.serve_command import credentials_from, settings_from
 from warehouse.errors import InputError
 
 OPEN = Credentials(api_token=None, read_token=None, vehicle_token=None)

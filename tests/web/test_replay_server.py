@@ -14,7 +14,7 @@ from loadmaster.cli import main
 from runrecord.reader import read_run_log
 from server import replay as rp
 from server.core.supervisor import Phase
-from server.replay import clock as replay_clock
+from server.replay import replay_clock
 from tests.web.conftest import start_server, stop
 from warehouse.errors import InputError
 

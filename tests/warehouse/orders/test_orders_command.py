@@ -10,7 +10,7 @@ import pytest
 
 from warehouse.model import Warehouse
 from warehouse.orders import Stop, TruckOrder, order_to_xml
-from warehouse.orders.command import format_text, plan_files
+from warehouse.orders.orders_command import format_text, plan_files
 
 from .conftest import ORDERS, REPO
 

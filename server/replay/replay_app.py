@@ -15,7 +15,7 @@ from pydantic import BaseModel, Field
 
 from runrecord.views import ReplayState
 from server.api.problems import problem_response
-from server.replay.session import Replay
+from server.replay.replay_session import Replay
 from server.replay.stream import event_stream
 from server.web import mount_web
 from warehouse.floorplan import floorplan_geojson

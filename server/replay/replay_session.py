@@ -12,7 +12,7 @@ import bisect
 
 from runrecord.reader import RunLog
 from runrecord.views import ReplayState
-from server.replay.clock import ReplayClock
+from server.replay.replay_clock import ReplayClock
 from warehouse.floorplan import Floorplan
 from warehouse.model import Warehouse
 

@@ -13,9 +13,9 @@ import webbrowser
 import uvicorn
 
 from runrecord.reader import read_run_log
-from server.replay.app import build_app
 from server.replay.maps import load_replay_map
-from server.replay.session import Replay
+from server.replay.replay_app import build_app
+from server.replay.replay_session import Replay
 from warehouse.errors import InputError
 
 
