@@ -18,11 +18,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bench.lorr.problem import read_problem
-from bench.lorr.shell import CLAIMS, LorrShell
+from bench.lorr.pibt_shell import PibtShell
+from bench.lorr.problem import LorrProblem, read_problem
+from bench.lorr.rules import Referee
+from bench.lorr.shell import CLAIMS, LorrShell, StepStats
 
 START_KIT_TASKS_PER_STEP = 5.73  # warehouse_small_200, 1000 steps, start kit v2.1.2 (NOTES.md)
 KIT_TIME_LIMIT_S = 0.1
+RULES = "LoRR v2.1.2: F/R/C/W, vertex and edge conflicts; delays not modelled"
+MOTIONS = ("claims", "pibt")
 
 
 def _by_hundred(finished_at: list[int], steps: int) -> list[float]:
@@ -46,9 +50,13 @@ def run(
     claims: str = "home",
     one_way: bool = False,
     hop: int = 0,
+    motion: str = "claims",
+    reassign: bool = False,
 ) -> dict[str, Any]:
     started = time.perf_counter()
     problem = read_problem(path)
+    if motion == "pibt":
+        return _run_pibt(path, problem, steps, planner, seed, reassign, one_way, started)
     shell = LorrShell(
         problem,
         planner,
@@ -63,14 +71,13 @@ def run(
     )
     setup_s = time.perf_counter() - started
     shell.run(steps)
-    referee, stats = shell.referee, shell.stats
-    valid = referee.valid and referee.finished == shell.finished
-    per_step = referee.finished / steps if steps else 0.0
-    return {
+    stats = shell.stats
+    out = {
         "problem": str(path),
         "agents": len(problem.starts),
         "steps": steps,
-        "rules": "LoRR v2.1.2: F/R/C/W, vertex and edge conflicts; delays not modelled",
+        "rules": RULES,
+        "motion": "claims",
         "planner": planner,
         "policy": policy,
         "seed": seed,
@@ -80,28 +87,69 @@ def run(
         "claims_end_at": claims,
         "one_way": one_way,
         "hop": hop,
+    }
+    out |= _results(shell.referee, shell.finished, stats, steps)
+    return out | {
+        "initial_state_safe": shell.initial_state_safe,
+        "blocked": stats.blocked,
+        "routes_refused": stats.routes_refused,
+        "agents_out_of_dock_at_end": len(shell.state.positions),
+        "setup_s": round(setup_s, 3),
+        "wall_s": round(time.perf_counter() - started, 3),
+    }
+
+
+def _run_pibt(
+    path: Path,
+    problem: LorrProblem,
+    steps: int,
+    planner: str,
+    seed: int,
+    reassign: bool,
+    one_way: bool,
+    started: float,
+) -> dict[str, Any]:
+    """`--motion pibt`: the core's assignment, one-step claims with priority inheritance."""
+    shell = PibtShell(problem, planner, seed, reassign=reassign, one_way=one_way)
+    setup_s = time.perf_counter() - started
+    shell.run(steps)
+    out = {
+        "problem": str(path),
+        "agents": len(problem.starts),
+        "steps": steps,
+        "rules": RULES,
+        "motion": "pibt",
+        "planner": planner,
+        "seed": seed,
+        "reassign": reassign,
+        "one_way_guide": one_way,
+    }
+    out |= _results(shell.referee, shell.finished, shell.stats, steps)
+    out |= {"setup_s": round(setup_s, 3), "wall_s": round(time.perf_counter() - started, 3)}
+    return out
+
+
+def _results(referee: Referee, shell_finished: int, stats: StepStats, steps: int) -> dict[str, Any]:
+    """The figures every run reports: the referee's count and verdict, planning time, counters."""
+    valid = referee.valid and referee.finished == shell_finished
+    per_step = referee.finished / steps if steps else 0.0
+    return {
         "tasks_finished": referee.finished,
         "tasks_per_step": round(per_step, 3),
         "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
         "ratio_to_start_kit": round(per_step / START_KIT_TASKS_PER_STEP, 3),
         "valid": valid,
         "validator_errors": referee.errors[:10],
-        "shell_tasks_finished": shell.finished,
+        "shell_tasks_finished": shell_finished,
         "tasks_finished_in_place": stats.finished_in_place,
         "tasks_per_step_by_100_steps": _by_hundred(stats.finished_at, steps),
         "planning_s_per_step": round(statistics.fmean(stats.planning_s), 4) if steps else 0.0,
         "planning_s_max": round(max(stats.planning_s), 4) if steps else 0.0,
         "assignment_s_per_step": round(stats.assignment_s / steps, 4) if steps else 0.0,
         "steps_over_kit_time_limit": sum(1 for s in stats.planning_s if s > KIT_TIME_LIMIT_S),
-        "initial_state_safe": shell.initial_state_safe,
         "moves": stats.moves,
         "turns": stats.turns,
         "holds": stats.holds,
-        "blocked": stats.blocked,
-        "routes_refused": stats.routes_refused,
-        "agents_out_of_dock_at_end": len(shell.state.positions),
-        "setup_s": round(setup_s, 3),
-        "wall_s": round(time.perf_counter() - started, 3),
     }
 
 
@@ -149,6 +197,20 @@ def main(argv: list[str] | None = None) -> int:
         metavar="H",
         help="with --claims errand: claim at most H cells ahead at a time (0: the whole way)",
     )
+    parser.add_argument(
+        "--motion",
+        choices=MOTIONS,
+        default="claims",
+        help="claims: routes claimed and moves admitted by the core's safety policy; pibt: "
+        "one-step claims with priority inheritance (bench/lorr/pibt.py; --planner, --seed, "
+        "--reassign and --one-way apply, the policy and claim options do not)",
+    )
+    parser.add_argument(
+        "--reassign",
+        action="store_true",
+        help="with --motion pibt: every agent whose task is not opened takes part in each "
+        "assignment, so tasks move to whoever is nearest now",
+    )
     args = parser.parse_args(argv)
     result = run(
         args.problem,
@@ -162,6 +224,8 @@ def main(argv: list[str] | None = None) -> int:
         args.claims,
         args.one_way,
         args.hop,
+        args.motion,
+        args.reassign,
     )
     json.dump(result, sys.stdout, indent=2)
     print()
