@@ -143,6 +143,8 @@ class PibtShell:
                     self.tasks[a], self.opened[a] = None, False
                     self.finished += 1
                     self.stats.finished_at.append(self.timestep)
+                    # given it where it stood: it finishes without moving
+                    self.stats.finished_in_place += act is not Action.FW
             elif errands:
                 self.priorities[a] += 1.0
         if self.poses != self.referee.poses:
