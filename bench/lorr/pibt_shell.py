@@ -21,7 +21,8 @@ import sys
 import time
 from collections.abc import Sequence
 
-from bench.lorr.lanes import Routes, cell_id, cell_of
+from bench.lorr.distances import DistanceTables
+from bench.lorr.lanes import cell_id, cell_of
 from bench.lorr.pibt import actions, next_cells
 from bench.lorr.problem import LorrProblem
 from bench.lorr.rules import Action, Pose, Referee, step
@@ -47,7 +48,7 @@ class PibtShell:
         self.reassign = reassign
         grid = problem.grid
         self.moves = {c: tuple(grid.neighbours(c)) for c in grid.free}
-        self.routes = Routes(grid, (), one_way_moves(grid) if one_way else None)
+        self.distances = DistanceTables(one_way_moves(grid) if one_way else self.moves)
         self.planner = make_planner(planner, seed=seed)
         self.rng = random.Random(seed)
         self.referee = Referee(problem)
@@ -77,7 +78,7 @@ class PibtShell:
             self.poses,
             goals,
             self.priorities,
-            self.routes.distance,
+            self.distances.distance,
             self.rng,
         )
         acts = actions(self.problem.grid, self.poses, cells)
@@ -117,10 +118,10 @@ class PibtShell:
                 self.errands[a] = open_tasks[task] if task is not None else ()
 
     def _distance(self, u: str, v: str) -> float:
-        return self.routes.distance(cell_of(u), cell_of(v))
+        return self.distances.distance(cell_of(u), cell_of(v))
 
     def _path(self, u: str, v: str) -> tuple[str, ...]:
-        path = self.routes.path(cell_of(u), cell_of(v))
+        path = self.distances.path(cell_of(u), cell_of(v))
         assert path is not None
         return tuple(cell_id(c) for c in path)
 

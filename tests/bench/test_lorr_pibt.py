@@ -8,10 +8,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bench.lorr.__main__ import run
+from bench.lorr.distances import DistanceTables
+from bench.lorr.lanes import Routes
 from bench.lorr.pibt import actions, next_cells
 from bench.lorr.pibt_shell import PibtShell
 from bench.lorr.problem import read_grid, read_problem
 from bench.lorr.rules import Action, Pose, joint_action_errors
+from bench.lorr.traffic import one_way_moves
 
 from .test_lorr import KIT_PROBLEM, write_problem
 
@@ -121,3 +124,17 @@ def test_the_kit_problem_runs_validly_with_pibt():
     shell = PibtShell(read_problem(Path(KIT_PROBLEM)), "munkres", 0, one_way=True)
     shell.run(20)
     assert shell.referee.valid and shell.finished > 0
+
+
+@pytest.mark.parametrize("one_way", [False, True])
+def test_distance_tables_agree_with_the_routes_searches(tmp_path, one_way):
+    problem = read_problem(write_problem(tmp_path, ["0"]))
+    grid = problem.grid
+    moves = one_way_moves(grid) if one_way else {c: tuple(grid.neighbours(c)) for c in grid.free}
+    tables, routes = DistanceTables(moves), Routes(grid, (), moves)
+    for cell in grid.free:
+        for goal in grid.free:
+            assert tables.distance(cell, goal) == routes.distance(cell, goal)
+            path = tables.path(cell, goal)
+            assert path is not None and len(path) - 1 == tables.distance(cell, goal)
+            assert all(b in moves[a] for a, b in zip(path, path[1:], strict=False))
