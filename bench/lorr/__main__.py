@@ -5,7 +5,8 @@ verdict over every step; `start_kit_reference_tasks_per_step` is the start kit's
 on warehouse_small_200 measured on a 2-core machine (NOTES.md: 5.73 +- 0.11 over 1000 steps,
 `-t 100`). The kit gives its planner 100 ms per step and makes agents wait when it runs over;
 this shell is not time-bounded, so `steps_over_kit_time_limit` says how often it would have
-run over, and those steps are not charged.
+run over, and those steps are not charged. `ratio_to_start_kit` is always taken against that
+one figure, so on any other problem it gives a scale, not a side-by-side result.
 """
 
 from __future__ import annotations
@@ -137,6 +138,7 @@ def _results(referee: Referee, shell_finished: int, stats: StepStats, steps: int
         "tasks_finished": referee.finished,
         "tasks_per_step": round(per_step, 3),
         "start_kit_reference_tasks_per_step": START_KIT_TASKS_PER_STEP,
+        "start_kit_reference_measured_on": "warehouse_small_200, 1000 steps",
         "ratio_to_start_kit": round(per_step / START_KIT_TASKS_PER_STEP, 3),
         "valid": valid,
         "validator_errors": referee.errors[:10],
