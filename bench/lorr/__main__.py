@@ -113,7 +113,8 @@ def _run_pibt(
     """`--motion pibt`: the core's assignment, one-step claims with priority inheritance."""
     shell = PibtShell(problem, planner, seed, reassign=reassign, one_way=one_way)
     setup_s = time.perf_counter() - started
-    shell.run(steps)
+    for _ in range(steps):
+        shell.step()
     out = {
         "problem": str(path),
         "agents": len(problem.starts),

@@ -63,11 +63,8 @@ class PibtShell:
         # a chain of agents asking each other to make room can be as long as the fleet
         sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * len(self.poses) + 1000))
 
-    def run(self, steps: int) -> None:
-        for _ in range(steps):
-            self.step()
-
     def step(self) -> None:
+        """One timestep: assignment, claims, actions, the referee's check."""
         started = time.perf_counter()
         self._assign()
         assigned = time.perf_counter()
@@ -82,8 +79,7 @@ class PibtShell:
             self.rng,
         )
         acts = actions(self.problem.grid, self.poses, cells)
-        self.stats.planning_s.append(time.perf_counter() - started)
-        self.stats.assignment_s += assigned - started
+        self.stats.planned(started, assigned)
         self.referee.play(acts, [t if t is not None else -1 for t in self.tasks])
         self.timestep += 1
         self._after_moves(acts, goals)

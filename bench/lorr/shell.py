@@ -86,6 +86,11 @@ class StepStats:
     finished_in_place: int = 0  # tasks whose errands were all where their agent stood
     finished_at: list[int] = field(default_factory=list)  # timestep of each finished task
 
+    def planned(self, started: float, assigned: float) -> None:
+        """A timestep's planning ran from `started` (assignment until `assigned`) to now."""
+        self.planning_s.append(time.perf_counter() - started)
+        self.assignment_s += assigned - started
+
 
 class LorrShell:
     """One LoRR run: the agents, the core's planner and policy, the fleet state they reason
@@ -168,8 +173,7 @@ class LorrShell:
         assigned = time.perf_counter()
         self._route()
         actions = self._decide()
-        self.stats.planning_s.append(time.perf_counter() - started)
-        self.stats.assignment_s += assigned - started
+        self.stats.planned(started, assigned)
         assignment = [a.task if a.task is not None else -1 for a in self.agents]
         self.referee.play(actions, assignment)
         self.timestep += 1

@@ -16,24 +16,13 @@ from bench.lorr.problem import read_grid, read_problem
 from bench.lorr.rules import Action, Pose, joint_action_errors
 from bench.lorr.traffic import one_way_moves
 
-from .test_lorr import KIT_PROBLEM, write_problem
-
-GRID_TEXT = """type octile
-height 5
-width 7
-map
-E.....S
-.@@.@@.
-.......
-.@@.@@.
-S.....E
-"""
+from .test_lorr import KIT_PROBLEM, MAP, write_problem
 
 
 @pytest.fixture(scope="module")
 def grid(tmp_path_factory):
     path = tmp_path_factory.mktemp("grid") / "g.map"
-    path.write_text(GRID_TEXT)
+    path.write_text(MAP)
     return read_grid(path)
 
 
@@ -122,7 +111,8 @@ def test_same_seed_gives_the_same_pibt_run(tmp_path):
 @pytest.mark.skipif(not KIT_PROBLEM.exists(), reason="start-kit data not on this machine")
 def test_the_kit_problem_runs_validly_with_pibt():
     shell = PibtShell(read_problem(Path(KIT_PROBLEM)), "munkres", 0, one_way=True)
-    shell.run(20)
+    for _ in range(20):
+        shell.step()
     assert shell.referee.valid and shell.finished > 0
 
 
