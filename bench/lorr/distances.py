@@ -41,6 +41,14 @@ class DistanceTables:
     def distance(self, cell: int, goal: int) -> float:
         return float(self.table(goal)[self.index[cell]])
 
+    def matrix(self, cells: Sequence[int], goals: Sequence[int]) -> npt.NDArray[np.float64]:
+        """Distances from each of `cells` (rows) to each of `goals` (columns), by numpy."""
+        rows = np.array([self.index[c] for c in cells], dtype=np.intp)
+        out = np.empty((len(cells), len(goals)))
+        for j, goal in enumerate(goals):
+            out[:, j] = self.table(goal)[rows]
+        return out
+
     def path(self, cell: int, goal: int) -> tuple[int, ...] | None:
         """A shortest way from `cell` to `goal`, both included (the first best move each time)."""
         table, index = self.table(goal), self.index

@@ -1,8 +1,9 @@
 """A LoRR shell with the core's assignment and one-step claims with priority inheritance.
 
 Each timestep:
-1. assignment (`_assign`): the core's planner (`make_planner`, Munkres by default) over the
-   revealed tasks no agent has opened. With `reassign` every agent whose task is not opened
+1. assignment (`_assign`): the core's planner (`make_planner`) over the revealed tasks no
+   agent has opened (for `munkres`, the core's `optimal_pairs` on a cost matrix built by
+   numpy: the same pairs, `_munkres`). With `reassign` every agent whose task is not opened
    takes part as if idle, so tasks move to whoever is now nearest (the kit lets a task change
    agent until its first errand is done); without it only agents without a task do, against
    the tasks nobody holds (what the kit's default scheduler does, greedily);
@@ -21,6 +22,8 @@ import sys
 import time
 from collections.abc import Sequence
 
+import numpy as np
+
 from bench.lorr.distances import DistanceTables
 from bench.lorr.lanes import cell_id, cell_of
 from bench.lorr.pibt import actions, next_cells
@@ -29,6 +32,8 @@ from bench.lorr.rules import Action, Pose, Referee, step
 from bench.lorr.shell import StepStats
 from bench.lorr.traffic import one_way_moves
 from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
+from server.core.planning.munkres import optimal_pairs
+from server.core.planning.problem import decision
 
 __all__ = ["PibtShell"]
 
@@ -105,13 +110,26 @@ class PibtShell:
             for t, locs in sorted(open_tasks.items())
         )
         problem = AssignmentProblem(vehicles, missions, self._distance, self._path)
-        decided = self.planner.assign(problem)
+        if self.planner.name == "munkres":
+            decided = self._munkres(problem)
+        else:
+            decided = self.planner.assign(problem)
         for a in taking_part:
             mission = decided.get(f"a{a}")
             task = int(mission) if mission is not None else None
             if task != self.tasks[a]:
                 self.tasks[a] = task
                 self.errands[a] = open_tasks[task] if task is not None else ()
+
+    def _munkres(self, problem: AssignmentProblem) -> dict[str, str]:
+        """What the core's `MunkresPlanner` decides, from the same costs (distance to the first
+        errand plus first to last errand, as `CostTable`) built by numpy instead of one Python
+        call per pair: 37.5 million calls in warehouse_large's first step (5,000 x 7,500)."""
+        starts = [cell_of(v.start) for v in problem.vehicles]
+        firsts = [cell_of(m.loading_station) for m in problem.missions]
+        legs = [self._distance(m.loading_station, m.truck) for m in problem.missions]
+        costs = self.distances.matrix(starts, firsts) + np.array(legs)
+        return decision(problem, optimal_pairs(costs), costs)
 
     def _distance(self, u: str, v: str) -> float:
         return self.distances.distance(cell_of(u), cell_of(v))

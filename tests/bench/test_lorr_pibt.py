@@ -9,12 +9,13 @@ from hypothesis import strategies as st
 
 from bench.lorr.__main__ import run
 from bench.lorr.distances import DistanceTables
-from bench.lorr.lanes import Routes
+from bench.lorr.lanes import Routes, cell_id
 from bench.lorr.pibt import actions, next_cells
 from bench.lorr.pibt_shell import PibtShell
 from bench.lorr.problem import read_grid, read_problem
 from bench.lorr.rules import Action, Pose, joint_action_errors
 from bench.lorr.traffic import one_way_moves
+from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
 
 from .test_lorr import KIT_PROBLEM, MAP, write_problem
 
@@ -128,3 +129,18 @@ def test_distance_tables_agree_with_the_routes_searches(tmp_path, one_way):
             path = tables.path(cell, goal)
             assert path is not None and len(path) - 1 == tables.distance(cell, goal)
             assert all(b in moves[a] for a, b in zip(path, path[1:], strict=False))
+
+
+def test_the_numpy_munkres_decides_what_the_cores_munkres_decides(tmp_path):
+    tasks = ["0", "6", "28", "34", "3", "31", "0,34", "6,28", "14,20"]
+    path = write_problem(tmp_path, tasks, starts=(7, 10, 24, 27, 15, 19))
+    shell = PibtShell(read_problem(path), "munkres", 0, one_way=True)
+    cells = sorted(shell.problem.grid.free)
+    vehicles = tuple(VehicleSlot(f"a{k}", cell_id(c), True) for k, c in enumerate(cells[::5]))
+    missions = tuple(
+        MissionSlot(str(k), cell_id(t[0]), cell_id(t[-1]))
+        for k, t in enumerate(shell.problem.tasks)
+    )
+    for some in (vehicles, vehicles[:3]):
+        problem = AssignmentProblem(some, missions, shell._distance, shell._path)
+        assert shell._munkres(problem) == make_planner("munkres").assign(problem)
