@@ -15,7 +15,7 @@ import sqlite3
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS orders (
@@ -33,12 +33,15 @@ CREATE TABLE IF NOT EXISTS clock (id INTEGER PRIMARY KEY CHECK (id = 1), sim_s R
 """
 
 
+HistoryKind = Literal["assigned", "lifted", "delivered"]
+
+
 @dataclass(frozen=True)
 class HistoryEntry:
-    """One change of a mission's hands: "assigned", "lifted", "delivered", "handed_over"."""
+    """One change of a mission's hands."""
 
     t: float
-    kind: str
+    kind: HistoryKind
     vehicle: str
     mission: str | None
 
