@@ -6,7 +6,8 @@ writes its MIF/MID and truck orders, builds the lane graph, and if that succeeds
 orders with 2-24 vehicles (never more than the docks). Prints one JSON object: build rate,
 refusal reasons, collisions, deadlocks and out-of-order deliveries (all should be 0), detour
 factors (lane-graph distance / free-space geodesic between stations; all pairs and the median
-over halls of each mission leg's mean), build and run times.
+over halls of each mission leg's mean), the makespan against the run's interference-free bound,
+build times (all halls, and those at least `LARGE_M` long) and run times.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ from warehouse.quality import MISSION_LEGS, quality_report
 from warehousim.runner import run_simulation
 
 MAX_VEHICLES = 24
+LARGE_M = 100.0
+"""Halls at least this long (their longer side) are reported apart: the issue's 150 x 60 m hall
+should build in under 2 s."""
 
 
 def run_one(seed: int, options: HallOptions, directory: Path) -> dict[str, Any]:
@@ -41,6 +45,7 @@ def run_one(seed: int, options: HallOptions, directory: Path) -> dict[str, Any]:
     except MapError as error:
         return {**record, "built": False, "reason": error.what}
     quality = quality_report(bundle)
+    minx, miny, maxx, maxy = bundle.floorplan.floor.bounds
     vehicles = random.Random(seed).randint(2, max(2, min(MAX_VEHICLES, hall.docks)))
     vehicles = min(vehicles, len(bundle.warehouse.docks))
     try:
@@ -51,6 +56,7 @@ def run_one(seed: int, options: HallOptions, directory: Path) -> dict[str, Any]:
         **record,
         "built": True,
         "build_s": round(bundle.build_s, 3),
+        "length_m": round(max(maxx - minx, maxy - miny), 1),
         "nodes": quality["nodes"],
         "detour": quality["normalised_mean_shortest_path"],
         "detour_far": quality["normalised_mean_shortest_path_far"],
@@ -63,6 +69,7 @@ def run_one(seed: int, options: HallOptions, directory: Path) -> dict[str, Any]:
         "out_of_order": result["order_violations"],
         "clean": is_clean(result),
         "makespan_s": result["makespan_s"],
+        "over_bound": _ratio(result["makespan_s"], result["lower_bound_s"]),
         "sim_wall_s": result["wall_s"],
     }
 
@@ -96,7 +103,13 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
             for leg in MISSION_LEGS
             if (values := [r["legs"][leg] for r in ran if r["legs"][leg] == r["legs"][leg]])
         },
-        "build_s": _spread([r["build_s"] for r in ran]),
+        "makespan_over_bound": _spread(
+            [r["over_bound"] for r in ran if r["over_bound"] is not None], median=True
+        ),
+        "build_s": _spread([r["build_s"] for r in ran], median=True),
+        f"build_s_halls_from_{LARGE_M:.0f}_m": _spread(
+            [r["build_s"] for r in ran if r["length_m"] >= LARGE_M], median=True
+        ),
         "sim_wall_s": _spread([r["sim_wall_s"] for r in ran]),
     }
 
@@ -108,14 +121,22 @@ def _kind(reason: str) -> str:
     return re.sub(r"\d+(\.\d+)?", "#", text)
 
 
-def _spread(values: list[float]) -> dict[str, float] | None:
+def _ratio(observed: float, bound: float | None) -> float | None:
+    return round(observed / bound, 4) if bound else None
+
+
+def _spread(values: list[float], median: bool = False) -> dict[str, float] | None:
     if not values:
         return None
-    return {
+    figures = {
         "mean": round(statistics.fmean(values), 4),
         "min": round(min(values), 4),
         "max": round(max(values), 4),
+        "count": len(values),
     }
+    if median:
+        figures["median"] = round(statistics.median(values), 4)
+    return figures
 
 
 def main(argv: list[str] | None = None) -> None:
