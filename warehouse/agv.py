@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,13 @@ class AgvSpec:
 AGV = AgvSpec()
 
 
+class Turns(StrEnum):
+    """How a vehicle takes a junction bend over 45 degrees (`warehouse.arc_turn`)."""
+
+    SPOT = "spot"
+    ARC = "arc"
+
+
 @dataclass(frozen=True)
 class VehicleTiming:
     """How long a vehicle takes for what it does besides driving (assumptions where the paper
@@ -59,3 +67,6 @@ class VehicleTiming:
     turn_rate_rad_s: float = 1.5  # spot turns; the wheels could do 8 rad/s, a controller less
     lift_s: float = 10.0
     drop_s: float = 10.0
+    turns: Turns = Turns.SPOT  # junction bends: stop and turn on the spot, or drive an arc
+    lateral_accel_m_s2: float = 1.0  # arc speed cap: v <= sqrt(a_lat * r)
+    arc_max_bend_deg: float = 120.0  # sharper junction bends stay spot turns

@@ -16,6 +16,7 @@ import time as wallclock
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from server.core import commands as cmd
@@ -26,7 +27,8 @@ from server.core.motion.legs import LaneGeometries
 from server.core.motion.marks import mark_event
 from server.core.records import event_record, output_record
 from server.core.supervisor import Supervisor
-from warehouse.agv import AGV, AgvSpec, VehicleTiming
+from warehouse.agv import AGV, AgvSpec, Turns, VehicleTiming
+from warehouse.arc_turn import fit_arc
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.checkers import FootprintChecker, LaneOccupancy, LoadingOrderChecker, Violation
@@ -118,7 +120,9 @@ class Engine:
 
     def _make_vehicle(self, vehicle_id: str, dock: str) -> SimVehicle:
         x, y, heading = self.warehouse.station_pose(dock)
-        track = Track((x, y), heading)
+        agv, timing = self.config.agv, self.config.timing
+        fit = partial(fit_arc, agv=agv, timing=timing) if timing.turns == Turns.ARC else None
+        track = Track((x, y), heading, fit)
         return SimVehicle(vehicle_id, dock, track, self.config.agv, self.config.timing)
 
     # --- running -----------------------------------------------------------------------

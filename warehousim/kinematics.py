@@ -8,7 +8,11 @@ of constant acceleration starting from the vehicle's current distance and speed.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+
+Cap = tuple[float, float, float]
+"""(from, to, speed): a stretch of track driven at most at that speed."""
 
 
 @dataclass(frozen=True)
@@ -46,9 +50,17 @@ class Profile:
 
     @classmethod
     def stop_at(
-        cls, t0: float, s0: float, v0: float, target: float, vmax: float, accel: float
+        cls,
+        t0: float,
+        s0: float,
+        v0: float,
+        target: float,
+        vmax: float,
+        accel: float,
+        caps: Sequence[Cap] = (),
     ) -> Profile:
-        """Fastest motion that stops exactly at `target` within the speed and accel limits.
+        """Fastest motion that stops exactly at `target` within the speed and accel limits
+        (and the lower speed limits of `caps` on their stretches, such as arcs).
 
         If the vehicle cannot stop in time at `accel` (a target moved closer), it brakes harder:
         the scheduler never does that, but the profile must still be well defined.
@@ -56,6 +68,11 @@ class Profile:
         distance = max(0.0, target - s0)
         if distance < 1e-9 and v0 < 1e-9:
             return cls(t0, s0, s0, ())
+        inside = [c for c in caps if c[1] > s0 + 1e-9 and c[0] < s0 + distance - 1e-9]
+        if inside and v0 * v0 / (2 * accel) < distance:
+            return cls(
+                t0, s0, s0 + distance, _capped(t0, s0, v0, s0 + distance, vmax, accel, inside)
+            )
         if v0 * v0 / (2 * accel) >= distance:
             decel = v0 * v0 / (2 * distance) if distance > 1e-9 else accel
             duration = v0 / decel if decel > 0 else 0.0
@@ -110,6 +127,58 @@ class Profile:
             if s <= phase.s1 + 1e-9:
                 return phase.t0 + _solve(phase, s)
         return self.end_time
+
+
+def _capped(
+    t0: float, s0: float, v0: float, target: float, vmax: float, accel: float, caps: list[Cap]
+) -> tuple[Phase, ...]:
+    """Phases from (s0, v0) to rest at `target` under piecewise constant speed limits.
+
+    The stretch is cut where a limit changes; a backward pass gives the fastest speed at each
+    cut from which the rest can still be met, a forward pass what is reachable, and each piece
+    is then a trapezoid between its two cut speeds (harder braking only where the start speed
+    already is too high, as in `stop_at`).
+    """
+    cuts = sorted({s0, target, *(min(max(x, s0), target) for c in caps for x in c[:2])})
+    limits = []
+    for a, b in zip(cuts, cuts[1:], strict=False):
+        mid = (a + b) / 2
+        limits.append(min([vmax, *(v for lo, hi, v in caps if lo <= mid <= hi)]))
+    n = len(limits)
+    reach = [0.0] * (n + 1)  # fastest speed at each cut that still meets everything after it
+    for j in range(n - 1, -1, -1):
+        bound = limits[j] if j == 0 else min(limits[j], limits[j - 1])
+        reach[j] = min(bound, math.sqrt(reach[j + 1] ** 2 + 2 * accel * (cuts[j + 1] - cuts[j])))
+    phases: list[Phase] = []
+    t, s, w = t0, s0, v0
+    for j in range(n):
+        length = cuts[j + 1] - cuts[j]
+        if length <= 1e-12:
+            continue
+        if w * w - reach[j + 1] ** 2 > 2 * accel * length or w > limits[j] + 1e-9:
+            out = min(reach[j + 1], w)
+            decel = (w * w - out * out) / (2 * length)
+            duration = 2 * length / (w + out)
+            phases.append(Phase(t, s, w, -decel, duration))
+            t, s, w = t + duration, cuts[j + 1], out
+            continue
+        out = min(reach[j + 1], math.sqrt(w * w + 2 * accel * length))
+        peak = min(limits[j], math.sqrt((2 * accel * length + w * w + out * out) / 2))
+        peak = max(peak, w, out)
+        up = (peak * peak - w * w) / (2 * accel)
+        down = (peak * peak - out * out) / (2 * accel)
+        cruise = length - up - down
+        if peak > w:
+            phases.append(Phase(t, s, w, accel, (peak - w) / accel))
+            t, s = phases[-1].t1, phases[-1].s1
+        if cruise > 1e-12:
+            phases.append(Phase(t, s, peak, 0.0, cruise / peak))
+            t, s = phases[-1].t1, phases[-1].s1
+        if peak > out:
+            phases.append(Phase(t, s, peak, -accel, (peak - out) / accel))
+            t = phases[-1].t1
+        s, w = cuts[j + 1], out
+    return tuple(phases)
 
 
 def _solve(phase: Phase, s: float) -> float:

@@ -1,11 +1,13 @@
 """A virtual vehicle of WAREHOUSim: follows released lanes with an exact speed profile.
 
 It drives only what the supervisor released, stops where a differential drive would turn on
-the spot, keeps one slot behind the vehicle ahead on its lane (the engine sets how far, from
-the convoy), and tells the engine when it passes the marks the supervisor cares about (node
-cleared, in front of a node, arrived). Where they lie on a lane comes from the lane's
-`LaneGeometry`, as for the live service's legs. All times are simulation seconds; the engine
-asks `next_wake()` and calls `wake(t)`.
+the spot (with drive-through turns it rounds a junction bend into an arc between the stop point
+before the junction and the clear point after it, at most sqrt(a_lat r) fast: the arc is on the
+track only once the lane after it is granted), keeps one slot behind the vehicle ahead on its
+lane (the engine sets how far, from the convoy), and tells the engine when it passes the marks
+the supervisor cares about (node cleared, in front of a node, arrived). Where they lie on a
+lane comes from the lane's `LaneGeometry`, as for the live service's legs. All times are
+simulation seconds; the engine asks `next_wake()` and calls `wake(t)`.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ class SimVehicle:
     in_front_sent: bool = True
     arrived_sent: bool = True
     settled: bool = True  # the end of the current profile has been dealt with
+    _lane: LaneGeometry | None = None  # the lane last released (its stop point bounds an arc)
 
     def __post_init__(self) -> None:
         self.profile = Profile(0.0, 0.0, 0.0, ())
@@ -70,7 +73,10 @@ class SimVehicle:
         """A grant onto a lane: the track grows by it, released up to its stop point, and its
         body clears the node it leaves at the clear point."""
         start = self.track.length
-        self.track.extend(geometry.path.coords)
+        came = self._lane
+        room_in = came.path.length - came.stop_s if came and came.to == geometry.via else 0.0
+        start -= self.track.extend(geometry.path.coords, room_in, geometry.clear_s)
+        self._lane = geometry
         mark = (start + geometry.clear_s, ("cleared", geometry.via))
         self.release_approach = start + geometry.approach_s
         self._release(t, start + geometry.stop_s, geometry.to, False, [mark])
@@ -107,9 +113,9 @@ class SimVehicle:
             return
         if turn is not None:
             target = min(target, turn)
-        self.profile = Profile.stop_at(
-            t, s_now, v_now, target, self.agv.max_speed_m_s, self.agv.max_accel_m_s2
-        )
+        vmax = self.agv.max_speed_m_s
+        caps = self.track.caps(s_now, target, self.timing.lateral_accel_m_s2, vmax)
+        self.profile = Profile.stop_at(t, s_now, v_now, target, vmax, self.agv.max_accel_m_s2, caps)
         self.settled = not self.profile.phases
 
     def _start_turn(self, t: float, at: float) -> None:
