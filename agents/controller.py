@@ -12,6 +12,12 @@ speeds, so the same controller drives the pymunk AGV, a test double or a real ro
   drives into such a corner on the lane, stops, turns on the spot and drives on.
 - `extend()` only adds vertices ahead; the profile is recomputed every step, so an extension
   that arrives before braking had to start causes no slow-down at the old end.
+- Drive-through turns (`VehicleTiming.turns` = arc): a bend at a released waypoint whose
+  next waypoint came in the same release (a junction: the grant that leads on is in hand) is
+  rounded into the arc `warehouse.arc_turn` fits between the waypoints either side, sampled as
+  a fine polyline whose vertices may be passed at most at the arc's sqrt(a_lat r); the
+  lookahead shrinks near an arc so that pure pursuit keeps to it. A bend at the last waypoint
+  released stays a corner (nothing says the vehicle may go on yet), as does a sharper bend.
 """
 
 from __future__ import annotations
@@ -20,7 +26,8 @@ import math
 from collections.abc import Iterable
 from itertools import pairwise
 
-from warehouse.agv import AGV, AgvSpec
+from warehouse.agv import AGV, AgvSpec, VehicleTiming
+from warehouse.arc_turn import fit_arc
 
 TURN_ON_SPOT_RAD = math.radians(45)  # heading error above which the vehicle turns in place
 # from rest a smaller error is turned out on the spot too: an arc started standing still would
@@ -35,17 +42,22 @@ SAME_POINT_M = 1e-3  # consecutive waypoints closer than this are one waypoint
 START_SNAP_M = 0.05  # a first waypoint this close to the vehicle is where it already is
 LOOKAHEAD_MIN_M = 0.3
 LOOKAHEAD_S = 0.4  # lookahead grows by this many seconds of travel
+ARC_STEP_RAD = math.radians(5)  # an arc is sampled every this much of turning
+ARC_LOOKAHEAD_M = 0.25  # lookahead on and just before an arc
 
 Point = tuple[float, float]
+Vertex = tuple[Point, float]  # a waypoint and the speed it may be passed at (inf: any)
 
 
 class PathFollower:
     """Follows released waypoints (metres) and answers wheel speeds (rad/s) for each step."""
 
-    def __init__(self, agv: AgvSpec = AGV) -> None:
+    def __init__(self, agv: AgvSpec = AGV, timing: VehicleTiming | None = None) -> None:
         self._agv = agv
+        self._timing = timing or VehicleTiming()
         self._path: _Path | None = None
-        self._pending: list[Point] = []
+        self._pending: list[Vertex] = []
+        self._last: Point | None = None  # the last waypoint released, while it is still ahead
         self._seg = 0
         self._s = 0.0
         self._speed = 0.0
@@ -56,23 +68,65 @@ class PathFollower:
     def set_path(self, waypoints: Iterable[Point]) -> None:
         """Drive from wherever the vehicle is through `waypoints`, dropping any earlier path."""
         self._path = None
-        self._pending = _points(waypoints)
+        self._last = None
+        self._pending = self._rounded(_points(waypoints))
         self._seg = 0
         self._s = 0.0
         self._spin_dir = 0.0
         self._stopping = False
 
-    def extend(self, waypoints: Iterable[Point]) -> None:
-        """Append newly released waypoints to the path being driven (or start one)."""
+    def extend(self, waypoints: Iterable[Point]) -> float:
+        """Append newly released waypoints to the path being driven (or start one); returns
+        how much longer that makes the path beyond the last waypoint released before (its
+        corners rounded into arcs)."""
+        before = self._last
+        vertices = self._rounded(_points(waypoints))
         if self._path is None or self._stopping:
-            self._pending.extend(_points(waypoints))
+            self._pending.extend(vertices)
         else:
-            self._path.append(_points(waypoints))
+            self._path.append(vertices)
+        points = [p for p, _ in vertices] if before is None else [before, *(p for p, _ in vertices)]
+        return sum(math.dist(a, b) for a, b in pairwise(points))
 
     def stop(self) -> None:
         """Brake at the acceleration limit now and forget the rest of the path."""
         self._pending = []
+        self._last = None
         self._stopping = self._path is not None
+
+    def _rounded(self, points: list[Point]) -> list[Vertex]:
+        """`points` as vertices, each bend between two of them (or between the last waypoint
+        released before and them) that an arc fits replaced by the sampled arc."""
+        out: list[Vertex] = []
+        prev = self._last
+        for k, point in enumerate(points):
+            if prev is not None and math.dist(prev, point) < SAME_POINT_M:
+                continue
+            nxt = points[k + 1] if k + 1 < len(points) else None
+            arc = None
+            if prev is not None and nxt is not None and math.dist(point, nxt) >= SAME_POINT_M:
+                arc = fit_arc(
+                    point,
+                    math.atan2(point[1] - prev[1], point[0] - prev[0]),
+                    math.atan2(nxt[1] - point[1], nxt[0] - point[0]),
+                    math.dist(prev, point),
+                    math.dist(point, nxt),
+                    self._agv,
+                    self._timing,
+                )
+            if arc is None:
+                out.append((point, math.inf))
+                prev = point
+                continue
+            cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
+            steps = max(2, math.ceil(abs(arc.bend) / ARC_STEP_RAD))
+            for i in range(steps + 1):
+                x, y, _ = arc.pose(arc.length * i / steps)
+                out.append(((x, y), cap))
+            prev = out[-1][0]
+        if out:
+            self._last = out[-1][0]
+        return out
 
     @property
     def done(self) -> bool:
@@ -84,7 +138,7 @@ class PathFollower:
         """Distance along the path to the final released waypoint."""
         if self._path is not None:
             return max(self._path.length - self._s, 0.0)
-        return sum(math.dist(a, b) for a, b in pairwise(self._pending))
+        return sum(math.dist(a, b) for (a, _), (b, _) in pairwise(self._pending))
 
     def command(
         self, pose: tuple[float, float, float], speed: float, dt: float
@@ -100,6 +154,8 @@ class PathFollower:
             self._spin_dir = 0.0
             return self._wheels(0.0, 0.0)
         lookahead = LOOKAHEAD_MIN_M + LOOKAHEAD_S * abs(speed)
+        if path.capped_within(self._s, self._seg, lookahead):
+            lookahead = ARC_LOOKAHEAD_M
         tx, ty = path.lookahead(self._s, self._seg, lookahead)
         alpha = _wrap(math.atan2(ty - y, tx - x) - theta)
         resting = abs(speed) < STOPPED_M_S
@@ -138,9 +194,9 @@ class PathFollower:
     def _start_path(self, x: float, y: float) -> None:
         points = self._pending
         self._pending = []
-        while points and math.dist(points[0], (x, y)) < START_SNAP_M:
+        while points and math.dist(points[0][0], (x, y)) < START_SNAP_M:
             points = points[1:]
-        self._path = _Path([(x, y), *points], self._agv) if points else None
+        self._path = _Path([((x, y), math.inf), *points], self._agv) if points else None
         self._seg = 0
         self._s = 0.0
 
@@ -190,26 +246,37 @@ class PathFollower:
 class _Path:
     """A polyline with arc lengths and, per vertex, the speed it may be passed at."""
 
-    def __init__(self, points: list[Point], agv: AgvSpec) -> None:
+    def __init__(self, points: list[Vertex], agv: AgvSpec) -> None:
         self._agv = agv
-        self.points: list[Point] = [points[0]]
+        self.points: list[Point] = [points[0][0]]
         self.arc: list[float] = [0.0]
         self.vmax: list[float] = [agv.max_speed_m_s]
+        self.cap: list[float] = [math.inf]  # an arc's speed limit at its vertices
         self.append(points[1:])
 
     @property
     def length(self) -> float:
         return self.arc[-1]
 
-    def append(self, points: list[Point]) -> None:
+    def append(self, points: list[Vertex]) -> None:
         first_new = len(self.points)
-        for p in points:
+        for p, cap in points:
             if math.dist(p, self.points[-1]) >= SAME_POINT_M:
                 self.arc.append(self.arc[-1] + math.dist(p, self.points[-1]))
                 self.points.append(p)
                 self.vmax.append(0.0)
+                self.cap.append(cap)
         for j in range(max(first_new - 1, 1), len(self.points) - 1):
             self.vmax[j] = self._bend_speed(j)
+
+    def capped_within(self, s: float, seg: int, distance: float) -> bool:
+        """Whether an arc's vertex lies ahead within `distance` (or the vehicle is on one)."""
+        j = seg
+        while j < len(self.points) and self.arc[j] <= s + distance:
+            if math.isfinite(self.cap[j]) and self.arc[j] >= s - distance:
+                return True
+            j += 1
+        return False
 
     def truncate(self, s: float) -> None:
         """End the path at arc length `s` (no-op beyond its end)."""
@@ -217,11 +284,13 @@ class _Path:
             return
         j = next(i for i in range(1, len(self.arc)) if self.arc[i] > s)
         point = self.point_on(j - 1, s)
-        del self.points[j:], self.arc[j:], self.vmax[j:]
+        cap = self.cap[j]
+        del self.points[j:], self.arc[j:], self.vmax[j:], self.cap[j:]
         if s - self.arc[-1] >= SAME_POINT_M:
             self.points.append(point)
             self.arc.append(s)
             self.vmax.append(0.0)
+            self.cap.append(cap)
         self.vmax[-1] = 0.0
 
     def locate(self, x: float, y: float, seg: int) -> tuple[int, float]:
@@ -300,10 +369,10 @@ class _Path:
     def _bend_speed(self, j: int) -> float:
         (ax, ay), (bx, by), (cx, cy) = self.points[j - 1], self.points[j], self.points[j + 1]
         bend = abs(_wrap(math.atan2(cy - by, cx - bx) - math.atan2(by - ay, bx - ax)))
-        top = self._agv.max_speed_m_s
+        top = min(self._agv.max_speed_m_s, self.cap[j])
         if bend > TURN_ON_SPOT_RAD:
             return 0.0
-        if bend < GENTLE_RAD:
+        if bend < GENTLE_RAD or math.isfinite(self.cap[j]):
             return top
         return top * max(MIN_BEND_SPEED_FRACTION, 1 - bend / TURN_ON_SPOT_RAD)
 

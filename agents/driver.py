@@ -67,7 +67,6 @@ class VehicleDriver:
         self._timing = timing or VehicleTiming()
         self._waiting: deque[GoTo | Lift | Drop] = deque()
         self._released: list[_Released] = []
-        self._path_end: tuple[float, float] | None = None
         self._stepped_since_release = True
         self._acting = False  # a lift or drop is under way
         self._action_seq: int | None = None  # its seq, None once forgotten
@@ -192,16 +191,12 @@ class VehicleDriver:
         return out
 
     def _release(self, goto: GoTo) -> None:
-        start = self._path_end if self._released else None
-        points = list(goto.waypoints)
-        length = sum(math.dist(a, b) for a, b in zip(points, points[1:], strict=False))
-        if start is not None:
-            length += math.dist(start, points[0])
+        # the path it adds as driven (corners rounded), measured from the last waypoint
+        # released, which is where the earlier GOTOs' tails start growing
+        length = self._vehicle.release(list(goto.waypoints))
         for earlier in self._released:
             earlier.tail_m += length
         self._released.append(_Released(goto.seq, 0.0))
-        self._path_end = points[-1]
-        self._vehicle.release(points)
         self._stepped_since_release = False
 
     def _start_action(self, command: Lift | Drop) -> list[VehicleMessage]:

@@ -11,7 +11,7 @@ from collections.abc import Iterable
 
 from agents.controller import PathFollower
 from sim2d.world import World
-from warehouse.agv import AGV, AgvSpec
+from warehouse.agv import AGV, AgvSpec, VehicleTiming
 from warehouse.floorplan import Floorplan
 
 
@@ -29,19 +29,22 @@ class SimulatedVehicle:
         dt: float = 0.01,
         agv: AgvSpec = AGV,
         carrying: bool = False,
+        timing: VehicleTiming | None = None,
     ) -> None:
-        """`carrying`: a pallet is on the forks from the start (a restarted agent's state)."""
+        """`carrying`: a pallet is on the forks from the start (a restarted agent's state);
+        `timing`: how it takes junction bends (`VehicleTiming.turns`)."""
         self._world = World(floorplan, start_pose, dt, agv)
-        self._follower = PathFollower(agv)
+        self._follower = PathFollower(agv, timing)
         self._dt = dt
         self._action_steps = 0
         self._carrying_after = carrying
         self._carrying = carrying
         self._distance_m = 0.0
 
-    def release(self, waypoints: Iterable[tuple[float, float]]) -> None:
-        """Append waypoints the supervisor has released; driving starts or goes on."""
-        self._follower.extend(waypoints)
+    def release(self, waypoints: Iterable[tuple[float, float]]) -> float:
+        """Append waypoints the supervisor has released; driving starts or goes on. Returns
+        the length of path they add beyond the waypoint released before (`PathFollower`)."""
+        return self._follower.extend(waypoints)
 
     def stop(self) -> None:
         """Brake now and drop whatever was released but not yet driven (a lift or drop goes on)."""
