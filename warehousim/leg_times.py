@@ -16,6 +16,13 @@ by more than 45 degrees, at `turn_rate_rad_s`):
 - That cost is additive over lanes and the turns between them, so Dijkstra over states
   (node, lane arrived by) finds the least of it over all walks, U-turns at junctions included.
 
+With drive-through turns (`timing`, `Turns.ARC`) a junction bend WAREHOUSim drives as an arc
+(the same `warehouse.arc_turn.fit_arc` from the same two lanes) is no forced stop and costs no
+turn; the arc only shortens the walk, by exactly its `shortening_m`. The arc's speed cap is
+left out (a relaxation), and a run piece that starts at a lane's start is charged as if an arc
+had shortened it by the most one can (twice the room the arc has on that lane), so o() never
+counts more than the real run.
+
 A leg starts standing at a station with the heading the vehicle arrived with (a dock at time 0:
 facing out along its access lane), so turning round after a lift or drop is counted, while the
 run that brought it there was charged to the leg before.
@@ -27,7 +34,9 @@ import heapq
 import math
 from dataclasses import dataclass, field
 
-from warehouse.agv import AgvSpec
+from server.core.motion.legs import LaneGeometry
+from warehouse.agv import AgvSpec, Turns, VehicleTiming
+from warehouse.arc_turn import Arc, fit_arc
 from warehouse.model import Lane, Point, Warehouse
 from warehousim.track import SPOT_TURN, heading_of, turn_between
 
@@ -43,7 +52,10 @@ class _DirectedLane:
     first_heading: float
     last_heading: float
     inner_s: float  # length / v plus the spot turns inside the lane, each with its overhead
-    tail_m: float  # polyline piece after the last spot turn inside the lane
+    tail_m: float  # polyline piece after the last spot turn inside the lane (less an arc's most)
+    room_in: float  # room an arc has at the lane's start (to its clear point)
+    room_out: float  # room an arc has at its end (from its stop point)
+    start: Point
 
 
 @dataclass
@@ -53,6 +65,7 @@ class LegTimes:
     warehouse: Warehouse
     agv: AgvSpec
     turn_rate_rad_s: float
+    timing: VehicleTiming | None = None  # how bends are taken; None: spot turns only
     _out: dict[str, list[_DirectedLane]] = field(default_factory=dict, init=False, repr=False)
     _from: dict[tuple[str, float], dict[str, float]] = field(
         default_factory=dict, init=False, repr=False
@@ -111,8 +124,11 @@ class LegTimes:
             arrival[node] = min(arrival.get(node, math.inf), cost + stop)
             incoming = heading if came is None else came.last_heading
             for lane in self._out.get(node, ()):
-                turn = self._turn_s(incoming, lane.first_heading)
+                arc = self._arc(came, lane)
+                turn = 0.0 if arc else self._turn_s(incoming, lane.first_heading)
                 step = lane.inner_s + (turn + stop if turn else 0.0)
+                if arc is not None:
+                    step -= arc.shortening_m / self.agv.max_speed_m_s
                 nxt = (lane.to, lane.lane.id)
                 if cost + step < best.get(nxt, math.inf):
                     best[nxt] = cost + step
@@ -120,18 +136,41 @@ class LegTimes:
                     heapq.heappush(heap, (cost + step, nxt))
         return arrival
 
+    def _arc(self, came: _DirectedLane | None, lane: _DirectedLane) -> Arc | None:
+        """The arc WAREHOUSim drives from `came` onto `lane`, if any."""
+        if came is None or self.timing is None:
+            return None
+        return fit_arc(
+            lane.start,
+            came.last_heading,
+            lane.first_heading,
+            came.room_out,
+            lane.room_in,
+            self.agv,
+            self.timing,
+        )
+
     def _directed(self, lane: Lane, start: str) -> _DirectedLane:
         path = _distinct(lane.path_from(start))
         headings = [heading_of(p, q) for p, q in zip(path, path[1:], strict=False)]
         inner = lane.length_m / self.agv.max_speed_m_s
         piece = math.dist(path[0], path[1])
+        turned = False
         for k in range(1, len(headings)):
             turn = self._turn_s(headings[k - 1], headings[k])
             if turn:
                 inner += turn + self.overhead_s(piece)
-                piece = 0.0
+                piece, turned = 0.0, True
             piece += math.dist(path[k], path[k + 1])
-        return _DirectedLane(lane, lane.other_end(start), headings[0], headings[-1], inner, piece)
+        to = lane.other_end(start)
+        marks = LaneGeometry.of(self.warehouse, self.agv, lane.id, start)
+        room_in = min(math.dist(path[0], path[1]), marks.clear_s)
+        room_out = min(math.dist(path[-2], path[-1]), marks.path.length - marks.stop_s)
+        if self.timing is not None and self.timing.turns == Turns.ARC and not turned:
+            piece = max(0.0, piece - 2 * room_in)
+        return _DirectedLane(
+            lane, to, headings[0], headings[-1], inner, piece, room_in, room_out, path[0]
+        )
 
 
 def _distinct(points: tuple[Point, ...]) -> list[Point]:

@@ -125,7 +125,7 @@ def run_simulation(
     metrics = supervisor.metrics
     row = metrics.table_row(outcome.makespan_s, at_last_delivery=True)
     groups = [o.groups for o in orders]
-    legs = LegTimes(warehouse, config.agv, config.timing.turn_rate_rad_s)
+    legs = LegTimes(warehouse, config.agv, config.timing.turn_rate_rad_s, config.timing)
     lower = makespan_bound(groups, docks[:count], legs, config.timing.lift_s, config.timing.drop_s)
     least_m = distance_bound(groups, docks[:count], supervisor.router.distance)
     collisions = [v for v in outcome.violations if v.kind == "collision"]

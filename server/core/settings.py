@@ -25,7 +25,7 @@ from typing import Any, get_type_hints
 
 from server.core.config import SupervisorConfig
 from server.core.planning import preset as planner_preset
-from warehouse.agv import AGV, AgvSpec, VehicleTiming
+from warehouse.agv import AGV, AgvSpec, Turns, VehicleTiming
 from warehouse.errors import InputError
 from warehouse.oneway import LaneLayout
 
@@ -138,10 +138,12 @@ PAPER = Settings(
         SupervisorConfig(planner=_PAPER_PLANNER, planner_params=_PAPER_PLANNER_PARAMS)
     ),
     layout=LayoutSettings(lanes=LaneLayout.TWO_WAY),
+    timing=VehicleTiming(turns=Turns.SPOT),
 )
 """The paper's choices: Munkres + simulated annealing with its T = 5800, alpha = 0.6,
 I_max = 10 and full overlap weight (section V-B), the modified Banker's policy, strict stop
-groups, every lane driven both ways as built (its graph is undirected), the Table I AGV. What
+groups, every lane driven both ways as built (its graph is undirected), the Table I AGV
+stopping to turn on the spot at every sharp bend. What
 the paper does not give (acceleration, turn rate, lift and drop times) keeps our defaults."""
 
 PRESETS: dict[str, Settings] = {"default": Settings(), "paper": PAPER}

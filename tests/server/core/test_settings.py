@@ -11,7 +11,7 @@ from server.core.config import SupervisorConfig
 from server.core.planning import preset as planner_preset
 from server.core.settings import PAPER, PRESETS, SECTIONS, Settings, preset_settings
 from server.core.settings_file import settings_from_mapping, settings_from_toml
-from warehouse.agv import AGV, VehicleTiming
+from warehouse.agv import AGV, Turns, VehicleTiming
 from warehouse.errors import InputError
 from warehouse.oneway import LaneLayout
 
@@ -63,6 +63,7 @@ def test_the_paper_preset_keeps_the_papers_planner_and_undirected_lanes() -> Non
     assert PAPER.supervisor.policy == "modified_bankers"
     assert PAPER.layout.lanes is LaneLayout.TWO_WAY
     assert PAPER.vehicle == AGV  # the paper's Table I AGV is ours
+    assert PAPER.timing.turns is Turns.SPOT  # its vehicles stop to turn
     if hasattr(PAPER.supervisor, "pipeline_depth"):
         assert PAPER.supervisor.pipeline_depth == 0
 
@@ -81,7 +82,9 @@ def test_a_file_changes_only_the_keys_it_names_on_top_of_its_preset() -> None:
     assert settings.supervisor.pallet_respawn_s == PAPER.supervisor.pallet_respawn_s
     assert settings.vehicle.max_accel_m_s2 == 0.5
     assert settings.vehicle.length_m == AGV.length_m
-    assert settings.timing == VehicleTiming(turn_rate_rad_s=1.5, lift_s=4.0, drop_s=0.0)
+    assert settings.timing == VehicleTiming(
+        turn_rate_rad_s=1.5, lift_s=4.0, drop_s=0.0, turns=Turns.SPOT
+    )
     assert isinstance(settings.timing.lift_s, float)
     assert settings.layout.lanes is LaneLayout.ONE_WAY
     assert settings.sim.stall_s == 600.0 and settings.lifelong.stops == (2, 2)
