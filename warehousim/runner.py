@@ -9,7 +9,7 @@ parameters), policy, seed, the simulator's timing assumptions and the whole sett
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import IO, Any
@@ -91,9 +91,11 @@ def run_simulation(
     log: IO[str] | None = None,
     settings: Settings | None = None,
     lanes: LaneLayout | None = None,
+    inspect: Callable[[Engine], None] | None = None,
 ) -> RunResult:
     """One run of `settings` (default: the `default` preset); planner, policy, seed and lanes,
-    where given, override the tree's values."""
+    where given, override the tree's values. `inspect` sees the engine after the run (a
+    benchmark counting what the vehicles did)."""
     settings = (settings or Settings()).overridden(
         planner=planner, policy=policy, seed=seed, lanes=lanes
     )
@@ -121,6 +123,8 @@ def run_simulation(
         )
     engine = Engine(warehouse, orders, docks[:count], config, log=writer.record if writer else None)
     outcome = engine.run()
+    if inspect is not None:
+        inspect(engine)
     supervisor = engine.supervisor
     metrics = supervisor.metrics
     row = metrics.table_row(outcome.makespan_s, at_last_delivery=True)
