@@ -1,10 +1,17 @@
 """WAREHOUSim end to end on synthetic warehouses: what the checkers see."""
 
+import math
+from dataclasses import replace
+
 import pytest
 
 from server.core.config import SupervisorConfig
+from server.core.settings import Settings
+from warehouse.agv import Turns
+from warehouse.arc_turn import turn_between
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehousim.engine import Engine, SimConfig
+from warehousim.runner import run_scenario
 
 
 def simulate(warehouse, orders, policy="modified_bankers", log=None):
@@ -88,3 +95,19 @@ def test_log_records_events_outputs_and_poses(grid, scenario_s2_orders):
     } <= kinds
     times = [r["t"] for r in records]
     assert times == sorted(times)
+
+
+def test_s1_with_arcs_delivers_everything_in_order_without_collision() -> None:
+    base = Settings()
+    settings = replace(base, timing=replace(base.timing, turns=Turns.ARC))
+    seen: dict[str, Engine] = {}
+    result = run_scenario("s1", settings=settings, inspect=lambda e: seen.setdefault("e", e))
+    assert result["pallets_delivered"] == result["pallets_ordered"] == 12
+    assert result["order_violations"] == 0 and result["collisions"] == 0
+    assert not result["deadlock"]
+    tracks = [v.track for v in seen["e"].vehicles.values()]
+    assert sum(len(t.arcs) for t in tracks) > 100
+    # what is left of spot turns is turning round at stations
+    for track in tracks:
+        for incoming, outgoing in track.spot_turns.values():
+            assert abs(turn_between(incoming, outgoing)) > math.radians(150)
