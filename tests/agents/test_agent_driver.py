@@ -9,6 +9,7 @@ from shapely.geometry import box
 from agents.driver import POSE_PERIOD_S, UNKNOWN_PALLET, VehicleDriver
 from agents.vehicle import SimulatedVehicle
 from protocol.messages import Contact, Done, Drop, Fail, GoTo, Lift, Pose, Stop, VehicleMessage
+from warehouse.agv import Turns, VehicleTiming
 from warehouse.floorplan import Floorplan, StationMark
 from warehouse.model import NodeKind
 
@@ -148,3 +149,28 @@ def test_advance_pauses_right_after_a_done_so_the_supervisor_can_answer() -> Non
     messages = driver.advance(30.0)
     assert messages[-1] == Done(1)
     assert driver.vehicle.time < 30.0
+
+
+def test_done_comes_at_each_goto_end_when_the_path_between_is_rounded() -> None:
+    """Tails are measured on the driven path: the arc through (6, 1) shortens it, and each
+    DONE still comes where its GOTO's last waypoint is (the supervisor's mark)."""
+    driver = VehicleDriver(
+        SimulatedVehicle(HALL, (1.0, 1.0, 0.0), timing=VehicleTiming(turns=Turns.ARC)),
+        HALL.stations,
+    )
+    ends = {1: (5.0, 1.0), 2: (6.0, 2.0), 3: (6.0, 4.0)}
+    driver.accept(GoTo(1, (ends[1],)))
+    driver.accept(GoTo(2, ((6.0, 1.0), ends[2])))
+    driver.accept(GoTo(3, (ends[3],)))
+    done_at = {}
+    slowest = math.inf
+    while driver.vehicle.time < 30.0:
+        for message in driver.advance(driver.vehicle.time + 0.05):
+            if isinstance(message, Done):
+                done_at[message.seq] = driver.vehicle.pose[:2]
+        if math.dist(driver.vehicle.pose[:2], (6.0, 1.0)) < 0.5:
+            slowest = min(slowest, driver.vehicle.speed)
+    assert sorted(done_at) == [1, 2, 3]
+    for seq, end in ends.items():
+        assert math.dist(done_at[seq], end) < 0.06
+    assert slowest > 0.3  # the corner was driven through, not stopped at

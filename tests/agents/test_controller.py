@@ -15,7 +15,8 @@ from shapely.ops import unary_union
 
 from agents.controller import PathFollower
 from sim2d.world import World
-from warehouse.agv import AGV
+from warehouse.agv import AGV, Turns, VehicleTiming
+from warehouse.arc_turn import fit_arc
 from warehouse.floorplan import Floorplan
 
 DT = 0.01
@@ -224,3 +225,45 @@ def test_any_two_leg_path_ends_at_its_final_waypoint_without_passing_it(
     assert math.dist(trace.world.pose[:2], b) < 0.05
     ux, uy = (b[0] - a[0]) / second, (b[1] - a[1]) / second
     assert all((x - b[0]) * ux + (y - b[1]) * uy <= 1e-3 for x, y, _ in trace.poses[-300:])
+
+
+def _body(x: float, y: float, heading: float) -> Polygon:
+    body = box(-AGV.length_m / 2, -AGV.width_m / 2, AGV.length_m / 2, AGV.width_m / 2)
+    return translate(rotate(body, heading, origin=(0, 0), use_radians=True), x, y)
+
+
+def _corner_run(timing: VehicleTiming, together: bool) -> float:
+    """Drive (0,0) -> (6,0) -> (6,6), the lane after the corner released with the corner
+    (`together`: the grant that leads on is in hand) or only once the vehicle is on its way.
+    Checks the footprint stays in the lanes' corridor; returns the slowest speed within 0.5 m
+    of the corner."""
+    world = World(OPEN_HALL, (0.0, 0.0, 0.0), DT)
+    follower = PathFollower(AGV, timing)
+    follower.extend([(5.0, 0.0)])
+    follower.extend([(6.0, 0.0), (6.0, 1.0), (6.0, 6.0)] if together else [(6.0, 0.0)])
+    corridor = LineString([(0, 0), (6, 0), (6, 6)]).buffer(0.545).buffer(1e-3)
+    slowest = math.inf
+    while world.time < 40.0 and not (follower.done and world.time > 1.0):
+        if not together and 1.0 <= world.time < 1.0 + DT:
+            follower.extend([(6.0, 1.0), (6.0, 6.0)])
+        world.step(*follower.command(world.pose, world.speed, DT))
+        x, y, heading = world.pose
+        assert corridor.contains(_body(x, y, heading))
+        if math.dist((x, y), (6.0, 0.0)) < 0.5:
+            slowest = min(slowest, world.speed)
+    assert math.dist(world.pose[:2], (6.0, 6.0)) < 0.05
+    return slowest
+
+
+def test_an_arc_is_driven_through_a_corner_whose_next_lane_came_with_it() -> None:
+    arcs = VehicleTiming(turns=Turns.ARC)
+    slowest = _corner_run(arcs, together=True)
+    arc = fit_arc((6.0, 0.0), 0.0, math.pi / 2, 1.0, 1.0, AGV, arcs)
+    assert arc is not None
+    assert 0.5 * arc.speed_m_s(1.0, AGV.max_speed_m_s) < slowest
+    assert slowest <= arc.speed_m_s(1.0, AGV.max_speed_m_s) + 0.05
+
+
+def test_a_corner_is_stopped_at_when_the_next_lane_is_not_known_there_or_arcs_are_off() -> None:
+    assert _corner_run(VehicleTiming(turns=Turns.ARC), together=False) < 0.05
+    assert _corner_run(VehicleTiming(turns=Turns.SPOT), together=True) < 0.05
