@@ -22,6 +22,7 @@ from warehouse.floorplan import Floorplan
 DT = 0.01
 OPEN_HALL = Floorplan("open.mif", box(-30, -30, 30, 30), GeometryCollection(), ())
 Pose = tuple[float, float, float]
+SPOT = VehicleTiming(turns=Turns.SPOT)
 
 
 @dataclass
@@ -41,9 +42,11 @@ def drive(
     floorplan: Floorplan = OPEN_HALL,
     max_s: float = 60.0,
     on_step: Callable[[Trace], None] | None = None,
+    timing: VehicleTiming = SPOT,
 ) -> Trace:
-    """Run follower + world until the follower is done (or `max_s` simulated seconds)."""
-    trace = Trace(World(floorplan, start, DT), PathFollower())
+    """Run follower + world until the follower is done (or `max_s` simulated seconds); spot
+    turns unless `timing` says (the polyline tests; arcs are tested on their own below)."""
+    trace = Trace(World(floorplan, start, DT), PathFollower(AGV, timing))
     trace.follower.set_path(path)
     world, follower = trace.world, trace.follower
     while world.time < max_s:
@@ -159,7 +162,7 @@ def test_two_runs_give_bitwise_equal_poses() -> None:
 
 
 def test_done_and_remaining_distance_follow_the_released_path() -> None:
-    follower = PathFollower()
+    follower = PathFollower(AGV, SPOT)
     assert follower.done and follower.remaining_m == 0.0
     follower.set_path([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)])
     assert not follower.done
@@ -267,3 +270,28 @@ def test_an_arc_is_driven_through_a_corner_whose_next_lane_came_with_it() -> Non
 def test_a_corner_is_stopped_at_when_the_next_lane_is_not_known_there_or_arcs_are_off() -> None:
     assert _corner_run(VehicleTiming(turns=Turns.ARC), together=False) < 0.05
     assert _corner_run(VehicleTiming(turns=Turns.SPOT), together=True) < 0.05
+
+
+@settings(max_examples=12, deadline=None)
+@given(bend_deg=st.floats(10.0, 120.0), left=st.booleans(), room=st.floats(0.6, 3.0))
+def test_any_junction_bend_is_driven_through_inside_the_corridor(
+    bend_deg: float, left: bool, room: float
+) -> None:
+    """Stop point `room` before the junction, clear point `room` after it, all in one grant."""
+    bend = math.radians(bend_deg) * (1 if left else -1)
+    corner = (6.0, 0.0)
+    out = [(6.0 + k * math.cos(bend), k * math.sin(bend)) for k in (room, room + 5.0)]
+    world = World(OPEN_HALL, (0.0, 0.0, 0.0), DT)
+    follower = PathFollower(AGV, VehicleTiming(turns=Turns.ARC))
+    follower.extend([(6.0 - room, 0.0)])
+    follower.extend([corner, *out])
+    corridor = LineString([(0.0, 0.0), corner, out[-1]]).buffer(0.545).buffer(0.02)
+    slowest = math.inf
+    while world.time < 40.0 and not (follower.done and world.time > 1.0):
+        world.step(*follower.command(world.pose, world.speed, DT))
+        x, y, heading = world.pose
+        assert corridor.contains(_body(x, y, heading))
+        if math.dist((x, y), corner) < 0.3:
+            slowest = min(slowest, world.speed)
+    assert slowest > 0.2
+    assert math.dist(world.pose[:2], out[-1]) < 0.05
