@@ -5,7 +5,8 @@ They only check: nothing here steers a vehicle (followers follow `server.core.mo
 - `LaneOccupancy`: who is physically on each lane (from entry to clearing its end), never
   more than the capacity, never two directions at once.
 - `FootprintChecker`: the 0.762 m x 0.635 m rectangles of two AGVs never overlap (separating
-  axis test on oriented rectangles, sampled along the exact motion).
+  axis test on oriented rectangles, sampled along the exact motion; more finely while a
+  vehicle drives a tight arc, so that none turns more between two looks than in a spot turn).
 - `LoadingOrderChecker`: each truck's pallets arrive stop group by stop group, last stop first.
 """
 

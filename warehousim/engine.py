@@ -347,4 +347,16 @@ class Engine:
                         "poses": {k: [round(c, 3) for c in p] for k, p in poses.items()},
                     }
                 )
-            self._next_sample += self.config.sample_dt
+            self._next_sample += self.config.sample_dt / self._arc_substeps(t)
+
+    def _arc_substeps(self, t: float) -> int:
+        """How finely to sample the next period: a vehicle on an arc (now or a period on)
+        turns at v / r, on a tight arc faster than a spot turn, so the checker looks often
+        enough that it turns no more between two looks than a spot turn does."""
+        rate = 0.0
+        for vehicle in self.vehicles.values():
+            for at in (t, t + self.config.sample_dt):
+                arc = vehicle.track.arc_at(vehicle.s(at))
+                if arc is not None:
+                    rate = max(rate, vehicle.profile.v(at) / arc.radius)
+        return max(1, math.ceil(rate / self.config.timing.turn_rate_rad_s - 1e-9))

@@ -124,6 +124,13 @@ class Track:
                 out.append((lo, hi, arc.speed_m_s(lateral_accel, vmax)))
         return out
 
+    def arc_at(self, s: float) -> Arc | None:
+        """The arc the track follows at distance s, if it is on one."""
+        if len(self.points) < 2 or not self.arcs:
+            return None
+        i = min(max(1, bisect.bisect_left(self.cumulative, s)), len(self.points) - 1)
+        return self.arcs.get(i)
+
     def pose_at(self, s: float) -> tuple[float, float, float]:
         """(x, y, heading) at distance s; heading is the segment's direction or the arc's
         tangent."""
