@@ -8,11 +8,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from warehouse.agv import AGV
+from server.core.motion.legs import LaneGeometry
+from warehouse.agv import AGV, Turns, VehicleTiming
+from warehouse.arc_turn import fit_arc
 from warehouse.assets import maps_dir
 from warehouse.model import Lane, Node, NodeKind, Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.bounds import distance_bound, makespan_bound
+from warehousim.engine import Engine, SimConfig
 from warehousim.leg_times import LegTimes
 from warehousim.runner import SCENARIOS, run_scenario, run_simulation, scenario_files
 
@@ -48,6 +51,31 @@ def test_a_right_angle_costs_a_stop_and_a_spot_turn() -> None:
     legs = _legs(_corridor(bend=True))
     seconds = legs.seconds("Dock-1", "Loading-A", heading=0.0)
     assert seconds == pytest.approx(10 / 2 + 2 + (math.pi / 2) / TURN_RATE + 12 / 2 + 2)
+
+
+def test_a_right_angle_driven_as_an_arc_costs_no_stop_and_is_shorter() -> None:
+    warehouse = _corridor(bend=True)
+    timing = VehicleTiming(turns=Turns.ARC)
+    legs = LegTimes(warehouse, AGV, TURN_RATE, timing)
+    seconds = legs.seconds("Dock-1", "Loading-A", heading=0.0)
+    one = LaneGeometry.of(warehouse, AGV, "l1", "Dock-1")
+    two = LaneGeometry.of(warehouse, AGV, "l2", "j")
+    room_in = one.path.length - one.stop_s
+    arc = fit_arc((10.0, 0.0), 0.0, math.pi / 2, room_in, two.clear_s, AGV, timing)
+    assert arc is not None
+    # one run: 22 m less the arc's shortening at v, one accelerate-and-brake overhead
+    assert seconds == pytest.approx((22 - arc.shortening_m) / 2 + 2)
+    engine = Engine(warehouse, [], ["Dock-1"], SimConfig(timing=timing))
+    vehicle = engine.vehicles["agv-1"]
+    vehicle.release_lane(0.0, one)
+    vehicle.release_lane(0.0, two)
+    vehicle.release_station(0.0, "Loading-A")
+    t = 0.0
+    while (at := vehicle.next_wake(t)) is not None and at < 100.0:
+        t = max(at, t + 1e-9)
+        vehicle.wake(t)
+    assert len(vehicle.track.arcs) == 1 and not vehicle.track.turn_points
+    assert seconds <= vehicle.profile.end_time  # the bound is below the driven leg
 
 
 def test_a_short_run_never_reaches_top_speed() -> None:
