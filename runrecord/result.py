@@ -23,6 +23,7 @@ class Figures(TypedDict):
     makespan_s: float
     idle_pct: float
     waiting_pct: float
+    drop_gate_pct: float
     pallets_delivered: int
     pallets_ordered: int
     collisions: int
@@ -62,6 +63,9 @@ class LifelongResult(WindowFigures):
     planner: str
     policy: str
     seed: int
+    throughput_bound_pallets_per_hour: float
+    throughput_bound_limit: str
+    bound_over_throughput: float | None
     pallets_delivered: int
     collisions: int
     deadlock: bool

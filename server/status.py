@@ -32,6 +32,7 @@ def status(service: Service) -> dict[str, Any]:
         "pallets_ordered": core.book.pallets_ordered,
         "idle_pct": row["idle_pct"],
         "waiting_pct": row["waiting_pct"],
+        "drop_gate_pct": row["drop_gate_pct"],
         "collisions": service.collisions,
         "footprint_overlaps": service.monitor.overlaps,
         "near_misses": service.monitor.near_misses,
@@ -98,6 +99,11 @@ def _position(position: Position) -> dict[str, Any]:
 
 def vehicle_ids(service: Service) -> list[str]:
     return sorted(service.known_vehicles)
+
+
+def vehicle_views(service: Service) -> list[dict[str, Any]]:
+    """Every known vehicle's view, by id: `/vehicles` and the event stream's views."""
+    return [vehicle_view(service, v) for v in vehicle_ids(service)]
 
 
 def order_view(service: Service, order_id: str) -> dict[str, Any]:

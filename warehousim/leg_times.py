@@ -3,7 +3,7 @@
 A lower bound, not a simulation: whatever walk over the lanes the scheduler makes a vehicle
 take, and wherever it is held, the leg takes at least `LegTimes.seconds(a, b)`. The argument,
 for WAREHOUSim's kinematics (top speed v, acceleration a, spot turns at track vertices that bend
-by more than 45 degrees, at `turn_rate_rad_s`):
+by more than 45 degrees, at `timing.turn_rate_rad_s`):
 
 - A vehicle stops at least at every spot turn and at the end. Between two stops it drives a
   run of length L in at least t(L) = L / v + o(L): the stop-to-stop profile, where the
@@ -64,8 +64,7 @@ class LegTimes:
 
     warehouse: Warehouse
     agv: AgvSpec
-    turn_rate_rad_s: float
-    timing: VehicleTiming | None = None  # how bends are taken; None: spot turns only
+    timing: VehicleTiming  # spot turn rate, and whether junction bends are arcs
     _out: dict[str, list[_DirectedLane]] = field(default_factory=dict, init=False, repr=False)
     _from: dict[tuple[str, float], dict[str, float]] = field(
         default_factory=dict, init=False, repr=False
@@ -107,7 +106,7 @@ class LegTimes:
 
     def _turn_s(self, incoming: float, outgoing: float) -> float:
         angle = abs(turn_between(incoming, outgoing))
-        return angle / self.turn_rate_rad_s if angle > SPOT_TURN else 0.0
+        return angle / self.timing.turn_rate_rad_s if angle > SPOT_TURN else 0.0
 
     def _dijkstra(self, source: str, heading: float) -> dict[str, float]:
         best: dict[_State, float] = {(source, ""): 0.0}
@@ -138,7 +137,7 @@ class LegTimes:
 
     def _arc(self, came: _DirectedLane | None, lane: _DirectedLane) -> Arc | None:
         """The arc WAREHOUSim drives from `came` onto `lane`, if any."""
-        if came is None or self.timing is None:
+        if came is None:
             return None
         return fit_arc(
             lane.start,
@@ -166,7 +165,7 @@ class LegTimes:
         marks = LaneGeometry.of(self.warehouse, self.agv, lane.id, start)
         room_in = min(math.dist(path[0], path[1]), marks.clear_s)
         room_out = min(math.dist(path[-2], path[-1]), marks.path.length - marks.stop_s)
-        if self.timing is not None and self.timing.turns == Turns.ARC and not turned:
+        if self.timing.turns == Turns.ARC and not turned:
             piece = max(0.0, piece - 2 * room_in)
         return _DirectedLane(
             lane, to, headings[0], headings[-1], inner, piece, room_in, room_out, path[0]

@@ -73,12 +73,7 @@ def check_strategy_names(planner: str, policy: str) -> None:
 
 def sim_config(settings: Settings) -> SimConfig:
     """WAREHOUSim's configuration, derived from the settings tree."""
-    return SimConfig(
-        supervisor=settings.supervisor,
-        timing=settings.timing,
-        agv=settings.vehicle,
-        **asdict(settings.sim),
-    )
+    return SimConfig(settings.supervisor, settings.timing, settings.vehicle, settings.sim)
 
 
 def run_simulation(
@@ -129,7 +124,7 @@ def run_simulation(
     metrics = supervisor.metrics
     row = metrics.table_row(outcome.makespan_s, at_last_delivery=True)
     groups = [o.groups for o in orders]
-    legs = LegTimes(warehouse, config.agv, config.timing.turn_rate_rad_s, config.timing)
+    legs = LegTimes(warehouse, config.agv, config.timing)
     lower = makespan_bound(groups, docks[:count], legs, config.timing.lift_s, config.timing.drop_s)
     least_m = distance_bound(groups, docks[:count], supervisor.router.distance)
     collisions = [v for v in outcome.violations if v.kind == "collision"]
@@ -145,6 +140,7 @@ def run_simulation(
         "makespan_s": row["makespan_s"],
         "idle_pct": row["idle_pct"],
         "waiting_pct": row["waiting_pct"],
+        "drop_gate_pct": row["drop_gate_pct"],
         "pallets_delivered": metrics.pallets_delivered,
         "pallets_ordered": supervisor.book.pallets_ordered,
         "collisions": len(collisions),

@@ -18,7 +18,7 @@ from typing import Literal
 
 from server.core.motion.convoy import release_target
 from server.core.motion.legs import LaneGeometry
-from server.core.motion.marks import Mark, PlacedMark
+from server.core.motion.marks import Mark, MarkKind, PlacedMark
 from warehouse.agv import AgvSpec, VehicleTiming
 from warehousim.kinematics import Profile
 from warehousim.track import Track, turn_between
@@ -77,7 +77,7 @@ class SimVehicle:
         room_in = came.path.length - came.stop_s if came and came.to == geometry.via else 0.0
         start -= self.track.extend(geometry.path.coords, room_in, geometry.clear_s)
         self._lane = geometry
-        mark = (start + geometry.clear_s, ("cleared", geometry.via))
+        mark = (start + geometry.clear_s, (MarkKind.CLEARED, geometry.via))
         self.release_approach = start + geometry.approach_s
         self._release(t, start + geometry.stop_s, geometry.to, False, [mark])
 
@@ -96,7 +96,7 @@ class SimVehicle:
         self.marks += marks
         self.retarget(t, s_before)
 
-    def start_action(self, t: float, kind: str) -> None:
+    def start_action(self, t: float, kind: Literal["lift", "drop"]) -> None:
         duration = self.timing.lift_s if kind == "lift" else self.timing.drop_s
         self.action = (kind, t + duration)
 
@@ -181,9 +181,9 @@ class SimVehicle:
             and not self.marks
         ):
             self.arrived_sent = True
-            out.append(("arrived", self.release_node))
+            out.append((MarkKind.ARRIVED, self.release_node))
         close = s_now >= self.release_approach - 1e-6
         if not self.in_front_sent and self.ahead == 0 and not self.marks and close:
             self.in_front_sent = True
-            out.append(("in_front", self.release_node))
+            out.append((MarkKind.IN_FRONT, self.release_node))
         return out

@@ -38,7 +38,7 @@ def _corridor(bend: bool) -> Warehouse:
 
 
 def _legs(warehouse: Warehouse) -> LegTimes:
-    return LegTimes(warehouse, AGV, TURN_RATE)
+    return LegTimes(warehouse, AGV, VehicleTiming(turn_rate_rad_s=TURN_RATE, turns=Turns.SPOT))
 
 
 def test_a_straight_leg_takes_one_accelerate_cruise_brake_profile() -> None:
@@ -55,8 +55,8 @@ def test_a_right_angle_costs_a_stop_and_a_spot_turn() -> None:
 
 def test_a_right_angle_driven_as_an_arc_costs_no_stop_and_is_shorter() -> None:
     warehouse = _corridor(bend=True)
-    timing = VehicleTiming(turns=Turns.ARC)
-    legs = LegTimes(warehouse, AGV, TURN_RATE, timing)
+    timing = VehicleTiming(turn_rate_rad_s=TURN_RATE, turns=Turns.ARC)
+    legs = LegTimes(warehouse, AGV, timing)
     seconds = legs.seconds("Dock-1", "Loading-A", heading=0.0)
     one = LaneGeometry.of(warehouse, AGV, "l1", "Dock-1")
     two = LaneGeometry.of(warehouse, AGV, "l2", "j")

@@ -8,6 +8,7 @@ from functools import partial
 import pytest
 
 from server.core.motion.legs import LaneGeometries, LaneGeometry, lane_legs
+from server.core.motion.marks import MarkKind
 from warehouse.agv import AGV, Turns, VehicleTiming
 from warehouse.arc_turn import fit_arc, turn_between
 from warehouse.model import Warehouse
@@ -43,9 +44,9 @@ def test_a_follower_asks_for_nothing_until_it_is_at_the_front(grid: Warehouse) -
     vehicle = SimVehicle("v2", "d", Track(geometry.point_at(0.0), 0.0), AGV, VehicleTiming())
     vehicle.ahead = 1
     vehicle.release_lane(0.0, geometry)
-    assert [mark for _, mark in drive(vehicle)] == [("cleared", "n0_0")]
+    assert [mark for _, mark in drive(vehicle)] == [(MarkKind.CLEARED, "n0_0")]
     vehicle.ahead = 0
-    assert [mark for _, mark in drive(vehicle)] == [("in_front", "n0_1")]
+    assert [mark for _, mark in drive(vehicle)] == [(MarkKind.IN_FRONT, "n0_1")]
 
 
 def _right_angle(grid: Warehouse) -> tuple[LaneGeometry, LaneGeometry]:
@@ -100,7 +101,7 @@ def test_a_junction_bend_is_driven_as_an_arc_with_marks_in_their_lane_places(
     where = {mark: pose for pose, mark in passed}
     for geometry in (one, two):
         x, y = geometry.point_at(geometry.clear_s)
-        assert math.dist(where[("cleared", geometry.via)][:2], (x, y)) < 1e-6
+        assert math.dist(where[(MarkKind.CLEARED, geometry.via)][:2], (x, y)) < 1e-6
     x, y = two.point_at(two.approach_s)
-    assert math.dist(where[("in_front", two.to)][:2], (x, y)) < 1e-6
+    assert math.dist(where[(MarkKind.IN_FRONT, two.to)][:2], (x, y)) < 1e-6
     assert vehicle.track.length == pytest.approx(one.path.length + two.path.length - shortening)
