@@ -12,12 +12,14 @@ speeds, so the same controller drives the pymunk AGV, a test double or a real ro
   drives into such a corner on the lane, stops, turns on the spot and drives on.
 - `extend()` only adds vertices ahead; the profile is recomputed every step, so an extension
   that arrives before braking had to start causes no slow-down at the old end.
-- Drive-through turns (`VehicleTiming.turns` = arc): a bend at a released waypoint whose
-  next waypoint came in the same release (a junction: the grant that leads on is in hand) is
-  rounded into the arc `warehouse.arc_turn` fits between the waypoints either side, sampled as
-  a fine polyline whose vertices may be passed at most at the arc's sqrt(a_lat r); the
-  lookahead shrinks near an arc so that pure pursuit keeps to it. A bend at the last waypoint
-  released stays a corner (nothing says the vehicle may go on yet), as does a sharper bend.
+- Drive-through turns (`VehicleTiming.turns` = arc): the bend at the first waypoint of an
+  extension, between the last waypoint released before and the second one of the extension,
+  is rounded into the arc `warehouse.arc_turn` fits there, sampled as a fine polyline whose
+  vertices may be passed at most at the arc's sqrt(a_lat r); the lookahead shrinks near an arc
+  so that pure pursuit keeps to it. That is the junction a "cross" grant starts at (its first
+  leg begins at the node, the leg before ended at the stop point), so the corner is cut only
+  once the lane after it is granted, as in WAREHOUSim; bends inside a release (inside a lane)
+  and at its last waypoint stay corners, as do sharper bends.
 """
 
 from __future__ import annotations
@@ -95,8 +97,8 @@ class PathFollower:
         self._stopping = self._path is not None
 
     def _rounded(self, points: list[Point]) -> list[Vertex]:
-        """`points` as vertices, each bend between two of them (or between the last waypoint
-        released before and them) that an arc fits replaced by the sampled arc."""
+        """`points` as vertices, the bend at the first of them (coming from the last waypoint
+        released before) replaced by the sampled arc where one fits."""
         out: list[Vertex] = []
         prev = self._last
         for k, point in enumerate(points):
@@ -104,7 +106,12 @@ class PathFollower:
                 continue
             nxt = points[k + 1] if k + 1 < len(points) else None
             arc = None
-            if prev is not None and nxt is not None and math.dist(point, nxt) >= SAME_POINT_M:
+            if (
+                k == 0
+                and prev is not None
+                and nxt is not None
+                and math.dist(point, nxt) >= SAME_POINT_M
+            ):
                 arc = fit_arc(
                     point,
                     math.atan2(point[1] - prev[1], point[0] - prev[0]),

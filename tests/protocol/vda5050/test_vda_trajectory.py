@@ -74,7 +74,9 @@ def test_our_vehicle_drives_round_the_bend_not_across_it():
             vehicle.advance(min(driver.vehicle.time + 0.1, end))
             x, y, _ = driver.vehicle.pose
             nearest = min(nearest, math.hypot(x - 16.0, y))
-    assert nearest < 0.3  # straight from n1 to n2 it would stay 7 m away from the corner
+    # straight from n1 to n2 it would stay 7 m away from the corner; the arc the vehicle drives
+    # round it (timing.turns = arc) passes r (1 / cos 45 - 1) = 0.45 m inside
+    assert nearest < 0.6
     x, y, _ = driver.vehicle.pose
     assert x > 15.5 and y > 6.0
 
