@@ -26,7 +26,9 @@ from warehouse.agv import AgvSpec, Turns, VehicleTiming
 from warehouse.clearance import minimum_radius
 from warehouse.model import Point
 
-GENTLE_RAD = math.radians(2)  # bends below this are driven straight through
+MIN_BEND_RAD = math.radians(45)
+"""Bends up to this are driven through as corners, as without arcs (WAREHOUSim at full speed,
+the agents slowing by the bend): only a bend that would stop the vehicle is rounded."""
 MIN_RADIUS_M = 0.1  # an arc tighter than this is not worth it: the vehicle turns on the spot
 
 
@@ -96,13 +98,13 @@ def fit_arc(
     timing: VehicleTiming,
 ) -> Arc | None:
     """The widest arc through the bend at `corner`, or None where the vehicle does not drive
-    one (spot turns chosen, a bend too gentle to matter or sharper than `arc_max_bend_deg`, or
-    no room for a useful radius)."""
+    one (spot turns chosen, a bend of at most 45 degrees or sharper than `arc_max_bend_deg`,
+    or no room for a useful radius)."""
     if timing.turns != Turns.ARC:
         return None
     bend = turn_between(heading_in, heading_out)
     phi = abs(bend)
-    if phi < GENTLE_RAD or phi > math.radians(timing.arc_max_bend_deg):
+    if phi <= MIN_BEND_RAD or phi > math.radians(timing.arc_max_bend_deg):
         return None
     half = phi / 2
     corridor = minimum_radius(agv)

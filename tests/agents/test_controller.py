@@ -273,7 +273,7 @@ def test_a_corner_is_stopped_at_when_the_next_lane_is_not_known_there_or_arcs_ar
 
 
 @settings(max_examples=12, deadline=None)
-@given(bend_deg=st.floats(10.0, 120.0), left=st.booleans(), room=st.floats(0.6, 3.0))
+@given(bend_deg=st.floats(46.0, 120.0), left=st.booleans(), room=st.floats(0.6, 3.0))
 def test_any_junction_bend_is_driven_through_inside_the_corridor(
     bend_deg: float, left: bool, room: float
 ) -> None:

@@ -24,7 +24,7 @@ def _footprint(x: float, y: float, heading: float):
 @settings(max_examples=150, deadline=None)
 @given(
     heading_in=st.floats(-math.pi, math.pi),
-    bend_deg=st.floats(2.5, 120.0),
+    bend_deg=st.floats(45.5, 120.0),
     left=st.booleans(),
     room_in=st.floats(0.05, 6.0),
     room_out=st.floats(0.05, 6.0),
@@ -68,6 +68,6 @@ def test_spot_turns_and_bends_beyond_the_limit_get_no_arc() -> None:
     spot = VehicleTiming(turns=Turns.SPOT)
     assert fit_arc((0, 0), 0.0, math.pi / 2, 2.0, 2.0, AGV, spot) is None
     assert fit_arc((0, 0), 0.0, math.radians(125), 2.0, 2.0, AGV, ARCS) is None
-    assert fit_arc((0, 0), 0.0, math.radians(1), 2.0, 2.0, AGV, ARCS) is None
+    assert fit_arc((0, 0), 0.0, math.radians(40), 2.0, 2.0, AGV, ARCS) is None
     right = fit_arc((0, 0), 0.0, math.pi / 2, 2.0, 2.0, AGV, ARCS)
     assert right is not None and right.shortening_m > 0
