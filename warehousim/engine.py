@@ -16,6 +16,7 @@ import time as wallclock
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from server.core import commands as cmd
@@ -27,7 +28,8 @@ from server.core.motion.marks import mark_event
 from server.core.records import event_record, output_record
 from server.core.settings import SimSettings
 from server.core.supervisor import Supervisor
-from warehouse.agv import AGV, AgvSpec, VehicleTiming
+from warehouse.agv import AGV, AgvSpec, Turns, VehicleTiming
+from warehouse.arc_turn import fit_arc
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 from warehousim.checkers import FootprintChecker, LaneOccupancy, LoadingOrderChecker, Violation
@@ -117,7 +119,9 @@ class Engine:
 
     def _make_vehicle(self, vehicle_id: str, dock: str) -> SimVehicle:
         x, y, heading = self.warehouse.station_pose(dock)
-        track = Track((x, y), heading)
+        agv, timing = self.config.agv, self.config.timing
+        fit = partial(fit_arc, agv=agv, timing=timing) if timing.turns == Turns.ARC else None
+        track = Track((x, y), heading, fit)
         return SimVehicle(vehicle_id, dock, track, self.config.agv, self.config.timing)
 
     # --- running -----------------------------------------------------------------------
@@ -344,4 +348,16 @@ class Engine:
                         "poses": {k: [round(c, 3) for c in p] for k, p in poses.items()},
                     }
                 )
-            self._next_sample += self.config.sim.sample_dt
+            self._next_sample += self.config.sim.sample_dt / self._arc_substeps(t)
+
+    def _arc_substeps(self, t: float) -> int:
+        """How finely to sample the next period: a vehicle on an arc (now or a period on)
+        turns at v / r, on a tight arc faster than a spot turn, so the checker looks often
+        enough that it turns no more between two looks than a spot turn does."""
+        rate = 0.0
+        for vehicle in self.vehicles.values():
+            for at in (t, t + self.config.sim.sample_dt):
+                arc = vehicle.track.arc_at(vehicle.s(at))
+                if arc is not None:
+                    rate = max(rate, vehicle.profile.v(at) / arc.radius)
+        return max(1, math.ceil(rate / self.config.timing.turn_rate_rad_s - 1e-9))

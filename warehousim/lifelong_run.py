@@ -178,7 +178,7 @@ def _bound(
         for mission in group
     ]
     before = sum(1 for t in engine.delivery_times if t < window.start.at)
-    legs = LegTimes(engine.warehouse, config.agv, config.timing.turn_rate_rad_s)
+    legs = LegTimes(engine.warehouse, config.agv, config.timing)
     timing = config.timing
     return throughput_bound(
         ordered,

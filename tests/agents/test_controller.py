@@ -15,12 +15,14 @@ from shapely.ops import unary_union
 
 from agents.controller import PathFollower
 from sim2d.world import World
-from warehouse.agv import AGV
+from warehouse.agv import AGV, Turns, VehicleTiming
+from warehouse.arc_turn import fit_arc
 from warehouse.floorplan import Floorplan
 
 DT = 0.01
 OPEN_HALL = Floorplan("open.mif", box(-30, -30, 30, 30), GeometryCollection(), ())
 Pose = tuple[float, float, float]
+SPOT = VehicleTiming(turns=Turns.SPOT)
 
 
 @dataclass
@@ -40,9 +42,11 @@ def drive(
     floorplan: Floorplan = OPEN_HALL,
     max_s: float = 60.0,
     on_step: Callable[[Trace], None] | None = None,
+    timing: VehicleTiming = SPOT,
 ) -> Trace:
-    """Run follower + world until the follower is done (or `max_s` simulated seconds)."""
-    trace = Trace(World(floorplan, start, DT), PathFollower())
+    """Run follower + world until the follower is done (or `max_s` simulated seconds); spot
+    turns unless `timing` says (the polyline tests; arcs are tested on their own below)."""
+    trace = Trace(World(floorplan, start, DT), PathFollower(AGV, timing))
     trace.follower.set_path(path)
     world, follower = trace.world, trace.follower
     while world.time < max_s:
@@ -158,7 +162,7 @@ def test_two_runs_give_bitwise_equal_poses() -> None:
 
 
 def test_done_and_remaining_distance_follow_the_released_path() -> None:
-    follower = PathFollower()
+    follower = PathFollower(AGV, SPOT)
     assert follower.done and follower.remaining_m == 0.0
     follower.set_path([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)])
     assert not follower.done
@@ -224,3 +228,70 @@ def test_any_two_leg_path_ends_at_its_final_waypoint_without_passing_it(
     assert math.dist(trace.world.pose[:2], b) < 0.05
     ux, uy = (b[0] - a[0]) / second, (b[1] - a[1]) / second
     assert all((x - b[0]) * ux + (y - b[1]) * uy <= 1e-3 for x, y, _ in trace.poses[-300:])
+
+
+def _body(x: float, y: float, heading: float) -> Polygon:
+    body = box(-AGV.length_m / 2, -AGV.width_m / 2, AGV.length_m / 2, AGV.width_m / 2)
+    return translate(rotate(body, heading, origin=(0, 0), use_radians=True), x, y)
+
+
+def _corner_run(timing: VehicleTiming, together: bool) -> float:
+    """Drive (0,0) -> (6,0) -> (6,6), the lane after the corner released with the corner
+    (`together`: the grant that leads on is in hand) or only once the vehicle is on its way.
+    Checks the footprint stays in the lanes' corridor; returns the slowest speed within 0.5 m
+    of the corner."""
+    world = World(OPEN_HALL, (0.0, 0.0, 0.0), DT)
+    follower = PathFollower(AGV, timing)
+    follower.extend([(5.0, 0.0)])
+    follower.extend([(6.0, 0.0), (6.0, 1.0), (6.0, 6.0)] if together else [(6.0, 0.0)])
+    corridor = LineString([(0, 0), (6, 0), (6, 6)]).buffer(0.545).buffer(1e-3)
+    slowest = math.inf
+    while world.time < 40.0 and not (follower.done and world.time > 1.0):
+        if not together and 1.0 <= world.time < 1.0 + DT:
+            follower.extend([(6.0, 1.0), (6.0, 6.0)])
+        world.step(*follower.command(world.pose, world.speed, DT))
+        x, y, heading = world.pose
+        assert corridor.contains(_body(x, y, heading))
+        if math.dist((x, y), (6.0, 0.0)) < 0.5:
+            slowest = min(slowest, world.speed)
+    assert math.dist(world.pose[:2], (6.0, 6.0)) < 0.05
+    return slowest
+
+
+def test_an_arc_is_driven_through_a_corner_whose_next_lane_came_with_it() -> None:
+    arcs = VehicleTiming(turns=Turns.ARC)
+    slowest = _corner_run(arcs, together=True)
+    arc = fit_arc((6.0, 0.0), 0.0, math.pi / 2, 1.0, 1.0, AGV, arcs)
+    assert arc is not None
+    assert 0.5 * arc.speed_m_s(1.0, AGV.max_speed_m_s) < slowest
+    assert slowest <= arc.speed_m_s(1.0, AGV.max_speed_m_s) + 0.05
+
+
+def test_a_corner_is_stopped_at_when_the_next_lane_is_not_known_there_or_arcs_are_off() -> None:
+    assert _corner_run(VehicleTiming(turns=Turns.ARC), together=False) < 0.05
+    assert _corner_run(VehicleTiming(turns=Turns.SPOT), together=True) < 0.05
+
+
+@settings(max_examples=12, deadline=None)
+@given(bend_deg=st.floats(46.0, 120.0), left=st.booleans(), room=st.floats(0.6, 3.0))
+def test_any_junction_bend_is_driven_through_inside_the_corridor(
+    bend_deg: float, left: bool, room: float
+) -> None:
+    """Stop point `room` before the junction, clear point `room` after it, all in one grant."""
+    bend = math.radians(bend_deg) * (1 if left else -1)
+    corner = (6.0, 0.0)
+    out = [(6.0 + k * math.cos(bend), k * math.sin(bend)) for k in (room, room + 5.0)]
+    world = World(OPEN_HALL, (0.0, 0.0, 0.0), DT)
+    follower = PathFollower(AGV, VehicleTiming(turns=Turns.ARC))
+    follower.extend([(6.0 - room, 0.0)])
+    follower.extend([corner, *out])
+    corridor = LineString([(0.0, 0.0), corner, out[-1]]).buffer(0.545).buffer(0.02)
+    slowest = math.inf
+    while world.time < 40.0 and not (follower.done and world.time > 1.0):
+        world.step(*follower.command(world.pose, world.speed, DT))
+        x, y, heading = world.pose
+        assert corridor.contains(_body(x, y, heading))
+        if math.dist((x, y), corner) < 0.3:
+            slowest = min(slowest, world.speed)
+    assert slowest > 0.2
+    assert math.dist(world.pose[:2], out[-1]) < 0.05

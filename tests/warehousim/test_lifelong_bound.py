@@ -40,7 +40,7 @@ def _missions(count: int) -> list[Mission]:
 
 def _bound(count: int, vehicles: int, span_s: float, before: int = 0) -> ThroughputBound:
     warehouse = _line()
-    legs = LegTimes(warehouse, AGV, TIMING.turn_rate_rad_s)
+    legs = LegTimes(warehouse, AGV, TIMING)
     return throughput_bound(
         _missions(count), before, vehicles, ["Dock-1"], span_s, legs, 5.0, 5.0, 5.0
     )
@@ -48,7 +48,7 @@ def _bound(count: int, vehicles: int, span_s: float, before: int = 0) -> Through
 
 def test_one_vehicle_is_limited_by_its_cycle() -> None:
     warehouse = _line()
-    legs = LegTimes(warehouse, AGV, TIMING.turn_rate_rad_s)
+    legs = LegTimes(warehouse, AGV, TIMING)
     own = 5.0 + legs.seconds("Loading-A", "Truck-1") + 5.0
     cycle = legs.seconds("Truck-1", "Loading-A") + own
     from_dock = legs.seconds("Dock-1", "Loading-A", 0.0) + own  # the dock faces east
@@ -59,7 +59,7 @@ def test_one_vehicle_is_limited_by_its_cycle() -> None:
 
 def test_many_vehicles_are_limited_by_the_one_truck_station() -> None:
     warehouse = _line()
-    legs = LegTimes(warehouse, AGV, TIMING.turn_rate_rad_s)
+    legs = LegTimes(warehouse, AGV, TIMING)
     bound = _bound(1000, 50, 3600.0)
     assert bound.trucks == math.floor(3600.0 / (5.0 + legs.turn_round_s("Truck-1"))) + 1
     assert bound.limit in {"trucks", "loading"}
