@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import Literal
 
 from warehouse.agv import AgvSpec
 from warehouse.footprint import Pose, footprints_overlap
@@ -22,10 +23,13 @@ from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 
 
+ViolationKind = Literal["lane-capacity", "lane-direction", "collision", "loading-order"]
+
+
 @dataclass
 class Violation:
     time: float
-    kind: str
+    kind: ViolationKind
     detail: str
 
 
