@@ -22,7 +22,6 @@ from warehouse.footprint import Pose, footprints_overlap
 from warehouse.model import Warehouse
 from warehouse.orders.missions import Mission
 
-
 ViolationKind = Literal["lane-capacity", "lane-direction", "collision", "loading-order"]
 
 
