@@ -11,6 +11,7 @@ instead of the O(n^2) rounds of the textbook version.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from collections.abc import Set as AbstractSet
 
 from server.core.scheduling.fleet_state import FleetState, OnLane
 
@@ -37,80 +38,7 @@ def waits_for(state: FleetState) -> dict[str, set[str]]:
     return {v: in_the_way(state, v) for v in state.vehicles}
 
 
-def waits_for_after_move(
-    before: FleetState, relation: Mapping[str, set[str]], after: FleetState, mover: str
-) -> dict[str, set[str]]:
-    """The relation of `after`, where only `mover` has moved from `before`, from `before`'s.
-
-    Who blocks a vehicle depends on the queues of the lanes and the occupants of the stations
-    on its route and on its own lane. A move changes only the lanes and stations the mover left
-    and entered, so only vehicles whose route or lane touches those are computed again (and
-    the mover, whose route got shorter). The result equals `waits_for(after)`.
-    """
-    touched_lanes: set[str] = set()
-    touched_stations: set[str] = set()
-    for position in (before.positions.get(mover), after.positions.get(mover)):
-        if isinstance(position, OnLane):
-            touched_lanes.add(position.lane)
-        elif position is not None:
-            touched_stations.add(position.node)
-    result: dict[str, set[str]] = {}
-    for vehicle in after.vehicles:
-        if vehicle != mover and vehicle in relation:
-            lanes, stations = after.warehouse.path_resources(after.paths[vehicle])
-            position = after.positions[vehicle]
-            own = {position.lane} if isinstance(position, OnLane) else set()
-            if not (touched_lanes & (lanes | own) or touched_stations & stations):
-                result[vehicle] = relation[vehicle]
-                continue
-        result[vehicle] = in_the_way(after, vehicle)
-    return result
-
-
-def stands_in_way(state: FleetState, mover: str, other: str) -> bool:
-    """Does `mover`, where it stands now, block `other`'s remaining route?
-
-    Used to update the relation when only `mover` has moved: for everybody else, who blocks
-    them changes only by whether `mover` is in their way.
-    """
-    lanes, stations = state.warehouse.path_resources(state.paths[other])
-    position = state.positions[mover]
-    if isinstance(position, OnLane):
-        if position.lane in lanes:
-            return True
-        queue = state.queues[position.lane]
-        return other in queue and queue.index(mover) < queue.index(other)
-    return position.node in stations
-
-
-def on_a_cycle(relation: Mapping[str, set[str]], vehicle: str) -> bool:
-    """Does `vehicle` wait for itself, through the others (is it on a cycle)?"""
-    seen, stack = {vehicle}, list(relation[vehicle])
-    while stack:
-        nxt = stack.pop()
-        if nxt == vehicle:
-            return True
-        if nxt not in seen:
-            seen.add(nxt)
-            stack.extend(relation[nxt])
-    return False
-
-
-def reachability(relation: Mapping[str, set[str]]) -> dict[str, set[str]]:
-    """For each vehicle, itself and everybody it waits for, directly or through others."""
-    result: dict[str, set[str]] = {}
-    for start in relation:
-        seen, stack = {start}, [start]
-        while stack:
-            for nxt in relation[stack.pop()]:
-                if nxt not in seen:
-                    seen.add(nxt)
-                    stack.append(nxt)
-        result[start] = seen
-    return result
-
-
-def cycles(relation: Mapping[str, set[str]]) -> list[set[str]]:
+def cycles(relation: Mapping[str, AbstractSet[str]]) -> list[set[str]]:
     """The strongly connected groups of more than one vehicle (every cycle lies in one):
     Tarjan's algorithm, iterative, O(vehicles + edges)."""
     index: dict[str, int] = {}
@@ -157,22 +85,7 @@ def cycles(relation: Mapping[str, set[str]]) -> list[set[str]]:
     return found
 
 
-def reach_bits(relation: Mapping[str, set[str]], bit: Mapping[str, int]) -> dict[str, int] | None:
-    """Each vehicle's bit set of itself and everybody it waits for, directly or through others
-    (one pass in finishing order, integers as bit sets); None if the relation has a cycle."""
-    order, stuck = order_of(relation)
-    if stuck:
-        return None
-    reach: dict[str, int] = {}
-    for vehicle in order:  # everybody a vehicle waits for finishes before it
-        bits = bit[vehicle]
-        for blocker in relation[vehicle]:
-            bits |= reach[blocker]
-        reach[vehicle] = bits
-    return reach
-
-
-def order_of(relation: Mapping[str, set[str]]) -> tuple[list[str], list[str]]:
+def order_of(relation: Mapping[str, AbstractSet[str]]) -> tuple[list[str], list[str]]:
     """(vehicles in an order they can finish one by one, vehicles that never can)."""
     blocking: dict[str, list[str]] = {v: [] for v in relation}
     pending = {v: len(blockers) for v, blockers in relation.items()}

@@ -100,10 +100,31 @@ class FleetState:
     def head(self, vehicle: str) -> str:
         return self.paths[vehicle][0]
 
-    @cached_property
+    @property
     def station_occupants(self) -> dict[str, str]:
         """Station -> the vehicle standing at it."""
-        return {p.node: v for v, p in self.positions.items() if isinstance(p, AtStation)}
+        return self._occupancy[0]
+
+    @cached_property
+    def _occupancy(self) -> tuple[dict[str, str], bool]:
+        """(station -> occupant, whether nobody shares a station). Made from the origin's when
+        it has worked them out and nobody shared there: only the vehicle that changed can
+        have left or taken a station."""
+        origin = self.origin()
+        if origin is not None and origin[0].__dict__.get("_occupancy", ({}, False))[1]:
+            parent, vehicle = origin
+            occupants = dict(parent.station_occupants)
+            before, now = parent.positions.get(vehicle), self.positions.get(vehicle)
+            if isinstance(before, AtStation):
+                del occupants[before.node]
+            if not isinstance(now, AtStation):
+                return occupants, True
+            if now.node not in occupants:
+                occupants[now.node] = vehicle
+                return occupants, True
+        standing = [(p.node, v) for v, p in self.positions.items() if isinstance(p, AtStation)]
+        occupants = dict(standing)
+        return occupants, len(occupants) == len(standing)
 
     def station_occupant(self, node: str) -> str | None:
         return self.station_occupants.get(node)

@@ -20,6 +20,7 @@ from typing import Protocol
 
 from server.core.scheduling import bankers
 from server.core.scheduling.fleet_state import AtStation, FleetState
+from server.core.scheduling.waits_for import WaitsFor
 
 
 @dataclass(frozen=True)
@@ -75,47 +76,33 @@ class Mutex:
         return GRANTED
 
 
-@dataclass
-class _Known:
-    """A state's waits-for relation and whether it has no cycle (None: not known yet; a policy
-    that finds out records it)."""
-
-    state: FleetState
-    relation: dict[str, set[str]]
-    acyclic: bool | None
-
-
 class _AvoidsDeadlock:
     """A move is admitted when it is physically possible and leads to an admitted state.
 
     The supervisor (and the LoRR shell) asks about several vehicles' moves from one state in a
     row, and each new state it keeps is made from the last by moving or rerouting one vehicle.
-    So the relations of the last few states asked about are kept, and that of a state a few
-    changes away from one of them is derived (`bankers.waits_for_after_move`): the same
-    relation, computed only where each change touched it. A change alters only edges at the
-    vehicle that changed, so when the kept relation had no cycle, the derived one has one only
-    through that vehicle (`bankers.on_a_cycle`): the common "safe, granted" answer costs no
-    pass over the whole relation.
+    So the waits-for relations of the last few states asked about are kept, and that of a state
+    a few changes away from one of them is derived (`WaitsFor.after`): the same relation and
+    cycles, computed only where each change touched them.
     """
 
     KEPT = 4  # states whose relation is kept (the current one and route candidates)
     CHAIN = 4  # changes a state may be away from a kept one to be derived from it
 
     def __init__(self) -> None:
-        self._kept: list[_Known] = []
+        self._kept: list[WaitsFor] = []
 
     def admits_move(self, state: FleetState, vehicle: str) -> Verdict:
         verdict = physical_verdict(state, vehicle)
         if not verdict.allowed:
             return verdict
-        known = self._known(state)
         after = state.advanced(vehicle)
-        return self._admits(after, vehicle, _derive(known, after, vehicle))
+        return self._admits(self._known(state).after(after, vehicle), vehicle)
 
     def admits_state(self, state: FleetState, vehicle: str) -> Verdict:
-        return self._admits(state, vehicle, self._known(state))
+        return self._admits(self._known(state), vehicle)
 
-    def _known(self, state: FleetState) -> _Known:
+    def _known(self, state: FleetState) -> WaitsFor:
         """The relation of `state`: kept, derived from a kept state's, or computed anew."""
         changes: list[tuple[FleetState, str]] = []
         current, found = state, self._find(state)
@@ -127,92 +114,101 @@ class _AvoidsDeadlock:
             current = origin[0]
             found = self._find(current)
         if found is None:
-            known = _Known(state, bankers.waits_for(state), None)
+            known = WaitsFor.of(state)
         else:
             known = found
             for child, vehicle in reversed(changes):
-                known = _derive(known, child, vehicle)
+                known = known.after(child, vehicle)
         self._kept = [known, *(k for k in self._kept if k.state is not state)][: self.KEPT]
         return known
 
-    def _find(self, state: FleetState) -> _Known | None:
+    def _find(self, state: FleetState) -> WaitsFor | None:
         return next((k for k in self._kept if k.state is state), None)
 
-    def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
+    def _admits(self, relation: WaitsFor, vehicle: str) -> Verdict:
         raise NotImplementedError
-
-
-def _derive(known: _Known, after: FleetState, vehicle: str) -> _Known:
-    """The relation of `after`, made from `known.state` by changing only `vehicle`."""
-    relation = bankers.waits_for_after_move(known.state, known.relation, after, vehicle)
-    acyclic = None
-    if known.acyclic:
-        acyclic = vehicle not in relation or not bankers.on_a_cycle(relation, vehicle)
-    return _Known(after, relation, acyclic)
 
 
 class Bankers(_AvoidsDeadlock):
     name = "bankers"
 
-    def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
-        if known.acyclic:
-            return GRANTED
-        stuck = bankers.order_of(known.relation)[1]
-        known.acyclic = not stuck
-        return _unsafe(stuck) if stuck else GRANTED
+    def _admits(self, relation: WaitsFor, vehicle: str) -> Verdict:
+        return GRANTED if relation.acyclic else _unsafe(relation.stuck())
 
 
-def reaches_safe_state_alone(
-    state: FleetState, vehicle: str, relation: Mapping[str, set[str]]
-) -> bool:
-    """Can `vehicle`, moving alone along its route, reach a Banker's-safe state?
+def reaches_safe_state_alone(relation: WaitsFor, vehicle: str, group: frozenset[str]) -> bool:
+    """Can `vehicle`, on the cycle `group` of `relation`, reach a Banker's-safe state moving
+    alone along its route?
 
     A state is unsafe exactly when the waits-for relation has a cycle. While only `vehicle`
-    moves, the edges among the others stay as they are, so: if they already form a cycle,
-    moving cannot help; otherwise a cycle must run through `vehicle`, i.e. from someone it
-    waits for, along the others' fixed edges, to someone waiting for it. The others'
-    reachability is computed once, as bit sets; each step then costs a few integer operations.
+    moves, the edges among the others stay as they are, so: if they already form a cycle
+    (one would lie in `group`, the only place any cycle is), moving cannot help; otherwise a
+    cycle must run through `vehicle`, i.e. from someone it waits for, along the others' fixed
+    edges, to someone waiting for it. Who the others reach is worked out once per vehicle
+    reached, as bit sets; each step then costs a few integer operations.
     """
-    others = {w: b - {vehicle} for w, b in relation.items() if w != vehicle}
-    bit = {w: 1 << i for i, w in enumerate(sorted(others))}
-    downstream = bankers.reach_bits(others, bit)
-    if downstream is None:  # the others' fixed edges already close a cycle
+    if relation.cyclic_without(vehicle, group):
         return False
+    reach = _Reach(relation.edges, vehicle)
+    state = relation.state
     while state.step_is_possible(vehicle):
         state = state.advanced(vehicle)
-        waiting_for_it = 0
-        for w in others:
-            if bankers.stands_in_way(state, vehicle, w):
-                waiting_for_it |= bit[w]
         reached = 0
         for blocker in bankers.in_the_way(state, vehicle):
-            reached |= downstream[blocker]
-        if not reached & waiting_for_it:
+            reached |= reach.of(blocker)
+        waiting = 0  # a vehicle not reached has no bit yet, and none is needed
+        for w in relation.in_way_of(state, vehicle):
+            waiting |= reach.bit.get(w, 0)
+        if not reached & waiting:
             return True
     return False
+
+
+class _Reach:
+    """Each vehicle's bit set of itself and everybody it waits for, directly or through
+    others, along `edges` without `mover` (which must have no cycle), worked out on demand."""
+
+    def __init__(self, edges: Mapping[str, frozenset[str]], mover: str) -> None:
+        self.edges, self.mover = edges, mover
+        self.bit: dict[str, int] = {}
+        self._bits: dict[str, int] = {}
+
+    def of(self, vehicle: str) -> int:
+        stack = [vehicle]
+        while stack:
+            top = stack[-1]
+            if top in self._bits:
+                stack.pop()
+                continue
+            pending = [w for w in self.edges[top] if w != self.mover and w not in self._bits]
+            if pending:
+                stack.extend(pending)
+                continue
+            bits = self.bit.setdefault(top, 1 << len(self.bit))
+            for w in self.edges[top]:
+                if w != self.mover:
+                    bits |= self._bits[w]
+            self._bits[top] = bits
+            stack.pop()
+        return self._bits[vehicle]
 
 
 class ModifiedBankers(_AvoidsDeadlock):
     name = "modified_bankers"
 
-    def _admits(self, state: FleetState, vehicle: str, known: _Known) -> Verdict:
-        if known.acyclic:
-            return GRANTED
-        relation = known.relation
-        groups = bankers.cycles(relation)
-        known.acyclic = not groups
-        if not groups:
+    def _admits(self, relation: WaitsFor, vehicle: str) -> Verdict:
+        if relation.acyclic:
             return GRANTED
         # Only a vehicle on every cycle can break them all by moving (the others' edges stay),
         # so with two separate groups of cycles nobody can, and otherwise only their members.
-        if len(groups) == 1:
-            (group,) = groups
+        if len(relation.groups) == 1:
+            (group,) = relation.groups
             candidates = [vehicle] if vehicle in group else []
             candidates += sorted(v for v in group if v != vehicle)
             for mover in candidates:
-                if reaches_safe_state_alone(state, mover, relation):
+                if reaches_safe_state_alone(relation, mover, group):
                     return Verdict(True, f"granted: safe once {mover} advances")
-        return _unsafe(bankers.order_of(relation)[1])
+        return _unsafe(relation.stuck())
 
 
 POLICIES: dict[str, type[Mutex] | type[Bankers] | type[ModifiedBankers]] = {

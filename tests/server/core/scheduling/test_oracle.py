@@ -19,7 +19,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from server.core.routing import Router
-from server.core.scheduling import bankers
 from server.core.scheduling.fleet_state import AtStation, FleetState, OnLane
 from server.core.scheduling.oracle import Oracle, state_key
 from server.core.scheduling.policies import Bankers, ModifiedBankers, Mutex, physical_verdict
@@ -139,22 +138,6 @@ def test_every_move_or_route_a_bankers_policy_admits_is_truly_safe(
                     assert oracle.is_truly_safe(rerouted), (policy.name, vehicle, rerouted)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(spec=small_maps, seed=st.integers(0, 10_000))
-def test_the_relation_after_a_move_derived_from_the_one_before_equals_it_computed_anew(
-    make_walk: Callable[..., Any], spec: GridSpec, seed: int
-) -> None:
-    walk = make_walk(grid_warehouse(spec), seed, spec.docks, 30, Mutex())
-    for state in walk.states:
-        relation = bankers.waits_for(state)
-        assert bool(bankers.cycles(relation)) == bool(bankers.order_of(relation)[1])
-        for vehicle in state.vehicles:
-            if state.step_is_possible(vehicle):
-                after = state.advanced(vehicle)
-                derived = bankers.waits_for_after_move(state, relation, after, vehicle)
-                assert derived == bankers.waits_for(after)
-
-
 def _changed(state: FleetState, router: Router, rng: random.Random) -> FleetState | None:
     """One change: a possible move, a new route for a vehicle at a station, or parking."""
     vehicles = [v for v in state.vehicles if state.step_is_possible(v)]
@@ -197,10 +180,3 @@ def test_kept_relations_give_the_verdicts_of_a_fresh_policy(
             for vehicle in state.vehicles:
                 assert policy.admits_move(state, vehicle) == fresh.admits_move(state, vehicle)
                 assert policy.admits_state(state, vehicle) == fresh.admits_state(state, vehicle)
-
-
-def test_a_vehicle_is_on_a_cycle_only_if_it_waits_for_itself() -> None:
-    relation = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
-    assert bankers.on_a_cycle(relation, "a") and bankers.on_a_cycle(relation, "c")
-    assert not bankers.on_a_cycle(relation, "d")
-    assert not bankers.on_a_cycle({"a": {"b"}, "b": set()}, "a")
