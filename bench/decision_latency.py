@@ -8,10 +8,12 @@ timed as it is asked, in CPU time of the thread (`time.thread_time_ns`: on a mac
 with other work, wall-clock timing would mostly measure preemption), on the policy the
 supervisor uses: its kept waits-for relations are as warm as in service (a state one or a
 few changes from a kept one derives its relation; the first state of a run computes it
-whole). The JSON gives the median, the 99th percentile and the maximum in microseconds, the
-same for `admits_state` (route choices), the run's outcome and wall time, and which map was
-used: `maps/large.mif` when it has a dock for every vehicle, otherwise a large synthetic grid
-(`warehouse.synthetic`, then `bench.supervisor_load.docked_grid`).
+whole). The JSON gives, per fleet size, the median (`p50_us`), the 99th percentile and the
+maximum in microseconds and the questions' CPU time in all, the same for `admits_state`
+(route choices), the run's outcome and its wall and CPU time (simulator included), and which
+map was used: `maps/large.mif` when it has a dock for every vehicle, otherwise a large
+synthetic grid (`warehouse.synthetic`; past its 64 docks, as for 100 and 500 vehicles,
+`bench.supervisor_load.docked_grid`, two docks per junction).
 """
 
 from __future__ import annotations
@@ -108,7 +110,7 @@ def orders_for(warehouse: Warehouse, pallets: int, rng: random.Random) -> list[S
 
 def record(vehicles: int, max_calls: int = 0) -> tuple[Recorder, str, dict[str, Any]]:
     """One whole run with `vehicles` vehicles (or its first `max_calls` move questions), every
-    policy question timed."""
+    policy question timed; the run's wall and CPU time (the simulator's too) besides."""
     warehouse, source = pick_map(vehicles)
     orders = orders_for(warehouse, PALLETS_PER_VEHICLE * vehicles, random.Random(vehicles))
     config = SimConfig(supervisor=SupervisorConfig(policy="modified_bankers"))
@@ -116,17 +118,19 @@ def record(vehicles: int, max_calls: int = 0) -> tuple[Recorder, str, dict[str, 
     engine = Engine(warehouse, orders, docks, config)
     recorder = Recorder(max_calls=max_calls)
     engine.supervisor.policy = recorder
+    started, cpu = time.perf_counter(), time.process_time()
     try:
         outcome = engine.run()
+        run: dict[str, Any] = {
+            "finished": outcome.finished,
+            "deadlock": outcome.deadlock,
+            "makespan_s": round(outcome.makespan_s, 1),
+            "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
+        }
     except _Enough:
-        return recorder, source, {"stopped_at_s": round(engine.now, 1)}
-    run = {
-        "finished": outcome.finished,
-        "deadlock": outcome.deadlock,
-        "makespan_s": round(outcome.makespan_s, 1),
-        "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
-        "wall_s": round(outcome.wall_s, 1),
-    }
+        run = {"stopped_at_s": round(engine.now, 1)}
+    run["wall_s"] = round(time.perf_counter() - started, 1)
+    run["cpu_s"] = round(time.process_time() - cpu, 1)
     return recorder, source, run
 
 
@@ -137,7 +141,7 @@ def spread(times_ns: list[int]) -> dict[str, Any]:
     times = [t / 1000.0 for t in times_ns]
     return {
         "count": len(times),
-        "median_us": round(statistics.median(times), 1),
+        "p50_us": round(statistics.median(times), 1),
         "p99_us": round(statistics.quantiles(times, n=100, method="inclusive")[98], 1),
         "max_us": round(max(times), 1),
     }
@@ -153,6 +157,7 @@ def case(vehicles: int, max_calls: int = 0) -> dict[str, Any]:
         "mean_vehicles_out_of_dock": round(statistics.fmean(recorder.fleet_sizes), 1),
         **{k: v for k, v in moves.items() if k != "count"},
         "admits_move_calls": moves["count"],
+        "admits_move_cpu_s": round(sum(recorder.move_ns) / 1e9, 1),
         "admits_state": spread(recorder.state_ns),
     }
 
