@@ -79,6 +79,9 @@ def run_one(vehicles: int, horizon_s: float, stream: float, seed: int) -> dict[s
     )
     keys = (
         "throughput_pallets_per_hour",
+        "throughput_bound_pallets_per_hour",
+        "throughput_bound_limit",
+        "bound_over_throughput",
         "lead_time_p50_s",
         "lead_time_p95_s",
         "utilisation_pct",
