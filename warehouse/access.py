@@ -149,11 +149,17 @@ def _fanned(marks: list[StationMark], rows: list[Row]) -> list[StationMark]:
     return result
 
 
-def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, str]]]:
+def _attach_order(mark: StationMark) -> tuple[str, list[tuple[int, int, str]]]:
     """Kind, then name with its numbers compared as numbers: Dock-2 before Dock-10, so a row of
     docks is joined one neighbour after the other."""
     parts = re.findall(r"(\d+)|(\D+)", mark.name)
-    return (str(mark.kind), [(int(d), "") if d else (-1, t) for d, t in parts])
+    return (str(mark.kind), [_number_key(d) if d else (-1, 0, t) for d, t in parts])
+
+
+def _number_key(digits: str) -> tuple[int, int, str]:
+    """A run of digits ordered as its number, without int(): a name may carry thousands."""
+    significant = digits.lstrip("0")
+    return (0, len(significant), significant)
 
 
 def _take_over_dead_end(

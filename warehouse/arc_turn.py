@@ -104,7 +104,8 @@ def fit_arc(
         return None
     bend = turn_between(heading_in, heading_out)
     phi = abs(bend)
-    if phi <= MIN_BEND_RAD or phi > math.radians(timing.arc_max_bend_deg):
+    # the limit itself is inside, whatever the rounding of the headings that make the bend
+    if phi <= MIN_BEND_RAD or phi > math.radians(timing.arc_max_bend_deg) + 1e-9:
         return None
     half = phi / 2
     corridor = minimum_radius(agv)
