@@ -67,6 +67,7 @@ class PathFollower:
         self._spin_dir = 0.0  # 0 while driving; +-1 while turning on the spot
         self._stopping = False  # stop() called; the path is cut at the next command()
         self._at: Point | None = None  # where the vehicle was at the last command()
+        self._dt = 0.0  # the step of the last command()
 
     def set_path(self, waypoints: Iterable[Point]) -> None:
         """Drive from wherever the vehicle is through `waypoints`, dropping any earlier path."""
@@ -129,9 +130,10 @@ class PathFollower:
             pending[-1:] = samples
         else:
             start = path.length - arc.tangent_m
-            gap = start - self._s
-            if gap < 0 or self._speed**2 > cap**2 + self._agv.max_accel_m_s2 * gap:
-                return 0.0  # too near or too fast (half the braking room, for the step lag)
+            # braking room, less the step the measured speed still drives (see _current_path)
+            gap = start - self._s - 1.5 * max(self._speed, 0.0) * self._dt
+            if gap < 0 or self._speed**2 > cap**2 + 2 * self._agv.max_accel_m_s2 * gap:
+                return 0.0  # too near or too fast to slow to the arc: the corner stays a stop
             path.truncate(start)
             path.append(samples)
         self._last = samples[-1][0]
@@ -205,6 +207,7 @@ class PathFollower:
         x, y, theta = pose
         self._speed = speed
         self._at = (x, y)
+        self._dt = dt
         path = self._current_path(x, y, speed, dt)
         if path is None:
             return self._wheels(max(speed - self._agv.max_accel_m_s2 * dt, 0.0), 0.0)
