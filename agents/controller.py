@@ -19,7 +19,9 @@ speeds, so the same controller drives the pymunk AGV, a test double or a real ro
   so that pure pursuit keeps to it. That is the junction a "cross" grant starts at (its first
   leg begins at the node, the leg before ended at the stop point), so the corner is cut only
   once the lane after it is granted, as in WAREHOUSim; bends inside a release (inside a lane)
-  and at its last waypoint stay corners, as do sharper bends.
+  and at its last waypoint stay corners, as do sharper bends. `extend(..., round_join=True)`
+  rounds the bend at the last waypoint released before as well, while the vehicle can still
+  slow to the arc: a VDA 5050 release ends at the junction node and the next edge starts one.
 """
 
 from __future__ import annotations
@@ -113,19 +115,11 @@ class PathFollower:
             return 0.0
         if earlier is None or math.dist(earlier, corner) < SAME_POINT_M:
             return 0.0
-        arc = fit_arc(
-            corner,
-            math.atan2(corner[1] - earlier[1], corner[0] - earlier[0]),
-            math.atan2(nxt[1] - corner[1], nxt[0] - corner[0]),
-            math.dist(earlier, corner),
-            math.dist(corner, nxt),
-            self._agv,
-            self._timing,
-        )
-        if arc is None:
+        fitted = self._arc_through(earlier, corner, nxt)
+        if fitted is None:
             return 0.0
-        cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
-        samples = self._arc_vertices(arc, cap)
+        arc, samples = fitted
+        cap = samples[0][1]
         if path is None:
             pending[-1:] = samples
         else:
@@ -155,38 +149,43 @@ class PathFollower:
             if prev is not None and math.dist(prev, point) < SAME_POINT_M:
                 continue
             nxt = points[k + 1] if k + 1 < len(points) else None
-            arc = None
+            fitted = None
             if (
                 k == 0
                 and prev is not None
                 and nxt is not None
                 and math.dist(point, nxt) >= SAME_POINT_M
             ):
-                arc = fit_arc(
-                    point,
-                    math.atan2(point[1] - prev[1], point[0] - prev[0]),
-                    math.atan2(nxt[1] - point[1], nxt[0] - point[0]),
-                    math.dist(prev, point),
-                    math.dist(point, nxt),
-                    self._agv,
-                    self._timing,
-                )
-            if arc is None:
+                fitted = self._arc_through(prev, point, nxt)
+            if fitted is None:
                 out.append((point, math.inf))
                 prev = point
                 continue
-            cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
-            out.extend(self._arc_vertices(arc, cap))
+            out.extend(fitted[1])
             prev = out[-1][0]
         if out:
             self._last = out[-1][0]
         return out
 
-    @staticmethod
-    def _arc_vertices(arc: Arc, cap: float) -> list[Vertex]:
-        """The arc sampled as a fine polyline, each vertex passed at most at `cap`."""
+    def _arc_through(
+        self, prev: Point, corner: Point, nxt: Point
+    ) -> tuple[Arc, list[Vertex]] | None:
+        """The arc `warehouse.arc_turn` fits into the bend prev-corner-nxt (None where none
+        does), and it sampled as a fine polyline passed at most at the arc's speed."""
+        arc = fit_arc(
+            corner,
+            math.atan2(corner[1] - prev[1], corner[0] - prev[0]),
+            math.atan2(nxt[1] - corner[1], nxt[0] - corner[0]),
+            math.dist(prev, corner),
+            math.dist(corner, nxt),
+            self._agv,
+            self._timing,
+        )
+        if arc is None:
+            return None
+        cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
         steps = max(2, math.ceil(abs(arc.bend) / ARC_STEP_RAD))
-        return [(arc.pose(arc.length * i / steps)[:2], cap) for i in range(steps + 1)]
+        return arc, [(arc.pose(arc.length * i / steps)[:2], cap) for i in range(steps + 1)]
 
     @property
     def done(self) -> bool:
