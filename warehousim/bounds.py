@@ -17,7 +17,9 @@ Makespan (time to the last delivery, orders at time 0), the larger of:
   (server/core/missions.py, the paper's strict policy), and a truck holds one vehicle at a
   time, so its drops are one after another, each vehicle turning round before the next can
   come in. The first group's first drop needs a vehicle from a dock; each later group's first
-  drop at least a lift and a loaded leg after the previous group's last drop.
+  drop at least a lift and a loaded leg after the previous group's last drop. Pipelined
+  (`pipeline_depth` > 0), a later group's pallet may already be on board and waiting, so only
+  the turn round and the drop separate it from the previous group's last drop.
 - the single most distant mission: some vehicle has to carry it, from a dock at best.
 
 Distance (all driving, vehicles back at their docks at the end): each vehicle drives dock ->
@@ -62,8 +64,10 @@ def makespan_bound(
     legs: LegTimes,
     lift_s: float,
     drop_s: float,
+    pipelined: bool = False,
 ) -> MakespanBound:
-    """Interference-free lower bound on the time to the last delivery of `orders`."""
+    """Interference-free lower bound on the time to the last delivery of `orders`; `pipelined`
+    when later stop groups may be fetched before the earlier ones are delivered."""
     missions = [m for groups in orders for g in groups for m in g]
     if not missions or not docks:
         return MakespanBound(0.0, 0.0, 0.0)
@@ -85,7 +89,7 @@ def makespan_bound(
     )
     np.fill_diagonal(empty[len(docks) :], math.inf)
     work = (_least_assignment(empty) + sum(own(m) for m in missions)) / len(docks)
-    chains = [_chain(groups, legs, own, first, drop_s) for groups in orders]
+    chains = [_chain(groups, legs, own, first, drop_s, pipelined) for groups in orders]
     return MakespanBound(work, max(chains, default=0.0), max(first(m) for m in missions))
 
 
@@ -95,8 +99,9 @@ def _chain(
     own: Callable[[Mission], float],
     first: Callable[[Mission], float],
     drop_s: float,
+    pipelined: bool,
 ) -> float:
-    """Least time to a truck's last drop with its groups released one after another."""
+    """Least time to a truck's last drop with its groups dropped one after another."""
     groups = tuple(g for g in groups if g)
     if not groups:
         return 0.0
@@ -104,7 +109,8 @@ def _chain(
     turn = legs.turn_round_s(truck)
     done = min(first(m) for m in groups[0]) + (len(groups[0]) - 1) * (turn + drop_s)
     for group in groups[1:]:
-        done += min(own(m) for m in group) + (len(group) - 1) * (turn + drop_s)
+        start = turn + drop_s if pipelined else min(own(m) for m in group)
+        done += start + (len(group) - 1) * (turn + drop_s)
     return done
 
 

@@ -125,7 +125,8 @@ def run_simulation(
     row = metrics.table_row(outcome.makespan_s, at_last_delivery=True)
     groups = [o.groups for o in orders]
     legs = LegTimes(warehouse, config.agv, config.timing)
-    lower = makespan_bound(groups, docks[:count], legs, config.timing.lift_s, config.timing.drop_s)
+    timing, pipelined = config.timing, config.supervisor.pipeline_depth > 0
+    lower = makespan_bound(groups, docks[:count], legs, timing.lift_s, timing.drop_s, pipelined)
     least_m = distance_bound(groups, docks[:count], supervisor.router.distance)
     collisions = [v for v in outcome.violations if v.kind == "collision"]
     result: RunResult = {

@@ -104,6 +104,21 @@ def test_one_vehicle_work_bound_adds_up_its_missions() -> None:
     assert distance_bound([(missions,)], ["Dock-1"], lambda a, b: 0.0 if a == b else 22.0) == 88.0
 
 
+def test_a_pipelined_chain_waits_only_for_the_truck_to_be_free() -> None:
+    """Pipelined, the second group's pallet may be on board before the first is dropped: the
+    chain counts only the turn round and the drop between them (not a lift and a leg)."""
+    warehouse = _corridor(bend=False)
+    legs = _legs(warehouse)
+    early = Mission("o/s2/A/1", "o", "Dock-1", 2, 0, "A", "Loading-A")
+    late = Mission("o/s1/A/1", "o", "Dock-1", 1, 1, "A", "Loading-A")
+    groups = [((early,), (late,))]
+    strict = makespan_bound(groups, ["Dock-1"], legs, 10.0, 10.0)
+    pipelined = makespan_bound(groups, ["Dock-1"], legs, 10.0, 10.0, pipelined=True)
+    own = 10.0 + legs.seconds("Loading-A", "Dock-1") + 10.0
+    turn_and_drop = legs.turn_round_s("Dock-1") + 10.0
+    assert strict.chain_s - pipelined.chain_s == pytest.approx(own - turn_and_drop)
+
+
 def test_bounds_of_the_paper_scenario_are_below_its_run() -> None:
     result = run_scenario("s1")
     assert 0 < result["lower_bound_s"] <= result["makespan_s"]
