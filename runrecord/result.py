@@ -54,32 +54,37 @@ class WindowFigures(TypedDict):
     orders_open_at_horizon: int
 
 
-class LifelongResult(WindowFigures):
-    """One lifelong WAREHOUSim run (`loadmaster sim --stream/--arrivals --json`)."""
+class SimulatedRun(TypedDict):
+    """What every WAREHOUSim result carries to be reproduced and judged, whatever its kind."""
 
     map: str
-    arrivals: dict[str, Any]
     vehicles: int
     planner: str
     policy: str
     seed: int
+    deadlock_detail: str | None
+    decisions: int
+    min_center_distance_m: float
+    simulated_end_s: float
+    wall_s: float
+    parameters: dict[str, Any]
+    timing: dict[str, Any]
+    settings: dict[str, Any]  # the whole settings tree (`server.core.settings.Settings.recorded`)
+
+
+class LifelongResult(WindowFigures, SimulatedRun):
+    """One lifelong WAREHOUSim run (`loadmaster sim --stream/--arrivals --json`)."""
+
+    arrivals: dict[str, Any]
     throughput_bound_pallets_per_hour: float
     throughput_bound_limit: str
     bound_over_throughput: float | None
     pallets_delivered: int
     collisions: int
     deadlock: bool
-    deadlock_detail: str | None
     order_violations: int
     safety_violations: list[dict[str, Any]]
-    decisions: int
     moves_held: int
-    min_center_distance_m: float
-    simulated_end_s: float
-    wall_s: float
-    parameters: dict[str, Any]
-    timing: dict[str, Any]
-    settings: dict[str, Any]
 
 
 class Bounds(TypedDict):
@@ -88,30 +93,17 @@ class Bounds(TypedDict):
     longest_mission_s: float | None
 
 
-class RunResult(Figures):
+class RunResult(Figures, SimulatedRun):
     """One WAREHOUSim run (`loadmaster sim --json`), with all it needs to be reproduced."""
 
-    map: str
     orders: list[str]
-    vehicles: int
     lanes: str
-    planner: str
-    policy: str
-    seed: int
-    deadlock_detail: str | None
     gap_to_lower_bound_pct: float | None
     distance_bound_m: float | None
     gap_to_distance_bound_pct: float | None
     bounds: Bounds
-    decisions: int
     missions_handed_over: int
     pallets_lost: int
-    min_center_distance_m: float
-    simulated_end_s: float
-    wall_s: float
-    parameters: dict[str, Any]
-    timing: dict[str, Any]
-    settings: dict[str, Any]  # the whole settings tree (`server.core.settings.Settings.recorded`)
     scenario: NotRequired[str]
 
 
