@@ -4,7 +4,9 @@ Reads the floorplan (only its walls and stations: the agent needs no lane graph)
 `Agent` until SIGINT or SIGTERM, when it says BYE and exits 0. `--state FILE` keeps the
 vehicle's pose and load across a restart of the process (a restarted agent starts where the
 file says, not at its dock); `--pose-log FILE` appends every physics POSE as a JSON line;
-`--verbose` logs every command received and every DONE or FAIL. Exit 2 for a bad map,
+`--verbose` logs every command received and every DONE or FAIL; `--turns spot` makes it stop
+and turn on the spot at every junction bend instead of driving the arc (give it the
+supervisor's `timing.turns`, so WAREHOUSim's times and the agent's match). Exit 2 for a bad map,
 address or state file and for a supervisor that refuses the vehicle for good (wrong token or
 protocol version).
 
@@ -26,6 +28,7 @@ from pathlib import Path
 from agents.client import Agent, AgentConfig, AgentRefused, parse_address
 from agents.vda_client import VdaAgent, VdaAgentConfig
 from protocol.vda5050 import AgvId
+from warehouse.agv import Turns
 from warehouse.errors import InputError
 from warehouse.mapfile import load_map
 from warehouse.mif import read_floorplan
@@ -53,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
         args.token,
         state_path=args.state,
         pose_log_path=args.pose_log,
+        turns=Turns(args.turns),
     )
     try:
         asyncio.run(_serve(Agent(config, floorplan)))
@@ -87,6 +91,7 @@ def _vda_agent(args: argparse.Namespace) -> VdaAgent:
         args.map_id or Path(args.map).stem,
         interface=args.vda_interface,
         scale=args.speed,
+        turns=Turns(args.turns),
     )
     return VdaAgent(config, bundle.floorplan)
 

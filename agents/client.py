@@ -50,6 +50,7 @@ from protocol.messages import (
     Welcome,
 )
 from protocol.session import ProtocolViolation, VehicleSide
+from warehouse.agv import Turns, VehicleTiming
 from warehouse.errors import MapError
 from warehouse.floorplan import Floorplan
 
@@ -83,6 +84,7 @@ class AgentConfig:
     state_path: Path | None = None  # pose and load kept across a restart of the process
     state_every_s: float = 0.5  # wall seconds between state saves at rest
     pose_log_path: Path | None = None  # JSON lines, one per physics POSE
+    turns: Turns = Turns.ARC  # junction bends: driven as arcs, or a stop and a spot turn
 
 
 class AgentRefused(Exception):
@@ -239,7 +241,12 @@ class Agent:
             restored = self._restored
             pose = restored.pose if restored is not None else self._start_pose(welcome)
             load = restored.load if restored is not None else None
-            vehicle = SimulatedVehicle(self._floorplan, pose, carrying=load is not None)
+            vehicle = SimulatedVehicle(
+                self._floorplan,
+                pose,
+                carrying=load is not None,
+                timing=VehicleTiming(turns=self._config.turns),
+            )
             self._driver = VehicleDriver(vehicle, self._floorplan.stations, load=load)
             self._record([self._driver.pose()], self._driver)
         else:

@@ -33,6 +33,7 @@ from agents.vda_factsheet import factsheet
 from agents.vda_vehicle import VdaVehicle
 from agents.vehicle import SimulatedVehicle
 from protocol.vda5050 import DEFAULT_INTERFACE, AgvId, Connection, Message, Topic, encode, stamped
+from warehouse.agv import Turns, VehicleTiming
 from warehouse.floorplan import Floorplan
 
 log = logging.getLogger("loadmaster.agent")
@@ -57,6 +58,7 @@ class VdaAgentConfig:
     max_lag_s: float = 0.5
     backoff_min_s: float = 0.2
     backoff_max_s: float = 5.0
+    turns: Turns = Turns.ARC  # junction bends: driven as arcs, or a stop and a spot turn
 
 
 class VdaAgent:
@@ -64,7 +66,9 @@ class VdaAgent:
 
     def __init__(self, config: VdaAgentConfig, floorplan: Floorplan) -> None:
         self._config = config
-        vehicle = SimulatedVehicle(floorplan, config.start_pose)
+        vehicle = SimulatedVehicle(
+            floorplan, config.start_pose, timing=VehicleTiming(turns=config.turns)
+        )
         driver = VehicleDriver(vehicle, floorplan.stations)
         self.vehicle = VdaVehicle(config.agv, driver, config.map_id, config.start_node)
         self._client: aiomqtt.Client | None = None

@@ -127,6 +127,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--pose-log", type=Path, help="append every physics POSE (JSON lines)")
     p.add_argument("--verbose", action="store_true", help="log every command and report")
     p.add_argument(
+        "--turns",
+        choices=("arc", "spot"),
+        default="arc",
+        help="junction bends: driven as arcs, or a stop and a spot turn (the supervisor's"
+        " timing.turns)",
+    )
+    p.add_argument(
         "--protocol",
         choices=("goto", "vda5050"),
         default="goto",

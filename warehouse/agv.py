@@ -67,6 +67,6 @@ class VehicleTiming:
     turn_rate_rad_s: float = 1.5  # spot turns; the wheels could do 8 rad/s, a controller less
     lift_s: float = 10.0
     drop_s: float = 10.0
-    turns: Turns = Turns.SPOT  # junction bends: stop and turn on the spot, or drive an arc
+    turns: Turns = Turns.ARC  # junction bends: drive an arc, or stop and turn on the spot
     lateral_accel_m_s2: float = 1.0  # arc speed cap: v <= sqrt(a_lat * r)
     arc_max_bend_deg: float = 120.0  # sharper junction bends stay spot turns

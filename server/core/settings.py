@@ -147,12 +147,12 @@ groups, every lane driven both ways as built (its graph is undirected), the Tabl
 stopping to turn on the spot at every sharp bend. What
 the paper does not give (acceleration, turn rate, lift and drop times) keeps our defaults."""
 
-ARCS = Settings(preset="arcs", timing=VehicleTiming(turns=Turns.ARC))
-"""Today's choices with junction bends driven through on arcs (`warehouse.arc_turn`): in
-WAREHOUSim and in agents given the same timing. Not the default yet: under fault tests (an
-agent killed and restarted mid-run) and with VDA 5050 agents it has not been shown stable."""
+SPOT = Settings(preset="spot", timing=VehicleTiming(turns=Turns.SPOT))
+"""Today's choices with the vehicles stopping to turn on the spot at every junction bend over
+45 degrees instead of driving it as an arc (`warehouse.arc_turn`): for AGVs that cannot drive
+arcs, and to weigh what the arcs earn (`bench.turns`). Give such agents `--turns spot`."""
 
-PRESETS: dict[str, Settings] = {"default": Settings(), "paper": PAPER, "arcs": ARCS}
+PRESETS: dict[str, Settings] = {"default": Settings(), "paper": PAPER, "spot": SPOT}
 PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
+import math
 import os
 import signal
 import sys
@@ -17,6 +18,7 @@ from agents import state as agent_state
 from agents.client import Agent, AgentConfig, AgentRefused, parse_address
 from protocol.codec import decode
 from protocol.messages import Ack, Bye, Contact, Done, Hello, Message, Pong, Pose
+from warehouse.agv import Turns
 from warehouse.errors import InputError
 from warehouse.mif import read_floorplan
 
@@ -419,3 +421,35 @@ async def test_agent_gives_up_on_a_supervisor_that_never_welcomes_it_and_tries_a
     writer.write(WELCOME.encode())
     assert isinstance(await _next(lines, Pose), Pose)
     await _stop(agent, task)
+
+
+async def _closest_pass(hall: Path, port: int, fake: FakeSupervisor, turns: Turns) -> float:
+    """How close an agent with these `turns` comes to the corner between two GOTOs, a lane
+    and then a junction and the lane after it (as the supervisor releases them)."""
+    config = AgentConfig("agv-1", "127.0.0.1", port, "Dock-1", backoff_min_s=0.05, turns=turns)
+    agent = Agent(config, read_floorplan(hall))
+    task = asyncio.create_task(agent.run())
+    try:
+        lines, writer = await fake.connections.get()
+        await _next(lines, Hello)
+        writer.write(WELCOME.encode())
+        writer.write(b"GOTO 1 8,1\nGOTO 2 10,1 10,7\n")
+        poses: list[Pose] = []
+        async with asyncio.timeout(10):
+            while (message := await lines.get()) != Done(2):
+                if isinstance(message, Pose):
+                    poses.append(message)
+        assert (poses[-1].x, poses[-1].y) == pytest.approx((10.0, 7.0), abs=0.05)
+        return min(math.dist((p.x, p.y), (10.0, 1.0)) for p in poses)
+    finally:
+        agent.stop()
+        async with asyncio.timeout(10):
+            await task
+
+
+async def test_an_agent_drives_a_junction_bend_as_an_arc_unless_told_to_turn_on_the_spot(
+    supervisor: tuple[FakeSupervisor, int], hall: Path
+) -> None:
+    fake, port = supervisor
+    assert await _closest_pass(hall, port, fake, Turns.ARC) > 0.2  # cuts the corner
+    assert await _closest_pass(hall, port, fake, Turns.SPOT) < 0.05  # stops on it to turn

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -55,6 +56,13 @@ def test_the_default_preset_is_what_every_part_defaults_to() -> None:
     assert default.supervisor == SupervisorConfig()
     assert default.vehicle == AGV and default.timing == VehicleTiming()
     assert default.layout.lanes is LaneLayout.ONE_WAY
+
+
+def test_vehicles_drive_junction_bends_as_arcs_unless_the_spot_preset_stops_them() -> None:
+    assert preset_settings("default").timing.turns is Turns.ARC
+    spot = preset_settings("spot")
+    assert spot.timing == replace(VehicleTiming(), turns=Turns.SPOT)
+    assert replace(spot, preset="default", timing=VehicleTiming()) == Settings()  # nothing else
 
 
 def test_the_paper_preset_keeps_the_papers_planner_and_undirected_lanes() -> None:
