@@ -1,12 +1,13 @@
 """Annealing parameters by experiment: makespan of Munkres + SA beside plain Munkres.
 
-`python -m bench.anneal_sweep [--grid quick|cost|weight|full] [--seeds 3] [--order-sets 6]
+`python -m bench.anneal_sweep [--grid quick|cost|weight|station|full] [--seeds 3] [--order-sets 6]
 [--large-only] [--workers 1]` prints JSON. Each setting of T (metres), alpha, I_max, the overlap
 weight and min_vehicles runs WAREHOUSim on every instance with planner seeds
 0 .. seeds-1; per instance it reports the mean makespan, its spread over seeds and its ratio to
 plain Munkres (deterministic, one run) on the same instance. Settings are ranked by the mean of
 those ratios (below 1: annealing pays). `quick` checks the defaults against their neighbours
-and the paper's values; the product grids are the wider searches the defaults came from.
+and the paper's values; the product grids are the wider searches the defaults came from
+(`station`: the charge per vehicle ahead at a loading station, `planning.stations`).
 
 Instances: the paper's S1-S3 on maps/vmac2011 and on maps/narrow (the corridor map, single
 slot lanes), seeded random orders of the same shape (two trucks, twelve pallets, one to three
@@ -49,6 +50,7 @@ Params = dict[str, float | int]
 PRODUCT_GRIDS: dict[str, dict[str, tuple[float | int, ...]]] = {
     "cost": {"T": (1.0,), "min_vehicles": (0,), "overlap_weight": (0.0, 0.1, 0.3, 1.0)},
     "weight": {"T": (1.0,), "min_vehicles": (0,), "overlap_weight": (0.1, 0.3, 1.0)},
+    "station": {"station_queue_m": (0.0, 20.0, 40.0, 80.0)},
     "full": {
         "T": (0.3, 1.0, 3.0, 10.0, 30.0),
         "alpha": (0.6, 0.9),

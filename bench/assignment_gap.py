@@ -22,8 +22,8 @@ from bench.anneal_sweep import LARGE, Instance, truck_orders
 from bench.planning import grid_problem
 from server.core.planning import AssignmentProblem, MunkresSAPlanner
 from server.core.planning.annealing import PAPER_PARAMETERS
+from server.core.planning.lap import optimal_pairs
 from server.core.planning.milp import objective, optimum
-from server.core.planning.munkres import optimal_pairs
 from server.core.planning.problem import CostTable, Planner
 from warehouse.assets import REFERENCE_MAP, maps_dir
 from warehouse.mapfile import load_map

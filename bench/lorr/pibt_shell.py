@@ -32,7 +32,7 @@ from bench.lorr.rules import Action, Pose, Referee, step
 from bench.lorr.shell import StepStats
 from bench.lorr.traffic import one_way_moves
 from server.core.planning import AssignmentProblem, MissionSlot, VehicleSlot, make_planner
-from server.core.planning.munkres import optimal_pairs
+from server.core.planning.lap import optimal_pairs
 from server.core.planning.problem import decision
 
 __all__ = ["PibtShell"]

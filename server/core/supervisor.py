@@ -34,6 +34,7 @@ only costs time; a grant made against a fleet state nobody has confirmed could c
 from __future__ import annotations
 
 import heapq
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -491,8 +492,9 @@ class Supervisor:
             missions=tuple(MissionSlot(m.id, m.loading_station, m.truck) for m in open_missions),
             distance=self.router.distance,
             path=self.router.shortest_path,
+            bound_for=self._bound_for(),
         )
-        key = (slots, problem.missions)
+        key = (slots, problem.missions, tuple(sorted(problem.bound_for.items())))
         if key == self._unproductive_plans.get(lead):
             return  # same question as last time, and the planner kept every mission back
         by_id = {m.id: m for m in open_missions}
@@ -532,6 +534,14 @@ class Supervisor:
             elif record.mission is None:
                 record.enter(Phase.HOMING)
                 record.needs_route = True
+
+    def _bound_for(self) -> Counter[str]:
+        """Loading station -> vehicles with a mission whose pallet is not yet lifted there."""
+        return Counter(
+            r.mission.loading_station
+            for r in self.vehicles.values()
+            if r.mission is not None and not r.lifted_pallet and r.lost_since is None
+        )
 
     def _takes_part(self, record: VehicleRecord, lead: int) -> bool:
         """Does `record` take part in the planner question about the group `lead` behind?

@@ -1,7 +1,8 @@
 """Munkres then simulated annealing against route overlap (paper section V-B).
 
 Munkres minimises distance only, but vehicles on shared lanes wait for each other. Starting from
-the Munkres assignment, annealing minimises distance + overlap_weight * overlap, where each route
+the Munkres assignment (its idle vehicles spread over the loading stations, see
+station_queue_m below), annealing minimises distance + overlap_weight * overlap, where each route
 pays the length it shares with every other route. A neighbour gives one vehicle an unassigned
 mission, or swaps two vehicles' missions (a vehicle without a mission swapping with one that
 has one hands it over). Worse neighbours are accepted with probability exp(-increase / T); T is
@@ -28,10 +29,16 @@ orders on maps/vmac2011, maps/narrow and maps/large):
   weight beat Munkres (0 to 3 % worse). So smaller fleets keep the Munkres answer, at no
   cost, and there the plan no longer depends on the seed at all. Which weight is best is
   within the noise: one run of a plan is chaotic, the ratios spread by +-10 % per order set.
-`PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values.
+- station_queue_m = 20: the idle vehicles' missions are then chosen once more with each
+  vehicle charged 20 m (one 10 s lift at 2 m/s) per vehicle ahead of it at its loading
+  station (`stations`). Over the 68 instances of `bench.anneal_sweep --order-sets 30`
+  against 0: mean makespan ratio 0.986 (36 better, 25 worse; vmac2011 1.001, narrow 0.973,
+  large 0.967); 40 and 80 m gave 0.986 and 0.985.
+`PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values, and no
+station charge.
 
-The best assignment seen is returned, so the answer is never costlier than Munkres on the
-annealing objective. Among equally good assignments it keeps the Munkres one, else the one
+The best assignment seen is returned, so the answer is never costlier than its start on the
+annealing objective. Among equally good assignments it keeps the start, else the one
 closest to it: the seed picks which neighbours are tried, never between equal answers.
 Randomness comes only from `seed`, afresh on each call: the same problem always gets the same
 answer.
@@ -47,9 +54,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from server.core.planning.munkres import optimal_pairs, with_ceiling
+from server.core.planning.lap import optimal_pairs, with_ceiling
+from server.core.planning.munkres import check_station_queue
 from server.core.planning.overlap import LaneLoad, RouteBook
 from server.core.planning.problem import AssignmentProblem, CostTable, decision
+from server.core.planning.stations import spread_over_stations
 
 PAPER_PARAMETERS: dict[str, float | int] = {
     "T": 5800.0,
@@ -58,6 +67,7 @@ PAPER_PARAMETERS: dict[str, float | int] = {
     "moves_per_step": 50,
     "overlap_weight": 1.0,
     "min_vehicles": 0,
+    "station_queue_m": 0.0,
 }
 """The paper's T, alpha and I_max (section V-B) with full overlap, as `--preset paper` runs it."""
 
@@ -77,6 +87,7 @@ class MunkresSAPlanner:
     moves_per_step: int = 50
     overlap_weight: float = 0.3
     min_vehicles: int = 16
+    station_queue_m: float = 20.0
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
@@ -96,6 +107,7 @@ class MunkresSAPlanner:
             raise ValueError(
                 f"munkres_sa: min_vehicles must be a whole number >= 0, got {self.min_vehicles!r}"
             )
+        check_station_queue(self.name, self.station_queue_m)
         if not _is_count(self.moves_per_step) or self.moves_per_step < 1:
             raise ValueError(
                 f"munkres_sa: moves_per_step must be a whole number >= 1, "
@@ -103,7 +115,8 @@ class MunkresSAPlanner:
             )
 
     def assign(self, problem: AssignmentProblem) -> dict[str, str]:
-        """Anneal from the Munkres assignment over all vehicles, then X_t (idle ones only)."""
+        """Anneal from the (spread) Munkres assignment over all vehicles, then X_t (idle ones
+        only)."""
         if not problem.idle_vehicles or not problem.missions:
             return {}
         costs = CostTable(problem).matrix(problem.vehicles, problem.missions)
@@ -115,7 +128,7 @@ class MunkresSAPlanner:
             return []
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
-        start = optimal_pairs(costs)
+        start = spread_over_stations(problem, table, optimal_pairs(costs), self.station_queue_m)
         if len(problem.vehicles) < self.min_vehicles:
             return start
         state = _Annealing(problem, RouteBook(table), costs, start, self.overlap_weight)

@@ -21,7 +21,7 @@ import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse import lil_matrix
 
-from server.core.planning.munkres import optimal_pairs
+from server.core.planning.lap import optimal_pairs
 from server.core.planning.overlap import LaneKey, LaneLoad, RouteBook
 from server.core.planning.problem import AssignmentProblem, CostTable
 

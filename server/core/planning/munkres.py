@@ -1,50 +1,28 @@
-"""Rectangular Munkres (paper section V-A): the assignment of least total distance.
-
-scipy's `linear_sum_assignment` solves the rectangular problem directly (each row or each column
-is matched, whichever are fewer). It refuses infinite entries that leave no feasible matching,
-so unreachable pairs get a finite cost larger than any feasible assignment could total; such
-pairs are dropped from the answer afterwards.
-"""
+"""Rectangular Munkres (paper section V-A): the assignment of least total distance (`lap`),
+then, if asked, the idle vehicles spread over the loading stations (`stations`)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
-import numpy as np
-import numpy.typing as npt
-from scipy.optimize import linear_sum_assignment
-
+from server.core.planning.lap import optimal_pairs
 from server.core.planning.problem import AssignmentProblem, CostTable, decision
-
-
-def optimal_pairs(costs: npt.NDArray[np.float64]) -> list[tuple[int, int]]:
-    """Least-total (row, column) pairs of a vehicles x missions matrix; `inf` means never.
-
-    Pairs whose cost is infinite are left out, so a vehicle that can reach no mission gets none.
-    """
-    finite = np.isfinite(costs)
-    if not finite.any():
-        return []
-    rows, cols = linear_sum_assignment(with_ceiling(costs))
-    return [(int(i), int(j)) for i, j in zip(rows, cols, strict=True) if finite[i, j]]
-
-
-def with_ceiling(costs: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """Replace `inf` by a cost above any feasible assignment's total, so solvers stay finite.
-
-    Any assignment with fewer unreachable pairs is then cheaper, whatever its distances.
-    """
-    finite = np.isfinite(costs)
-    largest = float(costs[finite].max()) if finite.any() else 0.0
-    ceiling = (largest + 1.0) * (min(costs.shape) + 1)
-    return np.where(finite, costs, ceiling)
+from server.core.planning.stations import spread_over_stations
 
 
 @dataclass
 class MunkresPlanner:
-    """Minimises the summed distance over all vehicles; returns the idle vehicles' pairs."""
+    """Minimises the summed distance over all vehicles; returns the idle vehicles' pairs.
 
+    `station_queue_m` > 0 then spreads the idle vehicles over the loading stations
+    (`stations.spread_over_stations`); 0 is the paper's plain Munkres."""
+
+    station_queue_m: float = 0.0
     name: str = field(default="munkres", init=False)
+
+    def __post_init__(self) -> None:
+        check_station_queue(self.name, self.station_queue_m)
 
     def assign(self, problem: AssignmentProblem) -> dict[str, str]:
         """Optimal pairs for idle and busy vehicles alike, then X_t (idle ones only)."""
@@ -52,4 +30,13 @@ class MunkresPlanner:
             return {}
         table = CostTable(problem)
         costs = table.matrix(problem.vehicles, problem.missions)
-        return decision(problem, optimal_pairs(costs), costs)
+        pairs = spread_over_stations(problem, table, optimal_pairs(costs), self.station_queue_m)
+        return decision(problem, pairs, costs)
+
+
+def check_station_queue(planner: str, station_queue_m: float) -> None:
+    """ValueError unless `station_queue_m` is a number >= 0."""
+    if not (station_queue_m >= 0.0 and math.isfinite(station_queue_m)):
+        raise ValueError(
+            f"{planner}: station_queue_m must be a number >= 0, got {station_queue_m!r}"
+        )

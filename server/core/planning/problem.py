@@ -9,7 +9,7 @@ mission they are best placed for is kept for them instead of going to a worse id
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -48,13 +48,15 @@ class AssignmentProblem:
 
     `distance` may return `math.inf` for an unreachable pair; such a pair is never assigned.
     `path` gives the node ids of a shortest path, both ends included; it is only used to measure
-    how much routes overlap.
+    how much routes overlap. `bound_for`: loading station -> vehicles already on their way to
+    lift a pallet there (or lifting), which a new one would queue behind.
     """
 
     vehicles: tuple[VehicleSlot, ...]
     missions: tuple[MissionSlot, ...]
     distance: Distance
     path: PathFinder
+    bound_for: Mapping[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         _require_unique("vehicle", (v.id for v in self.vehicles))

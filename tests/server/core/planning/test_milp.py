@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from server.core.planning import MissionSlot, MunkresSAPlanner, VehicleSlot
+from server.core.planning.lap import optimal_pairs
 from server.core.planning.milp import objective, optimum
-from server.core.planning.munkres import optimal_pairs
 from server.core.planning.problem import AssignmentProblem, CostTable
 
 

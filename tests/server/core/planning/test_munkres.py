@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from server.core.planning import MunkresPlanner
-from server.core.planning.munkres import optimal_pairs
+from server.core.planning.lap import optimal_pairs
 
 
 def test_paper_example_is_solved_optimally_at_23243(paper_problem, cost_of):

@@ -45,6 +45,7 @@ def test_parameters_of_annealing_are_recorded_with_seed():
     assert recorded["alpha"] == 0.5
     assert set(recorded) == {
         "name", "seed", "T", "alpha", "I_max", "moves_per_step", "overlap_weight", "min_vehicles",
+        "station_queue_m",
     }  # fmt: skip
 
 
@@ -55,6 +56,7 @@ def test_the_paper_preset_reproduces_the_papers_annealing_parameters():
     recorded = planner_parameters(planner)
     assert (recorded["T"], recorded["alpha"], recorded["I_max"]) == (5800.0, 0.6, 10)
     assert recorded["overlap_weight"] == 1.0 and recorded["min_vehicles"] == 0
+    assert recorded["station_queue_m"] == 0.0  # the paper's planner knows only distances
 
 
 def test_unknown_preset_is_a_value_error_listing_the_presets():

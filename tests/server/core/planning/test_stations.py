@@ -1,0 +1,114 @@
+"""Spreading idle vehicles over loading stations: the exact optimum of distance plus queue
+charge, checked against brute force, and what it changes against plain distance."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections import Counter
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from server.core.planning import MunkresPlanner, MunkresSAPlanner
+from server.core.planning.lap import optimal_pairs
+from server.core.planning.problem import AssignmentProblem, CostTable, MissionSlot, VehicleSlot
+from server.core.planning.stations import spread_over_stations
+
+# a line: the docks at 0 and 2, stations A, B and C at 10, 16 and 22, the truck at 12: a
+# mission costs 12 m from the dock through A, 20 m through B and 32 m through C
+PLACES = {"dock": 0.0, "other-dock": 2.0, "A": 10.0, "B": 16.0, "C": 22.0, "truck": 12.0}
+
+
+def _problem(
+    vehicles: list[VehicleSlot], stations: list[str], bound_for: dict[str, int] | None = None
+) -> AssignmentProblem:
+    missions = tuple(MissionSlot(f"m{k}", s, "truck") for k, s in enumerate(stations))
+    return AssignmentProblem(
+        vehicles=tuple(vehicles),
+        missions=missions,
+        distance=lambda u, v: abs(PLACES[u] - PLACES[v]),
+        path=lambda u, v: [u, v],
+        bound_for=bound_for or {},
+    )
+
+
+def _stations_of(problem: AssignmentProblem, decision: dict[str, str]) -> Counter[str]:
+    by_id = {m.id: m for m in problem.missions}
+    return Counter(by_id[m].loading_station for m in decision.values())
+
+
+def _idle(count: int) -> list[VehicleSlot]:
+    return [VehicleSlot(f"v{k}", "dock", True) for k in range(count)]
+
+
+def test_distance_alone_sends_every_idle_vehicle_to_the_nearest_station() -> None:
+    problem = _problem(_idle(4), ["A"] * 4 + ["B"] * 4)
+    assert _stations_of(problem, MunkresPlanner().assign(problem)) == {"A": 4}
+
+
+def test_a_queue_charge_spreads_them_where_the_wait_outweighs_the_detour() -> None:
+    problem = _problem(_idle(4), ["A"] * 4 + ["B"] * 4)
+    # A's slots cost 12, 22, 32, 42 m, B's 20, 30, 40 m: the four cheapest are two of each
+    assert _stations_of(problem, MunkresPlanner(station_queue_m=10.0).assign(problem)) == {
+        "A": 2,
+        "B": 2,
+    }
+
+
+def test_vehicles_already_bound_for_a_station_count_as_ahead() -> None:
+    problem = _problem(_idle(1), ["A", "C"], bound_for={"A": 2})
+    assert _stations_of(problem, MunkresPlanner().assign(problem)) == {"A": 1}
+    # C costs 20 m more than A: two vehicles ahead at A outweigh that at more than 10 m each
+    assert _stations_of(problem, MunkresPlanner(station_queue_m=11.0).assign(problem)) == {"C": 1}
+    assert _stations_of(problem, MunkresPlanner(station_queue_m=9.0).assign(problem)) == {"A": 1}
+
+
+def test_busy_vehicles_keep_the_missions_kept_for_them() -> None:
+    vehicles = [VehicleSlot("busy", "A", False), VehicleSlot("idle", "dock", True)]
+    problem = _problem(vehicles, ["A", "A", "B"])
+    table = CostTable(problem)
+    pairs = optimal_pairs(table.matrix(problem.vehicles, problem.missions))
+    spread = spread_over_stations(problem, table, pairs, 50.0)
+    assert [p for p in spread if p[0] == 0] == [p for p in pairs if p[0] == 0]
+    assert len({j for _, j in spread}) == len(spread)
+
+
+def test_the_annealing_planner_spreads_a_fleet_too_small_to_anneal() -> None:
+    problem = _problem(_idle(4), ["A"] * 4 + ["B"] * 4)
+    planner = MunkresSAPlanner(station_queue_m=10.0)  # min_vehicles 16: no annealing
+    assert _stations_of(problem, planner.assign(problem)) == {"A": 2, "B": 2}
+
+
+def _charged(problem: AssignmentProblem, pairs: list[tuple[int, int]], queue_m: float) -> float:
+    table = CostTable(problem)
+    total = sum(table.cost(problem.vehicles[i], problem.missions[j]) for i, j in pairs)
+    sent = Counter(problem.missions[j].loading_station for _, j in pairs)
+    for station, count in sent.items():
+        ahead = problem.bound_for.get(station, 0)
+        total += queue_m * sum(ahead + k for k in range(count))
+    return total
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    idle=st.lists(st.sampled_from(["dock", "other-dock", "truck"]), min_size=1, max_size=4),
+    stations=st.lists(st.sampled_from(["A", "B", "C"]), min_size=1, max_size=5),
+    bound=st.dictionaries(st.sampled_from(["A", "B", "C"]), st.integers(0, 3)),
+    queue_m=st.floats(0.5, 40.0),
+)
+def test_the_spread_is_the_exact_optimum_of_distance_plus_queue_charge(
+    idle: list[str], stations: list[str], bound: dict[str, int], queue_m: float
+) -> None:
+    vehicles = [VehicleSlot(f"v{k}", start, True) for k, start in enumerate(idle)]
+    problem = _problem(vehicles, stations, bound)
+    spread = spread_over_stations(problem, CostTable(problem), [], queue_m)
+    assert len({i for i, _ in spread}) == len(spread) == min(len(idle), len(stations))
+    assert len({j for _, j in spread}) == len(spread)
+    best = math.inf
+    for chosen in itertools.permutations(range(len(stations)), min(len(idle), len(stations))):
+        rows = itertools.permutations(range(len(idle)), len(chosen))
+        for row_order in rows:
+            pairs = list(zip(row_order, chosen, strict=True))
+            best = min(best, _charged(problem, pairs, queue_m))
+    assert _charged(problem, spread, queue_m) <= best + 1e-9
