@@ -493,8 +493,10 @@ class Supervisor:
             distance=self.router.distance,
             path=self.router.shortest_path,
             bound_for=self._bound_for(),
+            bound_to=Counter(m.truck for _, m in self._missions_under_way()),
         )
-        key = (slots, problem.missions, tuple(sorted(problem.bound_for.items())))
+        bound = (tuple(sorted(problem.bound_for.items())), tuple(sorted(problem.bound_to.items())))
+        key = (slots, problem.missions, bound)
         if key == self._unproductive_plans.get(lead):
             return  # same question as last time, and the planner kept every mission back
         by_id = {m.id: m for m in open_missions}
@@ -535,12 +537,18 @@ class Supervisor:
                 record.enter(Phase.HOMING)
                 record.needs_route = True
 
+    def _missions_under_way(self) -> list[tuple[VehicleRecord, Mission]]:
+        """Vehicles carrying out a mission, lost ones not counted (they may never come)."""
+        return [
+            (r, r.mission)
+            for r in self.vehicles.values()
+            if r.mission is not None and r.lost_since is None
+        ]
+
     def _bound_for(self) -> Counter[str]:
         """Loading station -> vehicles with a mission whose pallet is not yet lifted there."""
         return Counter(
-            r.mission.loading_station
-            for r in self.vehicles.values()
-            if r.mission is not None and not r.lifted_pallet and r.lost_since is None
+            m.loading_station for r, m in self._missions_under_way() if not r.lifted_pallet
         )
 
     def _takes_part(self, record: VehicleRecord, lead: int) -> bool:

@@ -49,7 +49,8 @@ class AssignmentProblem:
     `distance` may return `math.inf` for an unreachable pair; such a pair is never assigned.
     `path` gives the node ids of a shortest path, both ends included; it is only used to measure
     how much routes overlap. `bound_for`: loading station -> vehicles already on their way to
-    lift a pallet there (or lifting), which a new one would queue behind.
+    lift a pallet there (or lifting), which a new one would queue behind; `bound_to`: truck ->
+    vehicles with a mission that ends there, not yet dropped.
     """
 
     vehicles: tuple[VehicleSlot, ...]
@@ -57,6 +58,7 @@ class AssignmentProblem:
     distance: Distance
     path: PathFinder
     bound_for: Mapping[str, int] = field(default_factory=dict)
+    bound_to: Mapping[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         _require_unique("vehicle", (v.id for v in self.vehicles))

@@ -1,27 +1,31 @@
-"""Spreading the idle vehicles over the loading stations, so they do not queue at one.
+"""Spreading the idle vehicles over the stations, so that they do not queue at one.
 
-A loading station serves one vehicle at a time (it lifts, and the next pallet is produced).
-Distance alone sends every idle vehicle to the nearest station: in S1 all four AGVs leave
-their docks for Loading-A, and the fourth lifts 60 s after the first, held on the dock row
-meanwhile. So the idle vehicles are assigned once more, among the missions the busy vehicles
-do not keep, with every vehicle charged `queue_m` metres for each vehicle ahead of it at its
-station: those already bound there (`AssignmentProblem.bound_for`) and those sent there now.
+A loading station serves one vehicle at a time (it lifts, and the next pallet is produced), and
+so does a truck (one vehicle drops at a time). Distance alone sends every idle vehicle the same
+way: in S1 all four AGVs left their docks for Loading-A, the fourth lifting 60 s after the
+first, and then all carried their pallets to the nearer Truck-1, whose bay took them one by
+one while Truck-2 stood empty for 170 s. So the idle vehicles' missions are chosen once more,
+among those the busy vehicles do not keep, with every vehicle charged `queue_m` metres for each
+vehicle ahead of it at its loading station and again at its truck: those already bound there
+(`AssignmentProblem.bound_for`, `bound_to`) and those sent there now.
 
-The charge depends only on how many go to a station, not on which mission they take, so the
-problem stays a linear assignment: a station offers slots 0, 1, 2, ... and slot p costs the
-vehicle's distance to the station, the p-th shortest of its missions' loaded legs and
-(bound + p) * queue_m. Slot costs grow with p, so the slots taken are always the first ones
-and the answer is the exact optimum of distance plus charge.
+That is a min-cost flow, solved exactly: each idle vehicle sends one unit to the loading
+station of its choice (its distance there), through the station's queue (the k-th unit costs
+(bound + k) * queue_m), along a mission's loaded leg to its truck (as many units as the
+station has missions for that truck), through the truck's queue, to the sink. The charge grows
+with every vehicle added, so cheaper queue places are always filled first and the flow's cost
+is the assignment's distance plus its charge.
 """
 
 from __future__ import annotations
 
 from collections import defaultdict
 
-import numpy as np
+import networkx as nx
 
-from server.core.planning.lap import optimal_pairs
 from server.core.planning.problem import AssignmentProblem, CostTable
+
+_CM = 100  # network simplex wants whole numbers: costs in centimetres
 
 
 def spread_over_stations(
@@ -31,30 +35,73 @@ def spread_over_stations(
     queue_m: float,
 ) -> list[tuple[int, int]]:
     """`pairs` (vehicle index, mission index) with the idle vehicles' missions chosen again,
-    charging `queue_m` per vehicle ahead at a loading station; busy vehicles keep theirs."""
+    charging `queue_m` per vehicle ahead at a station; busy vehicles keep theirs."""
     idle = [i for i, v in enumerate(problem.vehicles) if v.idle]
     if queue_m <= 0.0 or not idle:
         return pairs
     kept = [(i, j) for i, j in pairs if not problem.vehicles[i].idle]
     taken = {j for _, j in kept}
-    by_station: dict[str, list[int]] = defaultdict(list)
+    kinds: dict[tuple[str, str], list[int]] = defaultdict(list)  # (station, truck) -> missions
     for j, mission in enumerate(problem.missions):
-        if j not in taken:
-            by_station[mission.loading_station].append(j)
-    slots: list[tuple[int, int]] = []  # (mission index, vehicles ahead) of each column
-    for station, missions in by_station.items():
-        missions.sort(key=lambda j: table.distance(station, problem.missions[j].truck))
-        bound = problem.bound_for.get(station, 0)
-        slots += [(j, bound + p) for p, j in enumerate(missions[: len(idle)])]
-    if not slots:
-        return kept
-    costs = np.array(
-        [
-            [
-                table.cost(problem.vehicles[i], problem.missions[j]) + ahead * queue_m
-                for j, ahead in slots
-            ]
-            for i in idle
-        ]
-    )
-    return kept + [(idle[row], slots[col][0]) for row, col in optimal_pairs(costs)]
+        if j not in taken and table.distance(mission.loading_station, mission.truck) < float("inf"):
+            kinds[(mission.loading_station, mission.truck)].append(j)
+    flow = _flow(problem, table, idle, kinds, queue_m)
+    sent: dict[tuple[str, str], int] = {
+        kind: flow[("load", kind[0])].get(("truck", kind[1]), 0) for kind in kinds
+    }
+    out = list(kept)
+    for i in idle:
+        station = next((s for (_, s), f in flow[("vehicle", i)].items() if f), None)
+        if station is None:
+            continue
+        kind = next(k for k in sorted(kinds) if k[0] == station and sent[k] > 0)
+        sent[kind] -= 1
+        out.append((i, kinds[kind].pop(0)))
+    return out
+
+
+def _flow(
+    problem: AssignmentProblem,
+    table: CostTable,
+    idle: list[int],
+    kinds: dict[tuple[str, str], list[int]],
+    queue_m: float,
+) -> dict[tuple[str, object], dict[tuple[str, object], int]]:
+    """The min-cost flow of as many vehicles as can be given a mission (module docstring)."""
+    graph = nx.DiGraph()
+    stations = sorted({s for s, _ in kinds})
+    trucks = sorted({t for _, t in kinds})
+    for i in idle:
+        graph.add_edge("source", ("vehicle", i), capacity=1, weight=0)
+        for station in stations:
+            d = table.distance(problem.vehicles[i].start, station)
+            if d < float("inf"):
+                graph.add_edge(("vehicle", i), ("queue", station), capacity=1, weight=_cm(d))
+    places = len(idle)
+    for station in stations:
+        _queue(graph, ("queue", station), ("load", station), problem.bound_for.get(station, 0),
+               places, queue_m)  # fmt: skip
+    for (station, truck), missions in kinds.items():
+        leg = _cm(table.distance(station, truck))
+        graph.add_edge(("load", station), ("truck", truck), capacity=len(missions), weight=leg)
+    for truck in trucks:
+        _queue(graph, ("truck", truck), "sink", problem.bound_to.get(truck, 0), places, queue_m)
+    if "sink" not in graph or "source" not in graph:
+        return defaultdict(dict)
+    result: dict[tuple[str, object], dict[tuple[str, object], int]] = defaultdict(dict)
+    result.update(nx.max_flow_min_cost(graph, "source", "sink"))
+    return result
+
+
+def _queue(
+    graph: nx.DiGraph, entry: object, leave: object, bound: int, places: int, queue_m: float
+) -> None:
+    """Arcs through a station's queue: the k-th vehicle sent costs (bound + k) * queue_m."""
+    for k in range(places):
+        place = ("place", entry, k)
+        graph.add_edge(entry, place, capacity=1, weight=_cm((bound + k) * queue_m))
+        graph.add_edge(place, leave, capacity=1, weight=0)
+
+
+def _cm(metres: float) -> int:
+    return round(metres * _CM)

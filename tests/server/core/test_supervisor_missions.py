@@ -213,3 +213,18 @@ def test_lifelong_figures_count_the_last_hour_and_time_orders_from_arrival_to_lo
     assert figures["throughput_pallets_per_hour"] == 1.0
     assert figures["lead_time_p50_s"] == figures["lead_time_p95_s"] == 300.0
     assert figures["orders_loaded"] == 1 and figures["orders_open"] == 1
+
+
+@pytest.mark.parametrize(("queue_m", "second_goes_to"), [(0.0, "A"), (20.0, "B")])
+def test_a_vehicle_already_bound_for_a_station_sends_the_next_one_elsewhere(
+    star: Warehouse, queue_m: float, second_goes_to: str
+) -> None:
+    # through A the mission is 32 m from either dock, through B 33 m: distance alone sends both
+    # to A, where the second would queue behind the first
+    config = SupervisorConfig(planner="munkres", planner_params={"station_queue_m": queue_m})
+    supervisor = Supervisor(star, config)
+    supervisor.handle(ev.VehicleRegistered(0.0, "v1", "Dock-1"))
+    first = assigned(supervisor.handle(order_added(star, [{"A": 2, "B": 2}])))
+    assert first == {"v1": "T1/s1/A/1"}
+    second = assigned(supervisor.handle(ev.VehicleRegistered(1.0, "v2", "Dock-2")))
+    assert second["v2"].split("/")[2] == second_goes_to

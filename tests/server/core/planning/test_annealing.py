@@ -89,8 +89,10 @@ def test_single_vehicle_single_mission_has_no_neighbour_and_is_assigned(make_tab
     assert MunkresSAPlanner().assign(make_table_problem({"a": [4]})) == {"a": "m1"}
 
 
-def test_zero_iterations_return_munkres(paper_problem):
-    assert MunkresSAPlanner(I_max=0).assign(paper_problem) == MunkresPlanner().assign(paper_problem)
+def test_zero_iterations_return_munkres_with_the_same_station_charge(paper_problem):
+    for queue_m in (0.0, 20.0):
+        annealed = MunkresSAPlanner(I_max=0, station_queue_m=queue_m).assign(paper_problem)
+        assert annealed == MunkresPlanner(station_queue_m=queue_m).assign(paper_problem)
 
 
 @pytest.mark.parametrize(
