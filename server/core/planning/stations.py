@@ -19,7 +19,7 @@ is the assignment's distance plus its charge.
 
 from __future__ import annotations
 
-from collections import defaultdict
+from collections import Counter, defaultdict
 
 import networkx as nx
 
@@ -45,6 +45,9 @@ def spread_over_stations(
     for j, mission in enumerate(problem.missions):
         if j not in taken and table.distance(mission.loading_station, mission.truck) < float("inf"):
             kinds[(mission.loading_station, mission.truck)].append(j)
+    if len(idle) == 1:  # the common question, and the flow's answer without the flow
+        best = _cheapest(problem, table, idle[0], kinds, queue_m)
+        return kept if best is None else [*kept, (idle[0], best)]
     flow = _flow(problem, table, idle, kinds, queue_m)
     sent: dict[tuple[str, str], int] = {
         kind: flow[("load", kind[0])].get(("truck", kind[1]), 0) for kind in kinds
@@ -58,6 +61,27 @@ def spread_over_stations(
         sent[kind] -= 1
         out.append((i, kinds[kind].pop(0)))
     return out
+
+
+def _cheapest(
+    problem: AssignmentProblem,
+    table: CostTable,
+    vehicle: int,
+    kinds: dict[tuple[str, str], list[int]],
+    queue_m: float,
+) -> int | None:
+    """One vehicle's best mission: distance plus the charge at its station and its truck."""
+    start = problem.vehicles[vehicle].start
+    best: tuple[int, int] | None = None  # (cost in centimetres, mission index)
+    for (station, truck), missions in sorted(kinds.items()):
+        ahead = problem.bound_for.get(station, 0) + problem.bound_to.get(truck, 0)
+        metres = table.distance(start, station) + table.distance(station, truck)
+        if metres == float("inf"):
+            continue
+        cost = (_cm(metres + ahead * queue_m), missions[0])
+        if best is None or cost < best:
+            best = cost
+    return None if best is None else best[1]
 
 
 def _flow(
@@ -77,14 +101,19 @@ def _flow(
             d = table.distance(problem.vehicles[i].start, station)
             if d < float("inf"):
                 graph.add_edge(("vehicle", i), ("queue", station), capacity=1, weight=_cm(d))
-    places = len(idle)
-    for station in stations:
-        _queue(graph, ("queue", station), ("load", station), problem.bound_for.get(station, 0),
-               places, queue_m)  # fmt: skip
+    at_station: Counter[str] = Counter()
+    at_truck: Counter[str] = Counter()
     for (station, truck), missions in kinds.items():
         leg = _cm(table.distance(station, truck))
         graph.add_edge(("load", station), ("truck", truck), capacity=len(missions), weight=leg)
+        at_station[station] += len(missions)
+        at_truck[truck] += len(missions)
+    for station in stations:
+        places = min(len(idle), at_station[station])
+        bound = problem.bound_for.get(station, 0)
+        _queue(graph, ("queue", station), ("load", station), bound, places, queue_m)
     for truck in trucks:
+        places = min(len(idle), at_truck[truck])
         _queue(graph, ("truck", truck), "sink", problem.bound_to.get(truck, 0), places, queue_m)
     if "sink" not in graph or "source" not in graph:
         return defaultdict(dict)
