@@ -183,14 +183,18 @@ def conflicts(
     shapes = [corridor(lanes[k].path, agv) for k in keys]
     zones = {n: zone(positions[n], radii[n]) for n in positions if math.isfinite(radii[n])}
     found: list[Conflict] = []
-    pairs = shapely.STRtree(shapes).query(shapes, predicate="intersects") if shapes else ((), ())
+    tree = shapely.STRtree(shapes)
+    pairs = tree.query(shapes, predicate="intersects") if shapes else ((), ())
     for i, j in zip(*pairs, strict=True):
         if i < j:
             found.extend(_corridor_pair(keys[i], keys[j], shapes[i], shapes[j], lanes, zones))
-    for key, shape in zip(keys, shapes, strict=True):
-        found.extend(_stations_near(key, shape, lanes, stations, positions, zones, agv))
+    found.extend(_stations_near(keys, shapes, lanes, stations, positions, zones, agv))
+    at: dict[str, list[str]] = {node: [] for node in positions}
+    for key in keys:
+        for end in dict.fromkeys((lanes[key].a, lanes[key].b)):
+            at[end].append(key)
     for node in sorted(positions):
-        found.extend(_waiting(node, positions, radii, lanes, keys, shapes, agv))
+        found.extend(_waiting(node, positions, radii, (lanes, at[node]), (keys, shapes, tree), agv))
     found.extend(_zone_overlaps(positions, radii))
     return found
 
@@ -222,28 +226,33 @@ def _corridor_pair(
 
 
 def _stations_near(
-    key: str,
-    shape: Polygon,
+    keys: list[str],
+    shapes: list[Polygon],
     lanes: Mapping[str, LaneShape],
     stations: set[str],
     positions: Mapping[str, XY],
     zones: Mapping[str, Polygon],
     agv: AgvSpec,
 ) -> list[Conflict]:
-    lane = lanes[key]
+    """Parked vehicles touching corridors of lanes other than their own, lane by lane and
+    station by station (the tree only finds the pairs to look at)."""
+    names = sorted(stations)
+    if not names or not shapes:
+        return []
+    parked = [Point(positions[s]).buffer(agv.half_diagonal_m, quad_segs=_QUAD_SEGS) for s in names]
+    junctions: dict[str, set[str]] = {s: set() for s in names}
+    for other in lanes.values():
+        for station, far in ((other.a, other.b), (other.b, other.a)):
+            if station in junctions:
+                junctions[station].add(far)
+    lane_of, disc_of = shapely.STRtree(parked).query(shapes, predicate="intersects")
     found = []
-    for station in sorted(stations):
+    for i, j in sorted(zip(lane_of.tolist(), disc_of.tolist(), strict=True)):
+        key, station, lane = keys[i], names[j], lanes[keys[i]]
         if station in (lane.a, lane.b):
             continue
-        parked = Point(positions[station]).buffer(agv.half_diagonal_m, quad_segs=_QUAD_SEGS)
-        if not parked.intersects(shape):
-            continue
-        junctions = {
-            other.b if other.a == station else other.a
-            for other in lanes.values()
-            if station in (other.a, other.b)
-        }
-        where = _outside(parked.intersection(shape), _allowed(junctions & {lane.a, lane.b}, zones))
+        allowed = _allowed(junctions[station] & {lane.a, lane.b}, zones)
+        where = _outside(parked[j].intersection(shapes[i]), allowed)
         if where is not None:
             found.append(Conflict("station", station, key, where))
     return found
@@ -253,19 +262,21 @@ def _waiting(
     node: str,
     positions: Mapping[str, XY],
     radii: Mapping[str, float],
-    lanes: Mapping[str, LaneShape],
-    keys: list[str],
-    shapes: list[Polygon],
+    at: tuple[Mapping[str, LaneShape], list[str]],
+    corridors: tuple[list[str], list[Polygon], shapely.STRtree],
     agv: AgvSpec,
 ) -> list[Conflict]:
+    """Vehicles waiting to enter `node` on its lanes (`at`: the lanes and the keys of those
+    ending at `node`) that touch a vehicle turning there or another lane's corridor
+    (`corridors`: every lane's key and corridor, in key order, and their tree)."""
     if not math.isfinite(radii[node]):
         return []
+    lanes, own = at
+    keys, shapes, tree = corridors
     turning = zone(positions[node], agv.half_diagonal_m)
     found = []
-    for key in keys:
+    for key in own:
         lane = lanes[key]
-        if node not in (lane.a, lane.b):
-            continue
         path = lane.path if lane.a == node else lane.path[::-1]
         waiting = waiting_footprint(path, radii[node], agv)
         if waiting is None:
@@ -273,10 +284,10 @@ def _waiting(
         shrunk = waiting.buffer(-TOLERANCE_M)
         if shrunk.intersects(turning):
             found.append(Conflict("turning", key, node, positions[node]))
-        for other, shape in zip(keys, shapes, strict=True):
-            if other != key and shrunk.intersects(shape):
-                point = shrunk.intersection(shape).representative_point()
-                found.append(Conflict("waiting", key, other, (point.x, point.y)))
+        for index in sorted(tree.query(shrunk, predicate="intersects").tolist()):
+            if keys[index] != key:
+                point = shrunk.intersection(shapes[index]).representative_point()
+                found.append(Conflict("waiting", key, keys[index], (point.x, point.y)))
     return found
 
 

@@ -8,6 +8,7 @@ second's.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import shapely
 import shapely.ops
@@ -17,14 +18,84 @@ from shapely.geometry.base import BaseGeometry
 from warehouse.floorplan import StationMark
 from warehouse.model import Point
 
+Edge = tuple[str, str, LineString]
+
+
+class Edges(dict[int, Edge]):
+    """The draft's edges, indexed by node: the builder asks for a node's lanes after every
+    step, and a scan of every edge each time made building a large hall quadratic. `at`
+    lists a node's edges in the dict's own order, as a scan would."""
+
+    def __init__(self, items: Any = ()) -> None:
+        super().__init__()
+        self._rank: dict[int, int] = {}
+        self._at: dict[str, dict[int, None]] = {}
+        self._paths: dict[int, list[Point]] = {}
+        self._inserted = 0
+        for key, edge in dict(items).items():
+            self[key] = edge
+
+    def __setitem__(self, key: int, edge: Edge) -> None:
+        if key in self:
+            self._unindex(key)
+        else:
+            self._inserted += 1
+            self._rank[key] = self._inserted
+        super().__setitem__(key, edge)
+        self._paths.pop(key, None)
+        for node in (edge[0], edge[1]):
+            self._at.setdefault(node, {})[key] = None
+
+    def __delitem__(self, key: int) -> None:
+        self._unindex(key)
+        del self._rank[key]
+        self._paths.pop(key, None)
+        super().__delitem__(key)
+
+    def pop(self, key: int, *default: Any) -> Any:
+        if key not in self:
+            return super().pop(key, *default)
+        edge = self[key]
+        del self[key]
+        return edge
+
+    def copy(self) -> Edges:
+        """An independent copy, its index copied rather than rebuilt."""
+        twin = Edges()
+        dict.update(twin, self)
+        twin._rank = dict(self._rank)
+        twin._at = {node: dict(keys) for node, keys in self._at.items()}
+        twin._paths = dict(self._paths)
+        twin._inserted = self._inserted
+        return twin
+
+    def _unindex(self, key: int) -> None:
+        a, b, _ = self[key]
+        for node in (a, b):
+            self._at[node].pop(key, None)
+
+    def path(self, key: int) -> list[Point]:
+        """The edge's coordinates a to b (kept: the same lines are read again and again)."""
+        if key not in self._paths:
+            self._paths[key] = [(float(x), float(y)) for x, y in self[key][2].coords]
+        return self._paths[key]
+
+    def at(self, node: str) -> list[int]:
+        """The edges with `node` as an end, in insertion order."""
+        return sorted(self._at.get(node, ()), key=self._rank.__getitem__)
+
 
 @dataclass
 class Draft:
     pos: dict[str, Point] = field(default_factory=dict)
     stations: dict[str, StationMark] = field(default_factory=dict)
-    edges: dict[int, tuple[str, str, LineString]] = field(default_factory=dict)
+    edges: Edges = field(default_factory=Edges)
     _next_node: int = 0
     _next_edge: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.edges, Edges):
+            self.edges = Edges(self.edges)
 
     @classmethod
     def from_chains(cls, chains: list[LineString]) -> Draft:
@@ -43,7 +114,7 @@ class Draft:
     def copy(self) -> Draft:
         """An independent draft to try a change on (geometries are immutable, so shared)."""
         return Draft(
-            dict(self.pos), dict(self.stations), dict(self.edges), self._next_node, self._next_edge
+            dict(self.pos), dict(self.stations), self.edges.copy(), self._next_node, self._next_edge
         )
 
     def new_node(self, position: Point) -> str:
@@ -65,12 +136,11 @@ class Draft:
         return self._next_edge
 
     def incident(self, node: str) -> list[int]:
-        return [e for e, (a, b, _) in self.edges.items() if node in (a, b)]
+        return self.edges.at(node)
 
     def path_from(self, edge: int, node: str) -> list[Point]:
-        a, _b, line = self.edges[edge]
-        coords = [(float(x), float(y)) for x, y in line.coords]
-        return coords if node == a else coords[::-1]
+        coords = self.edges.path(edge)
+        return list(coords) if node == self.edges[edge][0] else coords[::-1]
 
     def split(self, edge: int, distance: float) -> str:
         """Cut `edge` at `distance` along it; return the new node between the halves."""
