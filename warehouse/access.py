@@ -233,7 +233,8 @@ def _attach(
     points, targets = _candidates(draft, Point(mark.x, mark.y))
     if len(points):
         distance = np.linalg.norm(points - origin, axis=1)
-        order = [i for i in np.argsort(distance, kind="stable") if distance[i] >= reach]
+        nearest_first = np.argsort(distance, kind="stable")
+        order = nearest_first[distance[nearest_first] >= reach].tolist()
     else:
         order = []
     lines = multi_lines([line for _, _, line in draft.edges.values()])
@@ -536,15 +537,24 @@ def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[st
         if key not in draft.stations and draft.incident(key):
             coords.append(pos)
             targets.append(("node", key, 0.0))
-    for edge, (a, b, line) in draft.edges.items():
-        if a in draft.stations or b in draft.stations:
-            continue
-        foot = line.project(station)
+    roadmap = [
+        (edge, line)
+        for edge, (a, b, line) in draft.edges.items()
+        if a not in draft.stations and b not in draft.stations
+    ]
+    feet = shapely.line_locate_point([line for _, line in roadmap], station) if roadmap else []
+    lines: list[LineString] = []
+    distances: list[np.ndarray] = []
+    for (edge, line), foot in zip(roadmap, feet, strict=True):
         fine = np.arange(foot - FINE_SPAN_M, foot + FINE_SPAN_M, FINE_STEP_M)
         along = np.concatenate([np.arange(0.0, line.length, CANDIDATE_STEP_M), fine, [foot]])
         along = along[(along >= JUNCTION_GAP_M) & (along <= line.length - JUNCTION_GAP_M)]
-        coords.extend(shapely.get_coordinates(shapely.line_interpolate_point(line, along)))
-        targets.extend(("edge", edge, float(t)) for t in along)
+        lines.extend([line] * len(along))
+        distances.append(along)
+        targets.extend(("edge", edge, t) for t in along.tolist())
+    if lines:
+        points = shapely.line_interpolate_point(lines, np.concatenate(distances))
+        coords.extend(shapely.get_coordinates(points))
     return np.array(coords).reshape(-1, 2), targets
 
 

@@ -232,7 +232,7 @@ def _fitting_lanes(draft: Draft, nodes: tuple[str, str], radii: Radii, agv: AgvS
 
 def _room(draft: Draft, edge: int, radius_a: float, radius_b: float, agv: AgvSpec) -> float:
     """Spare length of `edge` beyond what one AGV needs between its end zones (< 0: short)."""
-    coords = tuple((float(x), float(y)) for x, y in draft.edges[edge][2].coords)
+    coords = tuple(draft.edges.path(edge))
     return lane_room_m(coords, radius_a, radius_b, agv.length_m) - ROOM_SLACK_M
 
 
@@ -286,8 +286,8 @@ def _settle(draft: Draft, clear: BaseGeometry, radii: Radii, where: str) -> dict
 def _conflicts(draft: Draft, radius: dict[str, float], agv: AgvSpec) -> list[Conflict]:
     used = {k for a, b, _ in draft.edges.values() for k in (a, b)}
     lanes = {
-        str(edge): LaneShape(a, b, tuple((float(x), float(y)) for x, y in line.coords))
-        for edge, (a, b, line) in draft.edges.items()
+        str(edge): LaneShape(a, b, tuple(draft.edges.path(edge)))
+        for edge, (a, b, _) in draft.edges.items()
     }
     positions = {k: draft.pos[k] for k in sorted(used)}
     return conflicts(positions, radius, lanes, set(draft.stations) & used, agv)
