@@ -3,13 +3,14 @@
 Run `python -m bench.map_build [--halls N] [--hall-seed S] [--repeats R] [--profile K]`;
 prints one JSON object. Per map: `build_s` (the best of `--repeats` runs of what `load_map`
 does: read the MIF/MID, build the lane graph, lay out its one-way lanes; the issue's target is
-a 150 x 60 m hall under 2 s), the three steps apart (`read_s`, `graph_s`, `layout_s`), node
+a 150 x 60 m hall under 2 s), the three steps apart (`read_s`, `graph_s`, `layout_s`), the
+process CPU seconds of that run (`cpu_s`: steadier than wall time on a shared machine), node
 and lane counts. The halls are `--halls` generated halls (`warehouse.generator`, seeds from
 `--hall-seed`) 150 m long and 55-60 m wide, written in the generator's random units and MIF
 convention; a hall the builder refuses is listed with its reason. `halls` gives the median
-and max of their `build_s`. With `--profile K`, one more build of every map under cProfile
-gives the `K` warehouse functions with the most cumulative time and the `K` functions (GEOS
-calls included) with the most time of their own: where the time goes.
+and max of their `build_s` and `cpu_s`. With `--profile K`, one more build of every map under
+cProfile gives the `K` warehouse functions with the most cumulative time and the `K` functions
+(GEOS calls included) with the most time of their own: where the time goes.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ HALL_OPTIONS = HallOptions(
 
 def build_once(path: Path) -> dict[str, Any]:
     """Seconds for each step `load_map` takes on `path` (uncached), and the graph's size."""
+    cpu = time.process_time()
     started = time.perf_counter()
     floorplan = read_floorplan(path)
     read = time.perf_counter()
@@ -49,6 +51,7 @@ def build_once(path: Path) -> dict[str, Any]:
     done = time.perf_counter()
     return {
         "build_s": done - started,
+        "cpu_s": time.process_time() - cpu,
         "read_s": read - started,
         "graph_s": graph - read,
         "layout_s": done - graph,
@@ -126,7 +129,9 @@ def main(argv: list[str] | None = None) -> None:
         files = {path.stem: path for path in sorted(MAPS.glob("*.mif"))}
         halls = hall_files(args.halls, args.hall_seed, Path(scratch))
         results = {name: time_map(path, args.repeats) for name, path in {**files, **halls}.items()}
-        built = [results[name]["build_s"] for name in halls if "build_s" in results[name]]
+        built = [results[name] for name in halls if "build_s" in results[name]]
+        wall = [run["build_s"] for run in built]
+        cpu = [run["cpu_s"] for run in built]
         report: dict[str, Any] = {
             "benchmark": "map_build",
             "repeats": args.repeats,
@@ -135,8 +140,10 @@ def main(argv: list[str] | None = None) -> None:
                 "options": {"length_m": HALL_OPTIONS.length_m, "width_m": HALL_OPTIONS.width_m},
                 "built": len(built),
                 "of": len(halls),
-                "median_build_s": round(statistics.median(built), 4) if built else None,
-                "max_build_s": round(max(built), 4) if built else None,
+                "median_build_s": round(statistics.median(wall), 4) if built else None,
+                "max_build_s": round(max(wall), 4) if built else None,
+                "median_cpu_s": round(statistics.median(cpu), 4) if built else None,
+                "max_cpu_s": round(max(cpu), 4) if built else None,
             },
         }
         if args.profile:
