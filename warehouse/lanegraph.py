@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NoReturn
 
 import networkx as nx
 import shapely
@@ -83,6 +84,7 @@ def build_warehouse(floorplan: Floorplan, agv: AgvSpec = AGV) -> Warehouse:
     free = floorplan.free_space
     for mark in floorplan.stations:
         _check_station_place(mark, floorplan, free, agv)
+    _check_same_floor(floorplan, free)
     first = minimum_radius(agv) * (1 + math.sqrt(2)) + agv.length_m + 2 * ROOM_SLACK_M  # a T
     if floorplan.lanes:
         chains = explicit_chains(floorplan.lanes, _rule_ends(floorplan))
@@ -470,18 +472,40 @@ def _name(source: str) -> str:
     return source.replace("\\", "/").rsplit("/", 1)[-1].rsplit(".", 1)[0] or "warehouse"
 
 
+def _check_same_floor(floorplan: Floorplan, free: BaseGeometry) -> None:
+    """Walls that cut the floor in two leave no way between its parts, whatever lanes are
+    built: say so first, before a station in the other part fails to find a lane of its own."""
+    parts = list(shapely.get_parts(free))
+    if len(parts) < 2:
+        return
+    where = {mark.name: _part_of(parts, mark) for mark in floorplan.stations}
+    docks = [m for m in floorplan.stations if m.kind is NodeKind.DOCK]
+    for dock in docks:
+        for mark in sorted(floorplan.stations, key=lambda m: m.name):
+            if where[mark.name] != where[dock.name]:
+                _unreachable(floorplan, mark, dock)
+
+
+def _part_of(parts: list[BaseGeometry], mark: StationMark) -> int:
+    point = Point(mark.x, mark.y)
+    return min(range(len(parts)), key=lambda k: parts[k].distance(point))
+
+
+def _unreachable(floorplan: Floorplan, mark: StationMark, dock: StationMark) -> NoReturn:
+    raise MapError(
+        f"{floorplan.source}, object {mark.object_no}",
+        f"station {mark.name} is not reachable from dock {dock.name} (object {dock.object_no})",
+    )
+
+
 def _check_reachable(warehouse: Warehouse, floorplan: Floorplan) -> None:
     component = {
         node: index
         for index, nodes in enumerate(nx.connected_components(warehouse.graph))
         for node in nodes
     }
-    objects = {mark.name: mark.object_no for mark in floorplan.stations}
+    marks = {mark.name: mark for mark in floorplan.stations}
     for dock in warehouse.docks:
         for mark in sorted(floorplan.stations, key=lambda m: m.name):
             if component[mark.name] != component[dock.id]:
-                raise MapError(
-                    f"{floorplan.source}, object {mark.object_no}",
-                    f"station {mark.name} is not reachable from dock {dock.id} "
-                    f"(object {objects[dock.id]})",
-                )
+                _unreachable(floorplan, mark, marks[dock.id])

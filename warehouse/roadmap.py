@@ -35,10 +35,30 @@ def skeleton_chains(space: BaseGeometry) -> list[LineString]:
     if space.is_empty:
         return []
     points = shapely.get_coordinates(shapely.segmentize(space.boundary, SAMPLE_SPACING_M))
-    edges = shapely.get_parts(shapely.voronoi_polygons(shapely.MultiPoint(points), only_edges=True))
+    edges = _voronoi_edges(points)
     shapely.prepare(space)
     inside = edges[shapely.contains_properly(space, edges)]
     return _prune_spurs(_merge(list(inside)), space)
+
+
+def _voronoi_edges(points: np.ndarray) -> np.ndarray:
+    """The Voronoi diagram's edges as two-point lines, each once: the sides of its cells.
+
+    GEOS's `only_edges` answer is the same diagram, but it clips the edges against the
+    envelope with a full overlay that nodes every segment: 1.2-1.8 s of a 150 m hall's 3.4 s
+    build, against about 0.1 s for the cells. Each inner side belongs to two cells; the first
+    copy, in the cells' order, is kept.
+    """
+    cells = shapely.get_parts(shapely.voronoi_polygons(shapely.MultiPoint(points)))
+    coords, ring = shapely.get_coordinates(shapely.get_exterior_ring(cells), return_index=True)
+    same_ring = ring[1:] == ring[:-1]
+    sides = np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1)
+    backwards = (sides[:, 0, 0] > sides[:, 1, 0]) | (
+        (sides[:, 0, 0] == sides[:, 1, 0]) & (sides[:, 0, 1] > sides[:, 1, 1])
+    )
+    undirected = np.where(backwards[:, None, None], sides[:, ::-1], sides).reshape(-1, 4)
+    _, first = np.unique(undirected, axis=0, return_index=True)
+    return shapely.linestrings(sides[np.sort(first)])
 
 
 def explicit_chains(
