@@ -30,10 +30,11 @@ orders on maps/vmac2011, maps/narrow and maps/large):
   cost, and there the plan no longer depends on the seed at all. Which weight is best is
   within the noise: one run of a plan is chaotic, the ratios spread by +-10 % per order set.
 - station_queue_m = 20: the idle vehicles' missions are then chosen once more with each
-  vehicle charged 20 m (one 10 s lift at 2 m/s) per vehicle ahead of it at its loading
-  station (`stations`). Over the 68 instances of `bench.anneal_sweep --order-sets 30`
-  against 0: mean makespan ratio 0.986 (36 better, 25 worse; vmac2011 1.001, narrow 0.973,
-  large 0.967); 40 and 80 m gave 0.986 and 0.985.
+  vehicle charged 20 m (one 10 s lift or drop at 2 m/s) per vehicle ahead of it at its
+  loading station and again at its truck (`stations`). Over the 68 instances of
+  `bench.anneal_sweep --grid station --order-sets 30 --seeds 1`, against 0: mean makespan
+  ratio 0.954 (55 better, 13 worse; vmac2011 0.986, narrow 0.922, large 0.931); 40 and 80 m
+  gave 0.951 and 0.953.
 `PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values, and no
 station charge.
 
