@@ -10,7 +10,9 @@ supervisor uses: its kept waits-for relations are as warm as in service (a state
 few changes from a kept one derives its relation; the first state of a run computes it
 whole). The JSON gives, per fleet size, the median (`p50_us`), the 99th percentile and the
 maximum in microseconds and the questions' CPU time in all, the same for `admits_state`
-(route choices), the run's outcome and its wall and CPU time (simulator included), and which
+(route choices), the run's outcome (finished, deadlocked, or cut by WAREHOUSim's time
+limit `max_time_s` while still delivering, and why it stopped) and its wall and CPU time
+(simulator included), and which
 map was used: `maps/large.mif` when it has a dock for every vehicle, otherwise a large
 synthetic grid (`warehouse.synthetic`; past its 64 docks, as for 100 and 500 vehicles,
 `bench.supervisor_load.docked_grid`, two docks per junction).
@@ -124,9 +126,14 @@ def record(vehicles: int, max_calls: int = 0) -> tuple[Recorder, str, dict[str, 
         run: dict[str, Any] = {
             "finished": outcome.finished,
             "deadlock": outcome.deadlock,
+            "time_limit": outcome.time_limit,
             "makespan_s": round(outcome.makespan_s, 1),
+            "end_s": round(outcome.end_s, 1),
             "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
+            "pallets_ordered": engine.supervisor.book.pallets_ordered,
         }
+        if not outcome.finished:  # which limit ended it: time, a stall, nobody able to move
+            run["stopped"] = outcome.deadlock_detail.split(";")[0]
     except _Enough:
         run = {"stopped_at_s": round(engine.now, 1)}
     run["wall_s"] = round(time.perf_counter() - started, 1)

@@ -58,11 +58,13 @@ class SimOutcome:
     makespan_s: float
     end_s: float
     finished: bool
-    deadlock: bool
-    deadlock_detail: str
+    deadlock: bool  # nobody could move, or nothing moved for `stall_s`
+    deadlock_detail: str  # who was held and why, when the run ended unfinished
     violations: list[Violation]
     min_center_distance_m: float
     wall_s: float
+    # the run reached `max_time_s` still making progress: unfinished, but no deadlock
+    time_limit: bool
 
 
 @dataclass(frozen=True)
@@ -134,7 +136,7 @@ class Engine:
         self._feed(*(ev.OrderAdded(0.0, o.order_id, o.groups) for o in self.orders))
         self._schedule_lifelong()
         self._reschedule()
-        deadlock, detail = False, ""
+        deadlock, timed_out, detail = False, False, ""
         lifelong = self.horizon_s is not None
         while not self._finished() or self._arrivals or (lifelong and self._heap):
             if not self._heap:
@@ -146,7 +148,7 @@ class Engine:
             if self.horizon_s is not None and at > self.horizon_s:
                 break
             if at > self.config.sim.max_time_s:
-                deadlock, detail = True, self._describe_stuck("time limit reached")
+                timed_out, detail = True, self._describe_stuck("time limit reached")
                 break
             if at - self._last_progress > self.config.sim.stall_s and not self._finished():
                 deadlock, detail = True, self._describe_stuck("no progress")
@@ -181,6 +183,7 @@ class Engine:
             violations=violations,
             min_center_distance_m=self.footprints.min_gap_m,
             wall_s=wallclock.perf_counter() - started,
+            time_limit=timed_out,
         )
 
     # --- lifelong ------------------------------------------------------------------------

@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
             f"{result['wall_s'] * 1000:.0f} ms wall"
         )
         if result["deadlock_detail"]:
-            print(f"deadlock: {result['deadlock_detail']}")
+            print(f"{'deadlock' if result['deadlock'] else 'stopped'}: {result['deadlock_detail']}")
         for violation in result["safety_violations"][:10]:
             print(
                 f"violation at {violation['time']:.1f}s: {violation['kind']}: {violation['detail']}"

@@ -6,7 +6,7 @@ from dataclasses import replace
 import pytest
 
 from server.core.config import SupervisorConfig
-from server.core.settings import Settings
+from server.core.settings import Settings, SimSettings
 from warehouse.agv import Turns
 from warehouse.arc_turn import turn_between
 from warehouse.model import Lane, Node, NodeKind, Warehouse
@@ -34,6 +34,19 @@ def test_mutex_is_caught_deadlocking(grid, scenario_s2_orders):
     _, outcome = simulate(grid, scenario_s2_orders, "mutex")
     assert outcome.deadlock
     assert "could" in outcome.deadlock_detail or "taken" in outcome.deadlock_detail
+
+
+def test_a_run_cut_by_the_time_limit_is_not_a_deadlock(grid, scenario_s2_orders):
+    """A fleet still delivering when `max_time_s` comes is unfinished, not deadlocked
+    (bench.decision_latency's 500 vehicles were reported deadlocked so)."""
+    config = SimConfig(sim=SimSettings(max_time_s=60.0))
+    engine = Engine(grid, scenario_s2_orders, [d.id for d in grid.docks], config)
+    outcome = engine.run()
+    assert outcome.time_limit and not outcome.deadlock and not outcome.finished
+    assert engine.supervisor.metrics.pallets_delivered < 12
+    assert outcome.deadlock_detail.startswith("time limit reached")
+    _, whole = simulate(grid, scenario_s2_orders)
+    assert whole.finished and not whole.time_limit and not whole.deadlock
 
 
 def ring_warehouse() -> Warehouse:
