@@ -131,6 +131,7 @@ def record(vehicles: int, max_calls: int = 0) -> tuple[Recorder, str, dict[str, 
             "end_s": round(outcome.end_s, 1),
             "pallets_delivered": engine.supervisor.metrics.pallets_delivered,
             "pallets_ordered": engine.supervisor.book.pallets_ordered,
+            "collisions": sum(1 for v in outcome.violations if v.kind == "collision"),
         }
         if not outcome.finished:  # which limit ended it: time, a stall, nobody able to move
             run["stopped"] = outcome.deadlock_detail.split(";")[0]
