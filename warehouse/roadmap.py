@@ -53,10 +53,12 @@ def _voronoi_edges(points: np.ndarray) -> np.ndarray:
     coords, ring = shapely.get_coordinates(shapely.get_exterior_ring(cells), return_index=True)
     same_ring = ring[1:] == ring[:-1]
     sides = np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1)
-    backwards = (sides[:, 0, 0] > sides[:, 1, 0]) | (
-        (sides[:, 0, 0] == sides[:, 1, 0]) & (sides[:, 0, 1] > sides[:, 1, 1])
+    # the two cells of a side may place its ends a rounding error apart: compare at 1 um
+    ends = np.round(sides, 6)
+    backwards = (ends[:, 0, 0] > ends[:, 1, 0]) | (
+        (ends[:, 0, 0] == ends[:, 1, 0]) & (ends[:, 0, 1] > ends[:, 1, 1])
     )
-    undirected = np.where(backwards[:, None, None], sides[:, ::-1], sides).reshape(-1, 4)
+    undirected = np.where(backwards[:, None, None], ends[:, ::-1], ends).reshape(-1, 4)
     _, first = np.unique(undirected, axis=0, return_index=True)
     return shapely.linestrings(sides[np.sort(first)])
 
