@@ -147,11 +147,11 @@ class Engine:
                 continue
             if self.horizon_s is not None and at > self.horizon_s:
                 break
-            if at > self.config.sim.max_time_s:
-                timed_out, detail = True, self._describe_stuck("time limit reached")
-                break
             if at - self._last_progress > self.config.sim.stall_s and not self._finished():
                 deadlock, detail = True, self._describe_stuck("no progress")
+                break  # first: a stall that outlasts the time limit is still a stall
+            if at > self.config.sim.max_time_s:
+                timed_out, detail = True, self._describe_stuck("time limit reached")
                 break
             self._sample_until(at)
             self.now = at

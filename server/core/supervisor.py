@@ -546,9 +546,10 @@ class Supervisor:
         ]
 
     def _bound_for(self) -> Counter[str]:
-        """Loading station -> vehicles with a mission whose pallet is not yet lifted there."""
+        """Loading station -> vehicles with a mission whose pallet is not yet on board: on
+        their way there or lifting (`lifted_pallet` is set when the lift starts)."""
         return Counter(
-            m.loading_station for r, m in self._missions_under_way() if not r.lifted_pallet
+            m.loading_station for r, m in self._missions_under_way() if r.carrying is None
         )
 
     def _takes_part(self, record: VehicleRecord, lead: int) -> bool:

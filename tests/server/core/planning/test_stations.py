@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from server.core.planning import MunkresPlanner, MunkresSAPlanner
 from server.core.planning.lap import optimal_pairs
 from server.core.planning.problem import AssignmentProblem, CostTable, MissionSlot, VehicleSlot
-from server.core.planning.stations import spread_over_stations
+from server.core.planning.stations import FLOW_MAX_IDLE, spread_over_stations
 
 # a line: the docks at 0 and 2, stations A, B and C at 10, 16 and 22, the truck at 12 (a
 # mission costs 12 m from the dock through A, 20 m through B and 32 m through C), a second
@@ -143,3 +143,13 @@ def test_the_spread_is_the_exact_optimum_of_distance_plus_queue_charge(
             pairs = list(zip(row_order, chosen, strict=True))
             best = min(best, _charged(problem, pairs, queue_m))
     assert _charged(problem, spread, queue_m) <= best + 0.01 * (len(idle) + 1)  # centimetres
+
+
+def test_more_idle_vehicles_than_the_flow_takes_are_spread_one_by_one() -> None:
+    count = FLOW_MAX_IDLE + 6  # 70
+    problem = _problem(_idle(count), ["A"] * count + ["B"] * count)
+    decision = MunkresPlanner(station_queue_m=10.0).assign(problem)
+    assert len(decision) == count and len(set(decision.values())) == count
+    # the k-th at A costs 12 + 10k m, the k-th at B 20 + 10k m: the cheapest 70 places are
+    # 35 at each (distance alone sends all 70 to A)
+    assert _stations_of(problem, decision) == {"A": count // 2, "B": count // 2}
