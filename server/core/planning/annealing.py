@@ -33,8 +33,8 @@ orders on maps/vmac2011, maps/narrow and maps/large):
   vehicle charged 20 m (one 10 s lift or drop at 2 m/s) per vehicle ahead of it at its
   loading station and again at its truck (`stations`). Over the 68 instances of
   `bench.anneal_sweep --grid station --order-sets 30 --seeds 1`, against 0: mean makespan
-  ratio 0.950 (56 better, 12 worse; vmac2011 0.981, narrow 0.921, large 0.925); 40 and 80 m
-  gave 0.952 and 0.951.
+  ratio 0.951 (54 better, 14 worse; vmac2011 0.979, narrow 0.926, large 0.888); 40 and 80 m
+  gave 0.951 and 0.950.
 `PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values, and no
 station charge.
 
