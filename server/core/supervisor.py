@@ -492,8 +492,7 @@ class Supervisor:
             missions=tuple(MissionSlot(m.id, m.loading_station, m.truck) for m in open_missions),
             distance=self.router.distance,
             path=self.router.shortest_path,
-            bound_for=self._bound_for(),
-            bound_to=Counter(m.truck for _, m in self._missions_under_way()),
+            **self._bound(),
         )
         bound = (tuple(sorted(problem.bound_for.items())), tuple(sorted(problem.bound_to.items())))
         key = (slots, problem.missions, bound)
@@ -537,20 +536,19 @@ class Supervisor:
                 record.enter(Phase.HOMING)
                 record.needs_route = True
 
-    def _missions_under_way(self) -> list[tuple[VehicleRecord, Mission]]:
-        """Vehicles carrying out a mission, lost ones not counted (they may never come)."""
-        return [
+    def _bound(self) -> dict[str, Counter[str]]:
+        """The vehicles with a mission (lost ones not counted: they may never come) by the
+        loading station whose pallet is not yet on board (on their way there or lifting:
+        `lifted_pallet` is set when the lift starts) and by the truck they drive to."""
+        under_way = [
             (r, r.mission)
             for r in self.vehicles.values()
             if r.mission is not None and r.lost_since is None
         ]
-
-    def _bound_for(self) -> Counter[str]:
-        """Loading station -> vehicles with a mission whose pallet is not yet on board: on
-        their way there or lifting (`lifted_pallet` is set when the lift starts)."""
-        return Counter(
-            m.loading_station for r, m in self._missions_under_way() if r.carrying is None
-        )
+        return {
+            "bound_for": Counter(m.loading_station for r, m in under_way if r.carrying is None),
+            "bound_to": Counter(m.truck for _, m in under_way),
+        }
 
     def _takes_part(self, record: VehicleRecord, lead: int) -> bool:
         """Does `record` take part in the planner question about the group `lead` behind?

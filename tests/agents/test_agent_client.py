@@ -427,8 +427,7 @@ async def _closest_pass(hall: Path, port: int, fake: FakeSupervisor, turns: Turn
     """How close an agent with these `turns` comes to the corner between two GOTOs, a lane
     and then a junction and the lane after it (as the supervisor releases them)."""
     config = AgentConfig("agv-1", "127.0.0.1", port, "Dock-1", backoff_min_s=0.05, turns=turns)
-    agent = Agent(config, read_floorplan(hall))
-    task = asyncio.create_task(agent.run())
+    agent, task = await _run_agent(config, hall)
     try:
         lines, writer = await fake.connections.get()
         await _next(lines, Hello)
@@ -442,9 +441,7 @@ async def _closest_pass(hall: Path, port: int, fake: FakeSupervisor, turns: Turn
         assert (poses[-1].x, poses[-1].y) == pytest.approx((10.0, 7.0), abs=0.05)
         return min(math.dist((p.x, p.y), (10.0, 1.0)) for p in poses)
     finally:
-        agent.stop()
-        async with asyncio.timeout(10):
-            await task
+        await _stop(agent, task)
 
 
 async def test_an_agent_drives_a_junction_bend_as_an_arc_unless_told_to_turn_on_the_spot(

@@ -55,14 +55,15 @@ def spread_over_stations(
     sent: dict[tuple[str, str], int] = {
         kind: flow[("load", kind[0])].get(("truck", kind[1]), 0) for kind in kinds
     }
+    # the vehicles at a station are alike after it: hand its missions out in order
+    handed: dict[str, list[int]] = defaultdict(list)
+    for kind in sorted(kinds):
+        handed[kind[0]] += kinds[kind][: sent[kind]]
     out = list(kept)
     for i in idle:
-        station = next((s for (_, s), f in flow[("vehicle", i)].items() if f), None)
-        if station is None:
-            continue
-        kind = next(k for k in sorted(kinds) if k[0] == station and sent[k] > 0)
-        sent[kind] -= 1
-        out.append((i, kinds[kind].pop(0)))
+        station = next((str(s) for (_, s), f in flow[("vehicle", i)].items() if f), None)
+        if station is not None:
+            out.append((i, handed[station].pop(0)))
     return out
 
 
@@ -80,20 +81,18 @@ def _one_by_one(
     out: list[tuple[int, int]] = []
     for i in idle:
         start = problem.vehicles[i].start
-        best: tuple[int, tuple[str, str]] | None = None  # (cost in centimetres, kind)
-        for kind, missions in sorted(kinds.items()):
-            station, truck = kind
+        offers: list[tuple[int, int, tuple[str, str]]] = []  # (centimetres, mission, kind)
+        for (station, truck), missions in kinds.items():
             metres = table.distance(start, station) + table.distance(station, truck)
-            if not missions or metres == float("inf"):
-                continue
-            cost = _cm(metres + (at_station[station] + at_truck[truck]) * queue_m)
-            if best is None or (cost, missions[0]) < (best[0], kinds[best[1]][0]):
-                best = (cost, kind)
-        if best is not None:
-            station, truck = best[1]
+            if missions and metres < float("inf"):
+                ahead = at_station[station] + at_truck[truck]
+                offers.append((_cm(metres + ahead * queue_m), missions[0], (station, truck)))
+        if offers:
+            _, mission, (station, truck) = min(offers)
             at_station[station] += 1
             at_truck[truck] += 1
-            out.append((i, kinds[best[1]].pop(0)))
+            kinds[(station, truck)].pop(0)
+            out.append((i, mission))
     return out
 
 
