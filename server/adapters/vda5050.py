@@ -7,8 +7,11 @@ becomes an order update (`server.vda5050.OrderBook`), each state message the cor
 means (`server.vda5050.StateTracker`); the broker's last will (`connection` CONNECTIONBROKEN)
 makes a vehicle lost, and it keeps its lanes. See protocol/VDA5050.md.
 
-A vehicle follows the one ahead of it on a lane through the waypoints the order releases (one
-slot behind per vehicle ahead, moved up as they leave). After a supervisor restart a vehicle
+A vehicle follows the one ahead of it on a lane through the waypoints the order releases: up
+to its slot (one slot behind the lane's stop per vehicle ahead), but never further than a slot
+behind where the vehicle ahead was last seen, as the GoTo releases do; each pose of the vehicles
+ahead, and each of them leaving the lane, moves it up. The vehicle itself knows nothing of the
+others, so the order is all that keeps it off the one in front. After a supervisor restart a vehicle
 resumes only where the order book can start again, at a station; one found on a lane is held
 as misplaced (it keeps its lanes, nothing is granted to it).
 """
@@ -29,11 +32,13 @@ from protocol.vda5050 import AgvId, DecodeError, Topic, decode
 from protocol.vda5050.messages import Connection, State
 from server.core import commands as cmd
 from server.core import events as ev
+from server.core.motion.convoy import follow_limit, release_target
+from server.core.motion.legs import EPS, LaneGeometry
 from server.core.scheduling.fleet_state import AtStation, OnLane
 from server.docks import DockRefused
 from server.liveness import Liveness
 from server.recorder import Note
-from server.releases import Foreign, HeldLane
+from server.releases import FOLLOW_STEP_M, Foreign, HeldLane
 from server.vda5050 import Fault, Layout, OrderBook, StateTracker, Unreadable
 from server.vda5050.mqtt import MqttLink, Outgoing
 
@@ -134,12 +139,13 @@ class VdaVehicles:
         vehicle = getattr(output, "vehicle", "")
         book = self.books[vehicle]
         core = self._service.core
-        ahead = 0
+        ahead, limit = 0, math.inf
         if isinstance(output, cmd.Proceed) and output.lane is not None:
-            ahead = self._vehicles_ahead(vehicle, output.lane)
-            self._ahead[vehicle] = ahead
+            others = self._vehicles_ahead(vehicle, output.lane)
+            limit = self._leader_limit(self._layout.geometry(output.lane, output.via), others)
+            ahead = self._ahead[vehicle] = len(others)
         try:
-            messages = book.command(output, core.route_of(vehicle), ahead)
+            messages = book.command(output, core.route_of(vehicle), ahead, limit)
         except ValueError as error:
             self._service.alarm(vehicle, f"order book refused {type(output).__name__}: {error}")
             return
@@ -147,7 +153,8 @@ class VdaVehicles:
             self._outbox.put_nowait(message)
 
     def observe_foreign(self, vehicle: str, happening: Foreign) -> None:
-        pass  # a VDA 5050 base ends at nodes the core holds for it, whoever else drives there
+        """Another adapter's vehicle moved, or left a lane: ours behind it may close up."""
+        self._follow_up()
 
     def restored(self) -> None:
         pass  # books start when the vehicles speak again: see _resume
@@ -315,27 +322,49 @@ class VdaVehicles:
         self._service.observe_pose(vehicle, Pose(0.0, p.x, p.y, p.theta, speed, load))
 
     def _follow_up(self) -> None:
-        """Followers close up as the vehicles ahead leave their lane."""
-        core = self._service.core
+        """Followers close up as the vehicles ahead move on and leave their lane: an update
+        once one may go FOLLOW_STEP_M further (or to its slot), not one per state."""
+        service = self._service
+        if service.halted is not None:
+            return
+        core = service.core
         for vehicle, ahead in list(self._ahead.items()):
             position = core.fleet.positions.get(vehicle)
-            if not isinstance(position, OnLane):
+            book = self.books[vehicle]
+            lane = book.lane
+            if not isinstance(position, OnLane) or lane is None or lane.lane != position.lane:
                 del self._ahead[vehicle]
                 continue
-            now_ahead = self._vehicles_ahead(vehicle, position.lane)
-            if now_ahead < ahead:
-                self._ahead[vehicle] = now_ahead
-                book = self.books[vehicle]
-                self._outbox.put_nowait(book.move_up(now_ahead, core.route_of(vehicle)))
+            others = self._vehicles_ahead(vehicle, position.lane)
+            if not others and not ahead:
+                continue  # the front vehicle has its whole grant
+            limit = self._leader_limit(lane, others)
+            slot = lane.slot_s(len(others), service.agv.slot_m)
+            target = release_target(book.released_s, slot, limit)
+            gain = target - book.released_s
+            to_slot = gain > EPS and target >= slot - EPS
+            if len(others) < ahead or gain >= FOLLOW_STEP_M or to_slot:
+                self._ahead[vehicle] = len(others)
+                self._outbox.put_nowait(book.move_up(len(others), core.route_of(vehicle), limit))
 
-    def _vehicles_ahead(self, vehicle: str, lane: str) -> int:
+    def _vehicles_ahead(self, vehicle: str, lane: str) -> list[str]:
         """Who is physically in front on `lane`: those queued before it, and one whose tail is
         still on the lane (it has been granted on but not cleared the node at its end)."""
         core = self._service.core
         queue = core.fleet.queues.get(lane, ())
         before = list(queue[: queue.index(vehicle)]) if vehicle in queue else list(queue)
         tails = [v for v, (on, _) in core.tails.items() if on == lane and v != vehicle]
-        return len(set(before) | set(tails))
+        return sorted(set(before) | set(tails))
+
+    def _leader_limit(self, lane: LaneGeometry, others: list[str]) -> float:
+        """A slot behind the rearmost of `others` as last seen along `lane` (its start for one
+        not seen there yet); no limit with nobody ahead."""
+        limit = math.inf
+        for other in others:
+            seen = self._service.poses.get(other)
+            along = 0.0 if seen is None else lane.along((seen.x, seen.y))
+            limit = min(limit, follow_limit(along, self._service.agv.slot_m))
+        return limit
 
     def _unreadable_topic(self, topic: str, reason: str) -> None:
         self._unreadable(None, topic, reason)

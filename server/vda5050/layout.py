@@ -9,7 +9,9 @@ legs do:
 - `<lane>><to>:clear` where the vehicle's body has left `via`: reaching it is `Cleared(via)`;
 - `<lane>><to>:approach` where the front vehicle asks to go on: `InFront(to)`;
 - `<lane>><to>:stop` in front of `to`, where it stops unless released further;
-- `<lane>><to>:slot<k>` where a follower with k vehicles ahead of it stops.
+- `<lane>><to>:slot<k>` where a follower with k vehicles ahead of it stops;
+- `<lane>><to>:behind<s>` at `s` m along the lane, a slot behind where the vehicle ahead of
+  a follower was last seen: how far the follower may go until that vehicle is seen further on.
 Waypoints at the same distance merge into the first one (its marks joined). Reaching a
 station node at the end of an "enter" grant is `Arrived(station)`.
 """
@@ -71,20 +73,30 @@ class Layout:
         return Waypoint(node_id, node.x, node.y, theta, None, 0.0, 0.0)
 
     def lane_points(
-        self, geometry: LaneGeometry, start: float, ahead: int, in_front: bool
+        self,
+        geometry: LaneGeometry,
+        start: float,
+        ahead: int,
+        in_front: bool,
+        limit_s: float = math.inf,
     ) -> list[Waypoint]:
         """Waypoints after distance `start` along the lane up to where a vehicle with `ahead`
-        vehicles in front of it stops. `in_front` places the InFront mark (the vehicle is or
+        vehicles in front of it stops, but no further than `limit_s` (a slot behind where the
+        vehicle ahead was last seen). `in_front` places the InFront mark (the vehicle is or
         becomes the front one and has not been given the mark yet); if the approach point is
         at or behind `start`, the mark goes to the first waypoint released."""
-        end = geometry.slot_s(ahead, self.agv.slot_m)
+        slot = geometry.slot_s(ahead, self.agv.slot_m)
+        end = min(slot, limit_s)
         to = geometry.to
         candidates: list[tuple[float, str, tuple[Mark, ...]]] = [
             (geometry.clear_s, "clear", ((MarkKind.CLEARED, geometry.via),))
         ]
         if in_front and ahead == 0:
             candidates.append((geometry.approach_s, "approach", ((MarkKind.IN_FRONT, to),)))
-        candidates.append((end, "stop" if ahead == 0 else f"slot{ahead}", ()))
+        if end < slot - EPS:
+            candidates.append((end, f"behind{end:.2f}", ()))
+        else:
+            candidates.append((end, "stop" if ahead == 0 else f"slot{ahead}", ()))
         # the clear point is always in a lane's first release, so only InFront can be late
         late = tuple(
             m for s, n, marks in candidates if n == "approach" and s <= start + EPS for m in marks

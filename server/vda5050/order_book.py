@@ -103,6 +103,7 @@ class OrderBook:
         self._end = layout.node(start)
         self._end_seq = 0
         self._lane: LaneGeometry | None = None  # the lane the base ends on (None: at a node)
+        self._lane_s = 0.0  # how far along that lane the base goes
         self._in_front_placed = False  # the InFront mark of that lane has been released
         self._order_id = ""
         self._update_id = 0
@@ -110,21 +111,24 @@ class OrderBook:
         self._actions = 0
         self._new_order = True
         self._cancelled = False
-        self._issued: dict[int, tuple[Waypoint, LaneGeometry | None]] = {}
+        self._issued: dict[int, tuple[Waypoint, LaneGeometry | None, float]] = {}
         self.milestones: dict[int, Milestone] = {}
         self.actions: dict[str, LoadAction] = {}
         self.order_ids: set[str] = set()
 
     # --- what the core says ------------------------------------------------------------
-    def command(self, output: cmd.Output, route: Route, ahead: int = 0) -> list[Outgoing]:
+    def command(
+        self, output: cmd.Output, route: Route, ahead: int = 0, limit_s: float = math.inf
+    ) -> list[Outgoing]:
         """The messages one core output for this vehicle needs (most need none). `route` is
         `Supervisor.route_of(vehicle)` after the output; `ahead` is how many vehicles are on
-        a granted lane in front of this one (the live service's lane bookkeeping knows)."""
+        a granted lane in front of this one (the live service's lane bookkeeping knows), and
+        `limit_s` how far along that lane it may go for now (a slot behind the one ahead)."""
         if getattr(output, "vehicle", None) != self.vehicle:
             return []
         match output:
             case cmd.Proceed():
-                return [self.grant(output, route, ahead)]
+                return [self.grant(output, route, ahead, limit_s)]
             case cmd.Lift():
                 return [self.load(LoadAction("lift", output.station))]
             case cmd.Drop():
@@ -133,8 +137,10 @@ class OrderBook:
                 self._new_order = True
         return []
 
-    def grant(self, proceed: cmd.Proceed, route: Route, ahead: int = 0) -> Order:
-        """Extend the base by one grant."""
+    def grant(
+        self, proceed: cmd.Proceed, route: Route, ahead: int = 0, limit_s: float = math.inf
+    ) -> Order:
+        """Extend the base by one grant, on a lane no further than `limit_s` along it."""
         if route[:1] != (proceed.to,):
             raise ValueError(f"route {route} of {self.vehicle} does not start at {proceed.to}")
         if proceed.kind == "enter":
@@ -148,18 +154,29 @@ class OrderBook:
             released.append(self.layout.lane_end(self._lane_to(proceed.via), self._end.s, ()))
         elif self._lane is not None or self._end.node_id != proceed.via:
             raise ValueError(f"{self.vehicle} is not standing at {proceed.via}")
-        self._lane = self.layout.geometry(proceed.lane, proceed.via)
+        self._lane, self._lane_s = self.layout.geometry(proceed.lane, proceed.via), 0.0
         self._in_front_placed = ahead == 0
-        released += self.layout.lane_points(self._lane, 0.0, ahead, in_front=True)
+        released += self.layout.lane_points(self._lane, 0.0, ahead, True, limit_s)
         return self._order(released, route)
 
-    def move_up(self, ahead: int, route: Route) -> Order:
+    def move_up(self, ahead: int, route: Route, limit_s: float = math.inf) -> Order:
         """A follower may close up: now `ahead` vehicles are in front of it on its lane (0:
-        it is the front one and gets its InFront mark)."""
+        it is the front one and gets its InFront mark), and it may go `limit_s` along it."""
         lane = self._lane_to(route[0])
-        released = self.layout.lane_points(lane, self._end.s, ahead, not self._in_front_placed)
+        in_front = not self._in_front_placed
+        released = self.layout.lane_points(lane, self._lane_s, ahead, in_front, limit_s)
         self._in_front_placed = self._in_front_placed or ahead == 0
         return self._order(released, route)
+
+    @property
+    def lane(self) -> LaneGeometry | None:
+        """The lane the base ends on (None: the base ends at a node or station)."""
+        return self._lane
+
+    @property
+    def released_s(self) -> float:
+        """How far along `lane` the base goes."""
+        return self._lane_s
 
     def load(self, action: LoadAction) -> Order:
         """Pick or drop at the station the vehicle stands at (the order ends there)."""
@@ -198,7 +215,7 @@ class OrderBook:
         issued = self._issued.get(sequence_id)
         if not (self._cancelled and standing and issued and issued[0].node_id == node_id):
             return
-        self._end, self._lane = issued
+        self._end, self._lane, self._lane_s = issued
         self._end_seq, self._cancelled = sequence_id, False
 
     def passed(self, sequence_id: int) -> None:
@@ -234,7 +251,10 @@ class OrderBook:
             edges.append(self._edge(previous, point, seq + 1, True))
             seq += 2
             nodes.append(self._node(point, seq, True))
-            self._issued[seq] = (point, self._lane)
+            lane = self._lane
+            if lane is not None and point.lane == lane.lane and point.node_id != lane.via:
+                self._lane_s = point.s  # a waypoint on the lane, not the node it starts at
+            self._issued[seq] = (point, self._lane, self._lane_s)
             if point.marks:
                 self.milestones[seq] = Milestone(seq, point.node_id, point.marks)
             previous = point
@@ -259,8 +279,8 @@ class OrderBook:
             return []
         if self._lane is None:
             return self.layout.route(route)
-        rest = self.layout.lane_points(self._lane, self._end.s, 0, in_front=True)
-        start = rest[-1].s if rest else self._end.s
+        rest = self.layout.lane_points(self._lane, self._lane_s, 0, in_front=True)
+        start = rest[-1].s if rest else self._lane_s
         plain = [Waypoint(p.node_id, p.x, p.y, p.theta, p.lane, p.edge_length, p.s) for p in rest]
         return [*plain, self.layout.lane_end(self._lane, start, ()), *self.layout.route(route)]
 

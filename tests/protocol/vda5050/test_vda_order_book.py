@@ -223,3 +223,26 @@ def test_cancel_withdraws_the_order_and_the_next_starts_where_the_vehicle_stoppe
     order = book.move_up(0, ROUTE)
     assert (order.order_id, order.order_update_id) == ("run1-2", 0)
     assert (order.nodes[0].node_id, order.nodes[0].sequence_id) == ("L0>n1:clear", 2)
+
+
+def test_a_follower_goes_no_further_than_a_slot_behind_the_vehicle_ahead(book):
+    order = book.grant(DEPART, ROUTE, ahead=1, limit_s=2.5)
+    assert [n for n, _ in ids(order, True)] == ["Dock-1", "L0>n1:clear", "L0>n1:behind2.50"]
+    assert book.released_s == pytest.approx(2.5)
+    closer = book.move_up(1, ROUTE, limit_s=4.0)
+    assert [n for n, _ in ids(closer, True)] == ["L0>n1:behind2.50", "L0>n1:behind4.00"]
+    assert [e.length for e in closer.edges if e.released] == [pytest.approx(1.5)]
+    front = book.move_up(0, ROUTE)
+    assert [n for n, _ in ids(front, True)][-1] == "L0>n1:stop"
+    in_front = [m.node_id for m in book.milestones.values() if m.marks[0][0] is MarkKind.IN_FRONT]
+    assert in_front == ["L0>n1:approach"]
+
+
+def test_a_follower_held_at_the_node_is_released_along_the_new_lane_later(book):
+    book.grant(DEPART, ROUTE)
+    crossed = book.grant(CROSS_N1, ROUTE[1:], ahead=1, limit_s=-1.0)
+    assert [n for n, _ in ids(crossed, True)] == ["L0>n1:stop", "n1"]
+    assert book.released_s == 0.0  # along L1, not where L0 ended
+    moved = book.move_up(1, ROUTE[1:], limit_s=3.0)
+    assert [n for n, _ in ids(moved, True)] == ["n1", "L1>n2:clear", "L1>n2:behind3.00"]
+    assert book.milestones[10].marks == ((MarkKind.CLEARED, "n1"),)
