@@ -357,7 +357,8 @@ def post_orders(service: ServiceAddress, order_paths: list[Path]) -> float:
 
 
 def follow(stack: LiveStack, posted_at: float, progress: _Progress | None = None) -> dict[str, Any]:
-    """Poll GET /status until every pallet is delivered or the fleet deadlocks.
+    """Poll GET /status until every pallet is delivered, the fleet deadlocks or the service
+    halts it (its safety monitor saw two vehicles overlap, say).
 
     Returns the last status (its `makespan_s` runs from the first order to the last delivery,
     as in WAREHOUSim).
@@ -373,7 +374,8 @@ def follow(stack: LiveStack, posted_at: float, progress: _Progress | None = None
                 delivered, since = status["pallets_delivered"], status["sim_s"]
             stalled = status["sim_s"] - since > STALL_S
             ordered = status["pallets_ordered"]
-            if status["deadlock"] or stalled or (ordered and delivered >= ordered):
+            ended = status["deadlock"] or status["halted"] or stalled
+            if ended or (ordered and delivered >= ordered):
                 if progress is not None:
                     progress.finish(status, stalled)
                 return {**status, "stalled": stalled}
@@ -407,6 +409,8 @@ class _Progress:
             self._out.write("\n")
         if status["deadlock"]:
             self._out.write("loadmaster demo: the fleet is deadlocked\n")
+        elif status["halted"]:
+            self._out.write(f"loadmaster demo: the service halted the fleet: {status['halted']}\n")
         elif stalled:
             self._out.write(f"loadmaster demo: no pallet loaded for {STALL_S:.0f} simulated s\n")
         self._out.flush()

@@ -25,6 +25,7 @@ STATUS = {
     "waiting_pct": 4.25,
     "collisions": 0,
     "deadlock": False,
+    "halted": None,
 }
 
 
@@ -177,3 +178,10 @@ def test_a_stall_is_said_at_the_end_of_the_progress() -> None:
     out = io.StringIO()
     demo._Progress(out).finish(STATUS, stalled=True)
     assert "no pallet loaded for 1200 simulated s" in out.getvalue()
+
+
+def test_a_halt_is_said_with_its_reason_at_the_end_of_the_progress() -> None:
+    out = io.StringIO()
+    reason = "safety monitor: agv-1 and agv-4 overlap 0.61 m at 32.85, 11.16"
+    demo._Progress(out).finish({**STATUS, "halted": reason})
+    assert f"the service halted the fleet: {reason}" in out.getvalue()
