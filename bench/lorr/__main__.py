@@ -7,6 +7,11 @@ on warehouse_small_200 measured on a 2-core machine (NOTES.md: 5.73 +- 0.11 over
 this shell is not time-bounded, so `steps_over_kit_time_limit` says how often it would have
 run over, and those steps are not charged. `ratio_to_start_kit` is always taken against that
 one figure, so on any other problem it gives a scale, not a side-by-side result.
+
+With `--start-kit DIR` (MAPF-Competition/Start-Kit as `fetch` brings it, tag v2.1.2; see
+`bench.lorr.start_kit`) the kit's default planner runs the same problem for the same steps
+after ours, and `start_kit_tasks_per_step` and `ratio` (ours / the kit's) are that side-by-side
+result; `start_kit` says what was built and run.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from bench.lorr.pibt_shell import PibtShell
 from bench.lorr.problem import LorrProblem, read_problem
 from bench.lorr.rules import Referee
 from bench.lorr.shell import CLAIMS, LorrShell, StepStats
+from bench.lorr.start_kit import PLAN_TIME_LIMIT_MS, TAG, StartKitError, run_start_kit
 
 START_KIT_TASKS_PER_STEP = 5.73  # warehouse_small_200, 1000 steps, start kit v2.1.2 (NOTES.md)
 KIT_TIME_LIMIT_S = 0.1
@@ -214,6 +220,13 @@ def main(argv: list[str] | None = None) -> int:
         help="with --motion pibt: every agent whose task is not opened takes part in each "
         "assignment, so tasks move to whoever is nearest now",
     )
+    parser.add_argument(
+        "--start-kit",
+        type=Path,
+        metavar="DIR",
+        help="run the start kit's default planner (built from DIR, tag v2.1.2) on the same "
+        "problem too, and give the ratio",
+    )
     args = parser.parse_args(argv)
     result = run(
         args.problem,
@@ -230,9 +243,33 @@ def main(argv: list[str] | None = None) -> int:
         args.motion,
         args.reassign,
     )
+    status = 0 if result["valid"] else 1
+    if args.start_kit is not None:
+        try:
+            result |= _beside_start_kit(args.start_kit, args.problem, args.steps, result)
+        except StartKitError as error:
+            result["start_kit_error"] = str(error)
+            status = 2
     json.dump(result, sys.stdout, indent=2)
     print()
-    return 0 if result["valid"] else 1
+    return status
+
+
+def _beside_start_kit(kit: Path, problem: Path, steps: int, ours: dict[str, Any]) -> dict[str, Any]:
+    run = run_start_kit(kit, problem, steps)
+    theirs = run.tasks_per_step
+    return {
+        "start_kit_tasks_per_step": round(theirs, 3),
+        "ratio": round(ours["tasks_per_step"] / theirs, 3) if theirs else None,
+        "start_kit": {
+            "tag": TAG,
+            "source": run.source,
+            "tasks_finished": run.tasks_finished,
+            "plan_time_limit_ms": PLAN_TIME_LIMIT_MS,
+            "command": " ".join(run.command),
+            "wall_s": run.wall_s,
+        },
+    }
 
 
 if __name__ == "__main__":
