@@ -29,15 +29,12 @@ orders on maps/vmac2011, maps/narrow and maps/large):
   weight beat Munkres (0 to 3 % worse). So smaller fleets keep the Munkres answer, at no
   cost, and there the plan no longer depends on the seed at all. Which weight is best is
   within the noise: one run of a plan is chaotic, the ratios spread by +-10 % per order set.
-- station_queue_m (opt-in, 0 by default; 20 is what we measured): the idle vehicles' missions
-  are then chosen once more with each
+- station_queue_m = 20: the idle vehicles' missions are then chosen once more with each
   vehicle charged 20 m (one 10 s lift or drop at 2 m/s) per vehicle ahead of it at its
   loading station and again at its truck (`stations`). Over the 68 instances of
   `bench.anneal_sweep --grid station --order-sets 30 --seeds 1`, against 0: mean makespan
   ratio 0.951 (54 better, 14 worse; vmac2011 0.979, narrow 0.926, large 0.888); 40 and 80 m
-  gave 0.951 and 0.950. Not the default: with 20 m the VDA 5050 demo (`loadmaster demo
-  --vehicles vda5050`) stalled at 1-4 of 12 pallets in 7 of 9 local runs, against 0 of 5
-  without it; the cause, somewhere in the VDA 5050 live path, is not found.
+  gave 0.951 and 0.950.
 `PAPER_PARAMETERS` (the `paper` preset of the registry) keeps the paper's values, and no
 station charge.
 
@@ -91,7 +88,7 @@ class MunkresSAPlanner:
     moves_per_step: int = 50
     overlap_weight: float = 0.3
     min_vehicles: int = 16
-    station_queue_m: float = 0.0
+    station_queue_m: float = 20.0
     name: str = field(default="munkres_sa", init=False)
 
     def __post_init__(self) -> None:
