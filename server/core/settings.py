@@ -132,6 +132,11 @@ def _strict_stop_groups(config: SupervisorConfig) -> SupervisorConfig:
     return config
 
 
+PAPER_LOAD_S = 16.0
+"""Lift and drop time of the paper preset: of 10-20 s, the one whose S1-S3 makespans (mean over
+the planner seeds 0-4) come nearest the paper's WHSim figures, 1.05 / 0.93 / 1.06 of them
+(`python -m bench.paper_fit`; our default 10 s gives 0.94 / 0.88 / 0.88)."""
+
 _PAPER_PLANNER, _PAPER_PLANNER_PARAMS = planner_preset("paper")
 PAPER = Settings(
     preset="paper",
@@ -139,13 +144,14 @@ PAPER = Settings(
         SupervisorConfig(planner=_PAPER_PLANNER, planner_params=_PAPER_PLANNER_PARAMS)
     ),
     layout=LayoutSettings(lanes=LaneLayout.TWO_WAY),
-    timing=VehicleTiming(turns=Turns.SPOT),
+    timing=VehicleTiming(turns=Turns.SPOT, lift_s=PAPER_LOAD_S, drop_s=PAPER_LOAD_S),
 )
 """The paper's choices: Munkres + simulated annealing with its T = 5800, alpha = 0.6,
 I_max = 10 and full overlap weight (section V-B), the modified Banker's policy, strict stop
 groups, every lane driven both ways as built (its graph is undirected), the Table I AGV
-stopping to turn on the spot at every sharp bend. What
-the paper does not give (acceleration, turn rate, lift and drop times) keeps our defaults."""
+stopping to turn on the spot at every sharp bend. The paper does not give the lift and drop
+times: PAPER_LOAD_S is fitted to its Table III (`bench.paper_fit`). Acceleration and turn
+rate, not given either, keep our defaults."""
 
 SPOT = Settings(preset="spot", timing=VehicleTiming(turns=Turns.SPOT))
 """Today's choices with the vehicles stopping to turn on the spot at every junction bend over
