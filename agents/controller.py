@@ -19,7 +19,9 @@ speeds, so the same controller drives the pymunk AGV, a test double or a real ro
   so that pure pursuit keeps to it. That is the junction a "cross" grant starts at (its first
   leg begins at the node, the leg before ended at the stop point), so the corner is cut only
   once the lane after it is granted, as in WAREHOUSim; bends inside a release (inside a lane)
-  and at its last waypoint stay corners, as do sharper bends.
+  and at its last waypoint stay corners, as do sharper bends. `extend(..., round_join=True)`
+  rounds the bend at the last waypoint released before as well, while the vehicle can still
+  slow to the arc: a VDA 5050 release ends at the junction node and the next edge starts one.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from collections.abc import Iterable
 from itertools import pairwise
 
 from warehouse.agv import AGV, AgvSpec, VehicleTiming
-from warehouse.arc_turn import fit_arc
+from warehouse.arc_turn import Arc, fit_arc
 
 TURN_ON_SPOT_RAD = math.radians(45)  # heading error above which the vehicle turns in place
 # from rest a smaller error is turned out on the spot too: an arc started standing still would
@@ -66,6 +68,8 @@ class PathFollower:
         self._omega = 0.0
         self._spin_dir = 0.0  # 0 while driving; +-1 while turning on the spot
         self._stopping = False  # stop() called; the path is cut at the next command()
+        self._at: Point | None = None  # where the vehicle was at the last command()
+        self._dt = 0.0  # the step of the last command()
 
     def set_path(self, waypoints: Iterable[Point]) -> None:
         """Drive from wherever the vehicle is through `waypoints`, dropping any earlier path."""
@@ -77,18 +81,58 @@ class PathFollower:
         self._spin_dir = 0.0
         self._stopping = False
 
-    def extend(self, waypoints: Iterable[Point]) -> float:
+    def extend(self, waypoints: Iterable[Point], round_join: bool = False) -> float:
         """Append newly released waypoints to the path being driven (or start one); returns
         how much longer that makes the path beyond the last waypoint released before (its
-        corners rounded into arcs)."""
+        corners rounded into arcs). `round_join`: the bend at that last waypoint may be
+        rounded too, if the vehicle can still slow to the arc before it (VDA 5050 releases
+        end at nodes, so the lane after a junction starts a release of its own)."""
+        points = _points(waypoints)
+        joined = self._round_join(points) if round_join else 0.0
         before = self._last
-        vertices = self._rounded(_points(waypoints))
+        vertices = self._rounded(points)
         if self._path is None or self._stopping:
             self._pending.extend(vertices)
         else:
             self._path.append(vertices)
         points = [p for p, _ in vertices] if before is None else [before, *(p for p, _ in vertices)]
-        return sum(math.dist(a, b) for a, b in pairwise(points))
+        return sum(math.dist(a, b) for a, b in pairwise(points)) + joined
+
+    def _round_join(self, points: list[Point]) -> float:
+        """Replace the last waypoint released by the arc through its bend towards `points`,
+        where one fits and the vehicle has not come too near to drive it; returns how much
+        longer the path to the arc's end is than it was to the corner."""
+        corner = self._last
+        nxt = next((p for p in points if corner and math.dist(p, corner) >= SAME_POINT_M), None)
+        if corner is None or nxt is None or self._stopping:
+            return 0.0
+        path, pending = self._path, self._pending
+        if path is None and pending:
+            earlier = pending[-2][0] if len(pending) > 1 else self._at
+        elif path is not None and not pending and len(path.points) > 1:
+            earlier = path.points[-2]
+        else:
+            return 0.0
+        if earlier is None or math.dist(earlier, corner) < SAME_POINT_M:
+            return 0.0
+        fitted = self._arc_through(earlier, corner, nxt)
+        if fitted is None:
+            return 0.0
+        arc, samples = fitted
+        cap = samples[0][1]
+        if path is None:
+            pending[-1:] = samples
+        else:
+            start = path.length - arc.tangent_m
+            # braking room, less the step the measured speed still drives (see _current_path)
+            gap = start - self._s - 1.5 * max(self._speed, 0.0) * self._dt
+            if gap < 0 or self._speed**2 > cap**2 + 2 * self._agv.max_accel_m_s2 * gap:
+                return 0.0  # too near or too fast to slow to the arc: the corner stays a stop
+            path.truncate(start)
+            path.append(samples)
+        self._last = samples[-1][0]
+        sampled = sum(math.dist(a, b) for (a, _), (b, _) in pairwise(samples))
+        return sampled - arc.tangent_m
 
     def stop(self) -> None:
         """Brake at the acceleration limit now and forget the rest of the path."""
@@ -105,35 +149,43 @@ class PathFollower:
             if prev is not None and math.dist(prev, point) < SAME_POINT_M:
                 continue
             nxt = points[k + 1] if k + 1 < len(points) else None
-            arc = None
+            fitted = None
             if (
                 k == 0
                 and prev is not None
                 and nxt is not None
                 and math.dist(point, nxt) >= SAME_POINT_M
             ):
-                arc = fit_arc(
-                    point,
-                    math.atan2(point[1] - prev[1], point[0] - prev[0]),
-                    math.atan2(nxt[1] - point[1], nxt[0] - point[0]),
-                    math.dist(prev, point),
-                    math.dist(point, nxt),
-                    self._agv,
-                    self._timing,
-                )
-            if arc is None:
+                fitted = self._arc_through(prev, point, nxt)
+            if fitted is None:
                 out.append((point, math.inf))
                 prev = point
                 continue
-            cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
-            steps = max(2, math.ceil(abs(arc.bend) / ARC_STEP_RAD))
-            for i in range(steps + 1):
-                x, y, _ = arc.pose(arc.length * i / steps)
-                out.append(((x, y), cap))
+            out.extend(fitted[1])
             prev = out[-1][0]
         if out:
             self._last = out[-1][0]
         return out
+
+    def _arc_through(
+        self, prev: Point, corner: Point, nxt: Point
+    ) -> tuple[Arc, list[Vertex]] | None:
+        """The arc `warehouse.arc_turn` fits into the bend prev-corner-nxt (None where none
+        does), and it sampled as a fine polyline passed at most at the arc's speed."""
+        arc = fit_arc(
+            corner,
+            math.atan2(corner[1] - prev[1], corner[0] - prev[0]),
+            math.atan2(nxt[1] - corner[1], nxt[0] - corner[0]),
+            math.dist(prev, corner),
+            math.dist(corner, nxt),
+            self._agv,
+            self._timing,
+        )
+        if arc is None:
+            return None
+        cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
+        steps = max(2, math.ceil(abs(arc.bend) / ARC_STEP_RAD))
+        return arc, [(arc.pose(arc.length * i / steps)[:2], cap) for i in range(steps + 1)]
 
     @property
     def done(self) -> bool:
@@ -153,6 +205,8 @@ class PathFollower:
         """Wheel speeds (left, right) in rad/s for the next `dt` seconds."""
         x, y, theta = pose
         self._speed = speed
+        self._at = (x, y)
+        self._dt = dt
         path = self._current_path(x, y, speed, dt)
         if path is None:
             return self._wheels(max(speed - self._agv.max_accel_m_s2 * dt, 0.0), 0.0)

@@ -67,6 +67,7 @@ class VehicleDriver:
         self._timing = timing or VehicleTiming()
         self._waiting: deque[GoTo | Lift | Drop] = deque()
         self._released: list[_Released] = []
+        self._joins: set[int] = set()  # seqs of waiting GOTOs that may round the bend before them
         self._stepped_since_release = True
         self._acting = False  # a lift or drop is under way
         self._action_seq: int | None = None  # its seq, None once forgotten
@@ -94,10 +95,15 @@ class VehicleDriver:
     def contact(self) -> Contact:
         return Contact(self._contacts)
 
-    def accept(self, command: Command) -> list[VehicleMessage]:
-        """Take a new command; returns messages due at once (a STOP's FAILs for what it cancels)."""
+    def accept(self, command: Command, round_join: bool = False) -> list[VehicleMessage]:
+        """Take a new command; returns messages due at once (a STOP's FAILs for what it cancels).
+
+        `round_join` (a GOTO): the bend at the last waypoint released before it is a junction
+        it may round (`PathFollower.extend`), as VDA 5050 releases each edge on its own."""
         if isinstance(command, Stop):
             return self._brake(command)
+        if round_join and isinstance(command, GoTo):
+            self._joins.add(command.seq)
         self._waiting.append(command)
         return self._start_waiting()
 
@@ -108,6 +114,7 @@ class VehicleDriver:
         """
         self._vehicle.stop()
         self._waiting.clear()
+        self._joins.clear()
         self._released.clear()
         self._stop = None
         self._action_seq = None
@@ -116,6 +123,7 @@ class VehicleDriver:
         """Brake and forget everything released or waiting (the supervisor went silent)."""
         self._vehicle.stop()
         self._waiting.clear()
+        self._joins.clear()
         self._released.clear()
 
     def advance(self, until_s: float) -> list[VehicleMessage]:
@@ -193,7 +201,9 @@ class VehicleDriver:
     def _release(self, goto: GoTo) -> None:
         # the path it adds as driven (corners rounded), measured from the last waypoint
         # released, which is where the earlier GOTOs' tails start growing
-        length = self._vehicle.release(list(goto.waypoints))
+        join = goto.seq in self._joins
+        self._joins.discard(goto.seq)
+        length = self._vehicle.release(list(goto.waypoints), join)
         for earlier in self._released:
             earlier.tail_m += length
         self._released.append(_Released(goto.seq, 0.0))
@@ -235,5 +245,6 @@ class VehicleDriver:
         self._vehicle.stop()
         self._released.clear()
         self._waiting.clear()
+        self._joins.clear()
         self._stop = stop
         return [Fail(seq, f"cancelled by STOP {stop.seq}") for seq in sorted(cancelled)]

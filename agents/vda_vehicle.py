@@ -8,7 +8,9 @@ client `agents.vda_client`, a test) decides when time moves and when states go o
 
 The order becomes the driver's GoTo commands: each released edge is one GOTO through its
 trajectory's points (straight to its end node's position if it has none), so the vehicle
-drives through the base without stopping and stops at its end; a `pick` or `drop` on a node
+drives through the base without stopping and stops at its end. A junction bend at a node is
+rounded into an arc when the next edge is released before the vehicle gets there (the GOTO
+rounds the join, as the GoTo agent's grants do), else it is a stop; a `pick` or `drop` on a node
 becomes a LIFT or DROP queued after the GOTO that reaches it, so the vehicle stops there for
 it. A DONE of a GOTO is its node reached, a DONE of a LIFT or DROP its action FINISHED.
 
@@ -307,7 +309,8 @@ class VdaVehicle:
             if not (edge.released and node.released):
                 break
             seq = self._command(node)
-            self._reported(self.driver.accept(GoTo(seq, tuple(_points(edge, node)))))
+            goto = GoTo(seq, tuple(_points(edge, node)))
+            self._reported(self.driver.accept(goto, round_join=True))
             self._base_end = node
             self._queue_actions(node, reached=False)
 

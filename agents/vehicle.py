@@ -41,10 +41,11 @@ class SimulatedVehicle:
         self._carrying = carrying
         self._distance_m = 0.0
 
-    def release(self, waypoints: Iterable[tuple[float, float]]) -> float:
+    def release(self, waypoints: Iterable[tuple[float, float]], round_join: bool = False) -> float:
         """Append waypoints the supervisor has released; driving starts or goes on. Returns
-        the length of path they add beyond the waypoint released before (`PathFollower`)."""
-        return self._follower.extend(waypoints)
+        the length of path they add beyond the waypoint released before (`PathFollower`,
+        which says what `round_join` does)."""
+        return self._follower.extend(waypoints, round_join)
 
     def stop(self) -> None:
         """Brake now and drop whatever was released but not yet driven (a lift or drop goes on)."""

@@ -19,7 +19,7 @@ from agents.driver import VehicleDriver
 from agents.vda_factsheet import factsheet
 from agents.vda_vehicle import VdaVehicle
 from agents.vehicle import SimulatedVehicle
-from protocol.vda5050 import Action, AgvId, Order, encode
+from protocol.vda5050 import Action, AgvId, Edge, Node, NodePosition, Order, encode
 from server.core import commands as cmd
 from server.vda5050 import Layout, OrderBook
 from tests.protocol.vda5050.conftest import load_lanes
@@ -230,3 +230,69 @@ def test_the_factsheet_is_valid_against_the_2_1_0_schema() -> None:
         encode(factsheet(AGV).model_copy(update={"timestamp": "2026-12-15T08:00:00.000Z"}))
     )
     assert [e.message for e in schema.iter_errors(sheet)] == []
+
+
+def _corner_order(second_released: bool) -> Order:
+    """Dock-1 (0,0) -> n1 (6,0) -> n2 (6,6): two edges meeting at a right angle at n1, the
+    second in the base or only in the horizon."""
+    spots = [("Dock-1", 0.0, 0.0), ("n1", 6.0, 0.0), ("n2", 6.0, 6.0)]
+    nodes = tuple(
+        Node(
+            node_id=name,
+            sequence_id=2 * i,
+            released=i < 2 or second_released,
+            node_position=NodePosition(x=x, y=y, map_id="hall"),
+        )
+        for i, (name, x, y) in enumerate(spots)
+    )
+    edges = tuple(
+        Edge(
+            edge_id=f"e{i}",
+            sequence_id=2 * i + 1,
+            released=i < 1 or second_released,
+            start_node_id=spots[i][0],
+            end_node_id=spots[i + 1][0],
+        )
+        for i in range(2)
+    )
+    return Order(
+        manufacturer=AGV.manufacturer,
+        serial_number=AGV.serial_number,
+        order_id="corner",
+        order_update_id=0,
+        nodes=nodes,
+        edges=edges,
+    )
+
+
+def _slowest_at_the_corner(second_released: bool) -> tuple[float, VdaVehicle]:
+    vehicle = _vehicle()
+    _run(vehicle, 0.1)  # an agent steps its vehicle all along, orders or not
+    vehicle.receive("order", encode(_corner_order(second_released)))
+    assert vehicle.errors == ()
+    slowest = math.inf
+    end = vehicle.driver.vehicle.time + 30.0
+    while vehicle.driver.vehicle.time < end - 1e-9:
+        vehicle.advance(min(vehicle.driver.vehicle.time + 0.05, end))
+        x, y, _ = vehicle.driver.vehicle.pose
+        if math.hypot(x - 6.0, y) < 0.5:
+            slowest = min(slowest, vehicle.driver.vehicle.speed)
+    return slowest, vehicle
+
+
+def test_a_junction_bend_whose_next_edge_is_in_the_base_is_driven_through() -> None:
+    slowest, vehicle = _slowest_at_the_corner(second_released=True)
+    assert slowest > 0.2
+    state = vehicle.state()
+    assert state.last_node_id == "n2" and not state.driving
+    x, y, _ = vehicle.driver.vehicle.pose
+    assert math.hypot(x - 6.0, y - 6.0) < 0.05
+
+
+def test_a_junction_bend_at_the_end_of_the_base_is_a_stop() -> None:
+    slowest, vehicle = _slowest_at_the_corner(second_released=False)
+    assert slowest < 0.05
+    state = vehicle.state()
+    assert state.last_node_id == "n1" and not state.driving
+    x, y, _ = vehicle.driver.vehicle.pose
+    assert math.hypot(x - 6.0, y) < 0.05
