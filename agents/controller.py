@@ -19,19 +19,22 @@ speeds, so the same controller drives the pymunk AGV, a test double or a real ro
   so that pure pursuit keeps to it. That is the junction a "cross" grant starts at (its first
   leg begins at the node, the leg before ended at the stop point), so the corner is cut only
   once the lane after it is granted, as in WAREHOUSim; bends inside a release (inside a lane)
-  and at its last waypoint stay corners, as do sharper bends. `extend(..., round_join=True)`
+  and at its last waypoint stay corners, as do sharper bends. `extend(..., round_join=d)`
   rounds the bend at the last waypoint released before as well, while the vehicle can still
-  slow to the arc: a VDA 5050 release ends at the junction node and the next edge starts one.
+  slow to the arc, with the radius cut so that the arc passes within d of that waypoint: a
+  VDA 5050 release ends at the junction node, the next edge starts one, and the node counts
+  as traversed only if the vehicle comes within its `allowedDeviationXy`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import replace
 from itertools import pairwise
 
 from warehouse.agv import AGV, AgvSpec, VehicleTiming
-from warehouse.arc_turn import Arc, fit_arc
+from warehouse.arc_turn import MIN_RADIUS_M, Arc, fit_arc
 
 TURN_ON_SPOT_RAD = math.radians(45)  # heading error above which the vehicle turns in place
 # from rest a smaller error is turned out on the spot too: an arc started standing still would
@@ -81,14 +84,15 @@ class PathFollower:
         self._spin_dir = 0.0
         self._stopping = False
 
-    def extend(self, waypoints: Iterable[Point], round_join: bool = False) -> float:
+    def extend(self, waypoints: Iterable[Point], round_join: float = 0.0) -> float:
         """Append newly released waypoints to the path being driven (or start one); returns
         how much longer that makes the path beyond the last waypoint released before (its
-        corners rounded into arcs). `round_join`: the bend at that last waypoint may be
-        rounded too, if the vehicle can still slow to the arc before it (VDA 5050 releases
-        end at nodes, so the lane after a junction starts a release of its own)."""
+        corners rounded into arcs). `round_join` > 0: the bend at that last waypoint may be
+        rounded too, by an arc passing within `round_join` metres of it, if the vehicle can
+        still slow to the arc before it (VDA 5050 releases end at nodes, so the lane after a
+        junction starts a release of its own)."""
         points = _points(waypoints)
-        joined = self._round_join(points) if round_join else 0.0
+        joined = self._round_join(points, round_join) if round_join > 0 else 0.0
         before = self._last
         vertices = self._rounded(points)
         if self._path is None or self._stopping:
@@ -98,10 +102,10 @@ class PathFollower:
         points = [p for p, _ in vertices] if before is None else [before, *(p for p, _ in vertices)]
         return sum(math.dist(a, b) for a, b in pairwise(points)) + joined
 
-    def _round_join(self, points: list[Point]) -> float:
+    def _round_join(self, points: list[Point], within_m: float) -> float:
         """Replace the last waypoint released by the arc through its bend towards `points`,
-        where one fits and the vehicle has not come too near to drive it; returns how much
-        longer the path to the arc's end is than it was to the corner."""
+        where one fits within `within_m` of it and the vehicle has not come too near to drive
+        it; returns how much longer the path to the arc's end is than it was to the corner."""
         corner = self._last
         nxt = next((p for p in points if corner and math.dist(p, corner) >= SAME_POINT_M), None)
         if corner is None or nxt is None or self._stopping:
@@ -115,7 +119,7 @@ class PathFollower:
             return 0.0
         if earlier is None or math.dist(earlier, corner) < SAME_POINT_M:
             return 0.0
-        fitted = self._arc_through(earlier, corner, nxt)
+        fitted = self._arc_through(earlier, corner, nxt, within_m)
         if fitted is None:
             return 0.0
         arc, samples = fitted
@@ -168,10 +172,13 @@ class PathFollower:
         return out
 
     def _arc_through(
-        self, prev: Point, corner: Point, nxt: Point
+        self, prev: Point, corner: Point, nxt: Point, within_m: float = math.inf
     ) -> tuple[Arc, list[Vertex]] | None:
-        """The arc `warehouse.arc_turn` fits into the bend prev-corner-nxt (None where none
-        does), and it sampled as a fine polyline passed at most at the arc's speed."""
+        """The arc `warehouse.arc_turn` fits into the bend prev-corner-nxt, narrowed so that
+        the vehicle is within `within_m` of the corner from the arc's middle (its nearest
+        point) to where it counts as having reached the corner (`tangent_m` into the arc, as
+        far as the corner was), or None where no arc fits; and it sampled as a fine polyline
+        passed at most at the arc's speed."""
         arc = fit_arc(
             corner,
             math.atan2(corner[1] - prev[1], corner[0] - prev[0]),
@@ -183,6 +190,13 @@ class PathFollower:
         )
         if arc is None:
             return None
+        # tangent_m into an arc of radius 1 the vehicle has turned by t = tan(phi / 2) radians
+        t = math.tan(abs(arc.bend) / 2)
+        widest = within_m / math.hypot(math.sin(t) - t, 1 - math.cos(t))
+        if arc.radius > widest:
+            if widest < MIN_RADIUS_M:
+                return None
+            arc = replace(arc, radius=widest)
         cap = arc.speed_m_s(self._timing.lateral_accel_m_s2, self._agv.max_speed_m_s)
         steps = max(2, math.ceil(abs(arc.bend) / ARC_STEP_RAD))
         return arc, [(arc.pose(arc.length * i / steps)[:2], cap) for i in range(steps + 1)]

@@ -67,7 +67,8 @@ class VehicleDriver:
         self._timing = timing or VehicleTiming()
         self._waiting: deque[GoTo | Lift | Drop] = deque()
         self._released: list[_Released] = []
-        self._joins: set[int] = set()  # seqs of waiting GOTOs that may round the bend before them
+        # waiting GOTOs that may round the bend before them: seq -> how near the arc stays
+        self._joins: dict[int, float] = {}
         self._stepped_since_release = True
         self._acting = False  # a lift or drop is under way
         self._action_seq: int | None = None  # its seq, None once forgotten
@@ -95,15 +96,16 @@ class VehicleDriver:
     def contact(self) -> Contact:
         return Contact(self._contacts)
 
-    def accept(self, command: Command, round_join: bool = False) -> list[VehicleMessage]:
+    def accept(self, command: Command, round_join: float = 0.0) -> list[VehicleMessage]:
         """Take a new command; returns messages due at once (a STOP's FAILs for what it cancels).
 
-        `round_join` (a GOTO): the bend at the last waypoint released before it is a junction
-        it may round (`PathFollower.extend`), as VDA 5050 releases each edge on its own."""
+        `round_join` > 0 (a GOTO): the bend at the last waypoint released before it is a
+        junction it may round by an arc passing within that many metres of the waypoint
+        (`PathFollower.extend`), as VDA 5050 releases each edge on its own."""
         if isinstance(command, Stop):
             return self._brake(command)
-        if round_join and isinstance(command, GoTo):
-            self._joins.add(command.seq)
+        if round_join > 0 and isinstance(command, GoTo):
+            self._joins[command.seq] = round_join
         self._waiting.append(command)
         return self._start_waiting()
 
@@ -201,8 +203,7 @@ class VehicleDriver:
     def _release(self, goto: GoTo) -> None:
         # the path it adds as driven (corners rounded), measured from the last waypoint
         # released, which is where the earlier GOTOs' tails start growing
-        join = goto.seq in self._joins
-        self._joins.discard(goto.seq)
+        join = self._joins.pop(goto.seq, 0.0)
         length = self._vehicle.release(list(goto.waypoints), join)
         for earlier in self._released:
             earlier.tail_m += length

@@ -10,7 +10,8 @@ The order becomes the driver's GoTo commands: each released edge is one GOTO thr
 trajectory's points (straight to its end node's position if it has none), so the vehicle
 drives through the base without stopping and stops at its end. A junction bend at a node is
 rounded into an arc when the next edge is released before the vehicle gets there (the GOTO
-rounds the join, as the GoTo agent's grants do), else it is a stop; a `pick` or `drop` on a node
+rounds the join, as the GoTo agent's grants do), an arc that passes within the node's
+`allowedDeviationXy` (none allowed: no arc), else it is a stop; a `pick` or `drop` on a node
 becomes a LIFT or DROP queued after the GOTO that reaches it, so the vehicle stops there for
 it. A DONE of a GOTO is its node reached, a DONE of a LIFT or DROP its action FINISHED.
 
@@ -305,12 +306,12 @@ class VdaVehicle:
 
     def _release(self, order: Order) -> None:
         """GOTOs for the released edges after the order's first node, and their actions."""
-        for edge, node in zip(order.edges, order.nodes[1:], strict=True):
+        for start, edge, node in zip(order.nodes, order.edges, order.nodes[1:], strict=False):
             if not (edge.released and node.released):
                 break
             seq = self._command(node)
             goto = GoTo(seq, tuple(_points(edge, node)))
-            self._reported(self.driver.accept(goto, round_join=True))
+            self._reported(self.driver.accept(goto, round_join=_join_deviation(start)))
             self._base_end = node
             self._queue_actions(node, reached=False)
 
@@ -420,6 +421,16 @@ class VdaVehicle:
         )
         del self._errors[:-MAX_ERRORS]
         self._events = True
+
+
+def _join_deviation(node: Node) -> float:
+    """How far from `node` the vehicle may round the bend there: its `allowedDeviationXy`
+    (VDA 5050 counts the node as traversed only that near), none where it has actions to do
+    (the vehicle stops there) or gives none (no deviation allowed)."""
+    position = node.node_position
+    if node.actions or position is None or position.allowed_deviation_xy is None:
+        return 0.0
+    return position.allowed_deviation_xy
 
 
 def _points(edge: Edge, end: Node) -> list[tuple[float, float]]:

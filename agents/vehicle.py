@@ -41,7 +41,7 @@ class SimulatedVehicle:
         self._carrying = carrying
         self._distance_m = 0.0
 
-    def release(self, waypoints: Iterable[tuple[float, float]], round_join: bool = False) -> float:
+    def release(self, waypoints: Iterable[tuple[float, float]], round_join: float = 0.0) -> float:
         """Append waypoints the supervisor has released; driving starts or goes on. Returns
         the length of path they add beyond the waypoint released before (`PathFollower`,
         which says what `round_join` does)."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -232,16 +233,16 @@ def test_the_factsheet_is_valid_against_the_2_1_0_schema() -> None:
     assert [e.message for e in schema.iter_errors(sheet)] == []
 
 
-def _corner_order(second_released: bool) -> Order:
+def _corner_order(second_released: bool, deviation: float | None = 0.25) -> Order:
     """Dock-1 (0,0) -> n1 (6,0) -> n2 (6,6): two edges meeting at a right angle at n1, the
-    second in the base or only in the horizon."""
+    second in the base or only in the horizon; `deviation` is each node's allowedDeviationXy."""
     spots = [("Dock-1", 0.0, 0.0), ("n1", 6.0, 0.0), ("n2", 6.0, 6.0)]
     nodes = tuple(
         Node(
             node_id=name,
             sequence_id=2 * i,
             released=i < 2 or second_released,
-            node_position=NodePosition(x=x, y=y, map_id="hall"),
+            node_position=NodePosition(x=x, y=y, map_id="hall", allowed_deviation_xy=deviation),
         )
         for i, (name, x, y) in enumerate(spots)
     )
@@ -265,34 +266,65 @@ def _corner_order(second_released: bool) -> Order:
     )
 
 
-def _slowest_at_the_corner(second_released: bool) -> tuple[float, VdaVehicle]:
+@dataclass
+class _Corner:
+    """How the vehicle drove the corner at n1: slowest there, nearest to it, and where it was
+    when it reported n1 reached."""
+
+    slowest: float
+    nearest: float
+    reported_at: float
+    vehicle: VdaVehicle
+
+
+def _drive_the_corner(second_released: bool, deviation: float | None = 0.25) -> _Corner:
     vehicle = _vehicle()
     _run(vehicle, 0.1)  # an agent steps its vehicle all along, orders or not
-    vehicle.receive("order", encode(_corner_order(second_released)))
+    vehicle.receive("order", encode(_corner_order(second_released, deviation)))
     assert vehicle.errors == ()
-    slowest = math.inf
+    slowest = nearest = reported_at = math.inf
     end = vehicle.driver.vehicle.time + 30.0
     while vehicle.driver.vehicle.time < end - 1e-9:
         vehicle.advance(min(vehicle.driver.vehicle.time + 0.05, end))
         x, y, _ = vehicle.driver.vehicle.pose
-        if math.hypot(x - 6.0, y) < 0.5:
+        off = math.hypot(x - 6.0, y)
+        nearest = min(nearest, off)
+        if off < 0.5:
             slowest = min(slowest, vehicle.driver.vehicle.speed)
-    return slowest, vehicle
+        if vehicle.state().last_node_id == "n1" and math.isinf(reported_at):
+            reported_at = off
+    return _Corner(slowest, nearest, reported_at, vehicle)
 
 
 def test_a_junction_bend_whose_next_edge_is_in_the_base_is_driven_through() -> None:
-    slowest, vehicle = _slowest_at_the_corner(second_released=True)
-    assert slowest > 0.2
-    state = vehicle.state()
+    corner = _drive_the_corner(second_released=True)
+    assert corner.slowest > 0.2
+    state = corner.vehicle.state()
     assert state.last_node_id == "n2" and not state.driving
-    x, y, _ = vehicle.driver.vehicle.pose
+    x, y, _ = corner.vehicle.driver.vehicle.pose
     assert math.hypot(x - 6.0, y - 6.0) < 0.05
 
 
+def test_a_driven_through_junction_passes_within_the_nodes_allowed_deviation() -> None:
+    # VDA 5050 counts a node as traversed only within its allowedDeviationXy: the arc the
+    # corridor allows here would pass 0.45 m from n1 (pure pursuit keeps 2 cm to the arc)
+    for deviation in (0.25, 0.1):
+        corner = _drive_the_corner(second_released=True, deviation=deviation)
+        assert corner.slowest > 0.2
+        assert corner.nearest <= deviation + 0.02
+        assert corner.reported_at <= deviation + 0.02
+
+
+def test_a_junction_bend_at_a_node_that_allows_no_deviation_is_a_stop() -> None:
+    corner = _drive_the_corner(second_released=True, deviation=None)
+    assert corner.slowest < 0.05
+    assert corner.vehicle.state().last_node_id == "n2"
+
+
 def test_a_junction_bend_at_the_end_of_the_base_is_a_stop() -> None:
-    slowest, vehicle = _slowest_at_the_corner(second_released=False)
-    assert slowest < 0.05
-    state = vehicle.state()
+    corner = _drive_the_corner(second_released=False)
+    assert corner.slowest < 0.05
+    state = corner.vehicle.state()
     assert state.last_node_id == "n1" and not state.driving
-    x, y, _ = vehicle.driver.vehicle.pose
+    x, y, _ = corner.vehicle.driver.vehicle.pose
     assert math.hypot(x - 6.0, y) < 0.05
