@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import random
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -328,3 +329,43 @@ def test_a_junction_bend_at_the_end_of_the_base_is_a_stop() -> None:
     assert state.last_node_id == "n1" and not state.driving
     x, y, _ = corner.vehicle.driver.vehicle.pose
     assert math.hypot(x - 6.0, y) < 0.05
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_grants_at_any_moment_report_every_released_node_once_in_order(seed: int) -> None:
+    """The whole mission from the order book, each grant after a seeded pause: none (the next
+    edge joins while the vehicle drives), part of a drive, or long enough to stop at the base
+    end. Every released node must be reported, in order (advance returns after each), and
+    the mission end at the truck, whichever joins were rounded."""
+    rng = random.Random(seed)
+    book = OrderBook("agv1", AGV, Layout(load_lanes()), "Dock-1", map_id="hall", order_prefix="r")
+    vehicle = _vehicle()
+    reported = [0]
+    released = [0]
+
+    def drive(seconds: float) -> None:
+        end = vehicle.driver.vehicle.time + seconds
+        while vehicle.driver.vehicle.time < end - 1e-9:
+            vehicle.advance(end)
+            if vehicle.state().last_node_sequence_id != reported[-1]:
+                reported.append(vehicle.state().last_node_sequence_id)
+
+    drive(0.1)
+    for output, route in TO_LOADING + TO_TRUCK:
+        for message in book.command(output, route):
+            assert isinstance(message, Order)
+            released.extend(n.sequence_id for n in message.nodes[1:] if n.released)
+            vehicle.receive("order", encode(message))
+            assert vehicle.errors == ()
+        drive(rng.choice([0.0, 0.01, rng.uniform(0.0, 2.0), rng.uniform(0.0, 8.0), 30.0]))
+    drive(60.0)
+    state = vehicle.state()
+    assert reported == released
+    assert state.last_node_id == "Truck-1" and not state.driving and state.node_states == ()
+    assert {(a.action_type, a.action_status) for a in state.action_states} <= {
+        ("pick", "FINISHED"),
+        ("drop", "FINISHED"),
+    }
+    assert ("drop", "FINISHED") in {(a.action_type, a.action_status) for a in state.action_states}
+    x, y, _ = vehicle.driver.vehicle.pose
+    assert math.hypot(x - 8.0, y - 8.0) < 0.05
