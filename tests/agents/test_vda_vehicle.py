@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import math
+import random
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -19,7 +21,7 @@ from agents.driver import VehicleDriver
 from agents.vda_factsheet import factsheet
 from agents.vda_vehicle import VdaVehicle
 from agents.vehicle import SimulatedVehicle
-from protocol.vda5050 import Action, AgvId, Order, encode
+from protocol.vda5050 import Action, AgvId, Edge, Node, NodePosition, Order, encode
 from server.core import commands as cmd
 from server.vda5050 import Layout, OrderBook
 from tests.protocol.vda5050.conftest import load_lanes
@@ -230,3 +232,140 @@ def test_the_factsheet_is_valid_against_the_2_1_0_schema() -> None:
         encode(factsheet(AGV).model_copy(update={"timestamp": "2026-12-15T08:00:00.000Z"}))
     )
     assert [e.message for e in schema.iter_errors(sheet)] == []
+
+
+def _corner_order(second_released: bool, deviation: float | None = 0.25) -> Order:
+    """Dock-1 (0,0) -> n1 (6,0) -> n2 (6,6): two edges meeting at a right angle at n1, the
+    second in the base or only in the horizon; `deviation` is each node's allowedDeviationXy."""
+    spots = [("Dock-1", 0.0, 0.0), ("n1", 6.0, 0.0), ("n2", 6.0, 6.0)]
+    nodes = tuple(
+        Node(
+            node_id=name,
+            sequence_id=2 * i,
+            released=i < 2 or second_released,
+            node_position=NodePosition(x=x, y=y, map_id="hall", allowed_deviation_xy=deviation),
+        )
+        for i, (name, x, y) in enumerate(spots)
+    )
+    edges = tuple(
+        Edge(
+            edge_id=f"e{i}",
+            sequence_id=2 * i + 1,
+            released=i < 1 or second_released,
+            start_node_id=spots[i][0],
+            end_node_id=spots[i + 1][0],
+        )
+        for i in range(2)
+    )
+    return Order(
+        manufacturer=AGV.manufacturer,
+        serial_number=AGV.serial_number,
+        order_id="corner",
+        order_update_id=0,
+        nodes=nodes,
+        edges=edges,
+    )
+
+
+@dataclass
+class _Corner:
+    """How the vehicle drove the corner at n1: slowest there, nearest to it, and where it was
+    when it reported n1 reached."""
+
+    slowest: float
+    nearest: float
+    reported_at: float
+    vehicle: VdaVehicle
+
+
+def _drive_the_corner(second_released: bool, deviation: float | None = 0.25) -> _Corner:
+    vehicle = _vehicle()
+    _run(vehicle, 0.1)  # an agent steps its vehicle all along, orders or not
+    vehicle.receive("order", encode(_corner_order(second_released, deviation)))
+    assert vehicle.errors == ()
+    slowest = nearest = reported_at = math.inf
+    end = vehicle.driver.vehicle.time + 30.0
+    while vehicle.driver.vehicle.time < end - 1e-9:
+        vehicle.advance(min(vehicle.driver.vehicle.time + 0.05, end))
+        x, y, _ = vehicle.driver.vehicle.pose
+        off = math.hypot(x - 6.0, y)
+        nearest = min(nearest, off)
+        if off < 0.5:
+            slowest = min(slowest, vehicle.driver.vehicle.speed)
+        if vehicle.state().last_node_id == "n1" and math.isinf(reported_at):
+            reported_at = off
+    return _Corner(slowest, nearest, reported_at, vehicle)
+
+
+def test_a_junction_bend_whose_next_edge_is_in_the_base_is_driven_through() -> None:
+    corner = _drive_the_corner(second_released=True)
+    assert corner.slowest > 0.2
+    state = corner.vehicle.state()
+    assert state.last_node_id == "n2" and not state.driving
+    x, y, _ = corner.vehicle.driver.vehicle.pose
+    assert math.hypot(x - 6.0, y - 6.0) < 0.05
+
+
+def test_a_driven_through_junction_passes_within_the_nodes_allowed_deviation() -> None:
+    # VDA 5050 counts a node as traversed only within its allowedDeviationXy: the arc the
+    # corridor allows here would pass 0.45 m from n1 (pure pursuit keeps 2 cm to the arc)
+    for deviation in (0.25, 0.1):
+        corner = _drive_the_corner(second_released=True, deviation=deviation)
+        assert corner.slowest > 0.2
+        assert corner.nearest <= deviation + 0.02
+        assert corner.reported_at <= deviation + 0.02
+
+
+def test_a_junction_bend_at_a_node_that_allows_no_deviation_is_a_stop() -> None:
+    corner = _drive_the_corner(second_released=True, deviation=None)
+    assert corner.slowest < 0.05
+    assert corner.vehicle.state().last_node_id == "n2"
+
+
+def test_a_junction_bend_at_the_end_of_the_base_is_a_stop() -> None:
+    corner = _drive_the_corner(second_released=False)
+    assert corner.slowest < 0.05
+    state = corner.vehicle.state()
+    assert state.last_node_id == "n1" and not state.driving
+    x, y, _ = corner.vehicle.driver.vehicle.pose
+    assert math.hypot(x - 6.0, y) < 0.05
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_grants_at_any_moment_report_every_released_node_once_in_order(seed: int) -> None:
+    """The whole mission from the order book, each grant after a seeded pause: none (the next
+    edge joins while the vehicle drives), part of a drive, or long enough to stop at the base
+    end. Every released node must be reported, in order (advance returns after each), and
+    the mission end at the truck, whichever joins were rounded."""
+    rng = random.Random(seed)
+    book = OrderBook("agv1", AGV, Layout(load_lanes()), "Dock-1", map_id="hall", order_prefix="r")
+    vehicle = _vehicle()
+    reported = [0]
+    released = [0]
+
+    def drive(seconds: float) -> None:
+        end = vehicle.driver.vehicle.time + seconds
+        while vehicle.driver.vehicle.time < end - 1e-9:
+            vehicle.advance(end)
+            if vehicle.state().last_node_sequence_id != reported[-1]:
+                reported.append(vehicle.state().last_node_sequence_id)
+
+    drive(0.1)
+    for output, route in TO_LOADING + TO_TRUCK:
+        for message in book.command(output, route):
+            assert isinstance(message, Order)
+            released.extend(n.sequence_id for n in message.nodes[1:] if n.released)
+            vehicle.receive("order", encode(message))
+            assert vehicle.errors == ()
+        drive(rng.choice([0.0, 0.01, rng.uniform(0.0, 2.0), rng.uniform(0.0, 8.0), 30.0]))
+    drive(60.0)
+    state = vehicle.state()
+    assert reported == released
+    assert state.last_node_id == "Truck-1" and not state.driving and state.node_states == ()
+    assert {(a.action_type, a.action_status) for a in state.action_states} <= {
+        ("pick", "FINISHED"),
+        ("drop", "FINISHED"),
+    }
+    assert ("drop", "FINISHED") in {(a.action_type, a.action_status) for a in state.action_states}
+    x, y, _ = vehicle.driver.vehicle.pose
+    assert math.hypot(x - 8.0, y - 8.0) < 0.05
