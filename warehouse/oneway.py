@@ -17,16 +17,14 @@ Lanes that join a station (its bay), and lanes on the only way between two parts
 
 from __future__ import annotations
 
-from collections import Counter
 from dataclasses import replace
 from enum import StrEnum
 from itertools import product
 
 import networkx as nx
 
+from warehouse.leg_routes import Leg, LegRoutes
 from warehouse.model import Lane, Warehouse
-
-Leg = tuple[str, str]
 
 
 class LaneLayout(StrEnum):
@@ -57,17 +55,6 @@ def mission_legs(warehouse: Warehouse) -> list[Leg]:
     return legs
 
 
-def traffic(warehouse: Warehouse, legs: list[Leg]) -> Counter[tuple[str, str]]:
-    """How many legs drive each lane from each end: (lane id, from node) -> count."""
-    counts: Counter[tuple[str, str]] = Counter()
-    graph = warehouse.drive_graph
-    for source, target in legs:
-        path = nx.shortest_path(graph, source, target, weight="weight")
-        for u, v in zip(path, path[1:], strict=False):
-            counts[(graph.edges[u, v]["lane"], u)] += 1
-    return counts
-
-
 def total_length(warehouse: Warehouse, legs: list[Leg]) -> float:
     """The legs' summed shortest lengths (inf if one cannot be driven)."""
     graph = warehouse.drive_graph
@@ -94,8 +81,9 @@ def one_way_layout(
     budget = total_length(warehouse, legs) * (1.0 + max_detour)
     bridges = {frozenset(edge) for edge in nx.bridges(warehouse.graph)}
     tried: set[str] = set(two_way)
+    routes = LegRoutes(warehouse, legs)
     while True:
-        counts = traffic(warehouse, legs)
+        counts = routes.traffic
         candidates = sorted(
             (
                 (min(counts[(lane.id, lane.a)], counts[(lane.id, lane.b)]), lane.id)
@@ -115,6 +103,7 @@ def one_way_layout(
             trial = _with_lane(warehouse, _one_way(lane, forward))
             if _stations_connected(trial) and total_length(trial, legs) <= budget:
                 warehouse, changed = trial, True
+                routes.update(trial, frozenset((lane.a, lane.b)))
                 break  # the traffic changed: count again
         if not changed:
             return warehouse
