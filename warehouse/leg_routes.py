@@ -2,9 +2,10 @@
 
 `warehouse.oneway` counts the legs driving each lane each way, makes one lane one-way, and
 counts again, once per lane it changes. Searching every leg again each time was most of a
-hall's build. Making a lane one-way removes one drive edge (and may reweigh the other by a
-rounding error, its geometry reversed); a search that never looked at the lanes of either end
-runs exactly as before, so only the legs whose search reached an end are searched again.
+hall's build. Making a lane one-way removes one drive edge, and may reweigh the other by a
+rounding error (its geometry reversed). A search that never relaxed the removed edge (found a
+shorter way along it) runs exactly as before without it, and one that never looked at a
+reweighed edge runs exactly as before with it; only the other legs are searched again.
 
 The search is networkx's bidirectional Dijkstra step for step (same expansion order, same
 heap ties, same meeting node), so the routes, and the layouts chosen from them, are the ones
@@ -22,26 +23,42 @@ from itertools import count
 
 import networkx as nx
 
-from warehouse.model import Warehouse
+from warehouse.model import Lane, Warehouse
 
 Leg = tuple[str, str]
+Edge = tuple[str, str]
 Adjacency = dict[str, list[tuple[str, float]]]
 """Node -> (neighbour, lane length) in the drive graph's own order (the search's tie order)."""
 
 
 @dataclass(frozen=True)
-class Route:
-    """A leg's shortest route, the (lane id, from node) pairs it drives, and the nodes whose
-    lanes its search looked at (a change of their lanes may change the route)."""
+class Search:
+    """What one leg's search found and what it depended on: the drive edges it relaxed and
+    the nodes whose edges it looked at."""
 
     nodes: tuple[str, ...]
+    relaxed: frozenset[Edge]
+    looked_at: frozenset[str]
+
+
+@dataclass(frozen=True)
+class Route:
+    """A leg's search and the (lane id, from node) pairs its route drives."""
+
+    search: Search
     drives: tuple[tuple[str, str], ...]
-    searched: frozenset[str]
+
+    def holds_after(self, removed: Edge, reweighed: Lane | None) -> bool:
+        """Whether the search runs as before once `removed` is gone and `reweighed` (if not
+        None) has a new length."""
+        if removed in self.search.relaxed:
+            return False
+        return reweighed is None or not {reweighed.a, reweighed.b} & self.search.looked_at
 
 
 class LegRoutes:
-    """Every leg's route on one warehouse and the traffic they make; `after` gives them on
-    the warehouse with one lane changed after `update`."""
+    """Every leg's route on one warehouse and the traffic they make, updated as lanes of it
+    are made one-way."""
 
     def __init__(self, warehouse: Warehouse, legs: list[Leg]) -> None:
         self._legs = legs
@@ -53,9 +70,16 @@ class LegRoutes:
         """How many legs drive each lane from each end: (lane id, from node) -> count."""
         return self._traffic
 
-    def update(self, warehouse: Warehouse, changed: frozenset[str]) -> None:
-        """Move to `warehouse`, which differs only in lanes between the nodes `changed`."""
-        kept = {leg: route for leg, route in self._routes.items() if not route.searched & changed}
+    def update(self, warehouse: Warehouse, before: Lane) -> None:
+        """Move to `warehouse`, the warehouse of before with lane `before` made one-way."""
+        after = warehouse.lanes[before.id]
+        removed = (after.b, after.a)
+        reweighed = after if after.length_m != before.length_m else None
+        kept = {
+            leg: route
+            for leg, route in self._routes.items()
+            if route.holds_after(removed, reweighed)
+        }
         self._routes = _search_all(warehouse, self._legs, kept)
         self._traffic = _traffic(self._routes.values())
 
@@ -68,10 +92,9 @@ def _search_all(warehouse: Warehouse, legs: list[Leg], kept: dict[Leg, Route]) -
     for leg in legs:
         route = kept.get(leg)
         if route is None:
-            nodes, searched = shortest_route(succ, pred, *leg)
-            steps = zip(nodes, nodes[1:], strict=False)
-            drives = tuple((graph.edges[u, v]["lane"], u) for u, v in steps)
-            route = Route(nodes, drives, searched)
+            search = shortest_route(succ, pred, *leg)
+            steps = zip(search.nodes, search.nodes[1:], strict=False)
+            route = Route(search, tuple((graph.edges[u, v]["lane"], u) for u, v in steps))
         routes[leg] = route
     return routes
 
@@ -87,17 +110,16 @@ def _traffic(routes: Iterable[Route]) -> Counter[tuple[str, str]]:
     return counts
 
 
-def shortest_route(
-    succ: Adjacency, pred: Adjacency, source: str, target: str
-) -> tuple[tuple[str, ...], frozenset[str]]:
-    """The route `nx.bidirectional_dijkstra` finds from `source` to `target`, and the nodes
-    whose neighbours it looked at; raises `nx.NetworkXNoPath` as it does."""
+def shortest_route(succ: Adjacency, pred: Adjacency, source: str, target: str) -> Search:
+    """The route `nx.bidirectional_dijkstra` finds from `source` to `target`, with what its
+    search depended on; raises `nx.NetworkXNoPath` as it does."""
     if source == target:
-        return (source,), frozenset()
+        return Search((source,), frozenset(), frozenset())
     neighbours = (succ, pred)
     settled: tuple[dict[str, float], dict[str, float]] = ({}, {})
     seen: tuple[dict[str, float], dict[str, float]] = ({source: 0.0}, {target: 0.0})
     preds: tuple[dict[str, str | None], dict[str, str | None]] = ({source: None}, {target: None})
+    relaxed: set[Edge] = set()
     ties = count()
     fringe: tuple[list[tuple[float, int, str]], ...] = ([(0, next(ties), source)], [])
     heappush(fringe[1], (0, next(ties), target))
@@ -111,8 +133,8 @@ def shortest_route(
             continue
         settled[direction][v] = dist
         if v in settled[1 - direction]:
-            searched = frozenset(settled[0]) | frozenset(settled[1])
-            return _path(preds, meet), searched
+            looked_at = frozenset(settled[0]) | frozenset(settled[1])
+            return Search(_path(preds, meet), frozenset(relaxed), looked_at)
         for w, cost in neighbours[direction][v]:
             length = dist + cost
             if w in settled[direction]:
@@ -121,6 +143,7 @@ def shortest_route(
                 seen[direction][w] = length
                 heappush(fringe[direction], (length, next(ties), w))
                 preds[direction][w] = v
+                relaxed.add((v, w) if direction == 0 else (w, v))
                 if w in seen[1 - direction]:
                     through = length + seen[1 - direction][w]
                     if best is None or best > through:

@@ -22,6 +22,8 @@ from enum import StrEnum
 from itertools import product
 
 import networkx as nx
+from scipy.sparse import csr_array
+from scipy.sparse.csgraph import dijkstra
 
 from warehouse.leg_routes import Leg, LegRoutes
 from warehouse.model import Lane, Warehouse
@@ -56,14 +58,19 @@ def mission_legs(warehouse: Warehouse) -> list[Leg]:
 
 
 def total_length(warehouse: Warehouse, legs: list[Leg]) -> float:
-    """The legs' summed shortest lengths (inf if one cannot be driven)."""
+    """The legs' summed shortest lengths (inf if one cannot be driven). Computed by scipy's
+    Dijkstra from every leg's source at once: the same sums as networkx's, a layout tries
+    this once per candidate lane."""
     graph = warehouse.drive_graph
-    by_source: dict[str, dict[str, float]] = {}
+    index = {node: i for i, node in enumerate(graph)}
+    ends = [(index[u], index[v], weight) for u, v, weight in graph.edges(data="weight")]
+    rows, cols, weights = zip(*ends, strict=True) if ends else ((), (), ())
+    matrix = csr_array((weights, (rows, cols)), shape=(len(index), len(index)))
+    sources = {source: row for row, source in enumerate(dict.fromkeys(s for s, _ in legs))}
+    lengths = dijkstra(matrix, indices=[index[source] for source in sources])
     total = 0.0
     for source, target in legs:
-        if source not in by_source:
-            by_source[source] = nx.single_source_dijkstra_path_length(graph, source)
-        total += by_source[source].get(target, float("inf"))
+        total += float(lengths[sources[source], index[target]])
     return total
 
 
@@ -103,7 +110,7 @@ def one_way_layout(
             trial = _with_lane(warehouse, _one_way(lane, forward))
             if _stations_connected(trial) and total_length(trial, legs) <= budget:
                 warehouse, changed = trial, True
-                routes.update(trial, frozenset((lane.a, lane.b)))
+                routes.update(trial, lane)
                 break  # the traffic changed: count again
         if not changed:
             return warehouse
