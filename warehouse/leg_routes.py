@@ -129,23 +129,25 @@ def shortest_route(succ: Adjacency, pred: Adjacency, source: str, target: str) -
     while fringe[0] and fringe[1]:
         direction = 1 - direction
         dist, _, v = heappop(fringe[direction])
-        if v in settled[direction]:
+        done = settled[direction]
+        if v in done:
             continue
-        settled[direction][v] = dist
+        done[v] = dist
         if v in settled[1 - direction]:
             looked_at = frozenset(settled[0]) | frozenset(settled[1])
             return Search(_path(preds, meet), frozenset(relaxed), looked_at)
+        tentative, across, back = seen[direction], seen[1 - direction], preds[direction]
         for w, cost in neighbours[direction][v]:
-            length = dist + cost
-            if w in settled[direction]:
+            if w in done:
                 continue
-            if w not in seen[direction] or length < seen[direction][w]:
-                seen[direction][w] = length
+            length = dist + cost
+            if w not in tentative or length < tentative[w]:
+                tentative[w] = length
                 heappush(fringe[direction], (length, next(ties), w))
-                preds[direction][w] = v
+                back[w] = v
                 relaxed.add((v, w) if direction == 0 else (w, v))
-                if w in seen[1 - direction]:
-                    through = length + seen[1 - direction][w]
+                if w in across:
+                    through = length + across[w]
                     if best is None or best > through:
                         best, meet = through, w
     raise nx.NetworkXNoPath(f"No path between {source} and {target}.")
