@@ -3,8 +3,10 @@ station that cannot be reached or a detour beyond the budget."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
+import networkx as nx
 import pytest
 
 from server.core.routing import Router
@@ -95,3 +97,19 @@ def test_the_reference_map_gets_one_way_lanes_by_default_and_keeps_them_in_geojs
     assert {k: v.oneway for k, v in again.lanes.items()} == {
         k: v.oneway for k, v in one_way.lanes.items()
     }
+
+
+def test_total_length_is_the_sum_networkx_finds_and_inf_when_a_leg_cannot_be_driven() -> None:
+    warehouse = load_map(MAPS / "narrow.mif", LaneLayout.TWO_WAY).warehouse
+    legs = mission_legs(warehouse)
+    expected = 0.0
+    for source, target in legs:
+        expected += nx.shortest_path_length(warehouse.drive_graph, source, target, "weight")
+    assert total_length(warehouse, legs) == expected
+    dock = warehouse.docks[0].id
+    access = warehouse.access_lane(dock)
+    if access.a == dock:  # turn it round so that it leads into the dock
+        access = replace(access, a=access.b, b=access.a, geometry=access.geometry[::-1])
+    lanes = {**warehouse.lanes, access.id: replace(access, oneway=True)}
+    cut = Warehouse(nodes=warehouse.nodes, lanes=lanes, name=warehouse.name)
+    assert total_length(cut, [(dock, legs[0][1])]) == float("inf")
