@@ -88,13 +88,14 @@ def _search_all(warehouse: Warehouse, legs: list[Leg], kept: dict[Leg, Route]) -
     """The routes of `legs`, those in `kept` as they are, the others searched afresh."""
     graph = warehouse.drive_graph
     succ, pred = _adjacency(graph.succ), _adjacency(graph.pred)
+    lane_of = {(u, v): lane for u, v, lane in graph.edges(data="lane")}
     routes = {}
     for leg in legs:
         route = kept.get(leg)
         if route is None:
             search = shortest_route(succ, pred, *leg)
             steps = zip(search.nodes, search.nodes[1:], strict=False)
-            route = Route(search, tuple((graph.edges[u, v]["lane"], u) for u, v in steps))
+            route = Route(search, tuple((lane_of[step], step[0]) for step in steps))
         routes[leg] = route
     return routes
 
