@@ -41,6 +41,7 @@ from warehouse.model import Lane, Point, Warehouse
 from warehousim.track import SPOT_TURN, heading_of, turn_between
 
 _State = tuple[str, str]  # (node, lane arrived by); "" for a vehicle standing at a start
+_Steps = tuple[tuple[_State, float], ...]  # the states one lane on, each with its cost
 
 
 @dataclass(frozen=True)
@@ -70,10 +71,15 @@ class LegTimes:
         default_factory=dict, init=False, repr=False
     )
 
+    _into: dict[_State, _DirectedLane] = field(default_factory=dict, init=False, repr=False)
+    _after: dict[_State, tuple[float, _Steps]] = field(default_factory=dict, init=False, repr=False)
+
     def __post_init__(self) -> None:
         for lane in self.warehouse.lanes.values():
             for start in (lane.a, lane.b):
-                self._out.setdefault(start, []).append(self._directed(lane, start))
+                directed = self._directed(lane, start)
+                self._out.setdefault(start, []).append(directed)
+                self._into[(directed.to, lane.id)] = directed
 
     def overhead_s(self, run_m: float) -> float:
         """Time a stop-to-stop run of `run_m` takes beyond run_m / v (0 for no run)."""
@@ -111,34 +117,49 @@ class LegTimes:
     def _dijkstra(self, source: str, heading: float) -> dict[str, float]:
         best: dict[_State, float] = {(source, ""): 0.0}
         arrival: dict[str, float] = {}
-        lanes_in: dict[_State, _DirectedLane] = {}
         heap: list[tuple[float, _State]] = [(0.0, (source, ""))]
         while heap:
             cost, state = heapq.heappop(heap)
             if cost > best[state]:
                 continue
-            node, _ = state
-            came = lanes_in.get(state)
-            stop = 0.0 if came is None else self.overhead_s(came.tail_m)
+            node, came_by = state
+            stop, steps = self._leaving(state) if came_by else (0.0, self._starting(node, heading))
             arrival[node] = min(arrival.get(node, math.inf), cost + stop)
-            incoming = heading if came is None else came.last_heading
-            for lane in self._out.get(node, ()):
-                arc = self._arc(came, lane)
-                turn = 0.0 if arc else self._turn_s(incoming, lane.first_heading)
-                step = lane.inner_s + (turn + stop if turn else 0.0)
-                if arc is not None:
-                    step -= arc.shortening_m / self.agv.max_speed_m_s
-                nxt = (lane.to, lane.lane.id)
+            for nxt, step in steps:
                 if cost + step < best.get(nxt, math.inf):
                     best[nxt] = cost + step
-                    lanes_in[nxt] = lane
                     heapq.heappush(heap, (cost + step, nxt))
         return arrival
 
-    def _arc(self, came: _DirectedLane | None, lane: _DirectedLane) -> Arc | None:
+    def _leaving(self, state: _State) -> tuple[float, _Steps]:
+        """(the stop charged on arriving in `state`, the steps on from it). They depend on the
+        lane arrived by only, so each search after the first reuses them instead of fitting
+        every junction's arcs again."""
+        known = self._after.get(state)
+        if known is None:
+            came = self._into[state]
+            stop = self.overhead_s(came.tail_m)
+            steps = []
+            for lane in self._out.get(came.to, ()):
+                arc = self._arc(came, lane)
+                turn = 0.0 if arc else self._turn_s(came.last_heading, lane.first_heading)
+                step = lane.inner_s + (turn + stop if turn else 0.0)
+                if arc is not None:
+                    step -= arc.shortening_m / self.agv.max_speed_m_s
+                steps.append(((lane.to, lane.lane.id), step))
+            known = self._after[state] = (stop, tuple(steps))
+        return known
+
+    def _starting(self, node: str, heading: float) -> _Steps:
+        """The steps away from standing at `node` facing `heading`: no arc, no stop before."""
+        steps = []
+        for lane in self._out.get(node, ()):
+            turn = self._turn_s(heading, lane.first_heading)
+            steps.append(((lane.to, lane.lane.id), lane.inner_s + turn))
+        return tuple(steps)
+
+    def _arc(self, came: _DirectedLane, lane: _DirectedLane) -> Arc | None:
         """The arc WAREHOUSim drives from `came` onto `lane`, if any."""
-        if came is None:
-            return None
         return fit_arc(
             lane.start,
             came.last_heading,

@@ -51,6 +51,7 @@ import math
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from itertools import chain, islice
 
 import numpy as np
 import numpy.typing as npt
@@ -176,9 +177,15 @@ class _Annealing:
         self._load = LaneLoad()
         self._distance = 0.0
         self.assigned = [_NONE] * len(problem.vehicles)
+        starting = list(self.assigned)
+        for i, j in start:
+            starting[i] = j
+        self._start = tuple(starting)
+        # how many vehicles' missions differ from the start, kept by `_set` so that `tie_key`,
+        # asked at every step, need not compare whole assignments
+        self._changed = sum(j != _NONE for j in self._start)
         for i, j in start:
             self._set(i, j)
-        self._start = tuple(self.assigned)
         taken = set(self.assigned)
         self._free = [j for j in range(len(problem.missions)) if j not in taken]
 
@@ -194,8 +201,7 @@ class _Annealing:
         as good as Munkres' is Munkres'), then the lowest mission indices, which also picks
         one of several identical missions.
         """
-        changed = sum(a != b for a, b in zip(self.assigned, self._start, strict=True))
-        return changed, tuple(self.assigned)
+        return self._changed, tuple(self.assigned)
 
     def propose(self, rng: random.Random) -> _Undo:
         """Move to a random neighbour; the returned callable moves back."""
@@ -257,10 +263,11 @@ class _Annealing:
         improved = True
         while improved and budget > 0:
             improved = False
-            n = len(self.assigned)
-            gives = [(True, i, k) for i in range(n) for k in range(len(self._free))]
-            swaps = [(False, i, j) for i in range(n) for j in range(i + 1, n)]
-            for is_give, a, b in (gives + swaps)[:budget]:
+            n, free = len(self.assigned), len(self._free)
+            gives = ((True, i, k) for i in range(n) for k in range(free))
+            swaps = ((False, i, j) for i in range(n) for j in range(i + 1, n))
+            # lazily: a round stops at the budget, far short of the n^2 / 2 swaps of a big fleet
+            for is_give, a, b in islice(chain(gives, swaps), budget):
                 budget -= 1
                 if is_give and b >= len(self._free):
                     continue  # a vehicle without a mission took one: fewer are free now
@@ -281,6 +288,7 @@ class _Annealing:
         if old == j:
             return
         vehicle = self._problem.vehicles[i]
+        self._changed += (j != self._start[i]) - (old != self._start[i])
         if old != _NONE:
             self._distance -= self._costs[i][old]
             self._load.remove(self._book.route(vehicle, self._problem.missions[old]))

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import random
+
 import networkx as nx
 import pytest
 
 from server.core.planning import MissionSlot, MunkresPlanner, MunkresSAPlanner, VehicleSlot
+from server.core.planning.annealing import _NONE, _Annealing
 from server.core.planning.overlap import RouteBook, overlap_length
 from server.core.planning.problem import CostTable
 
@@ -121,3 +124,20 @@ def test_equally_good_answers_do_not_depend_on_the_seed(make_table_problem):
         for seed in range(20)
     }
     assert answers == {(("a", "m1"), ("b", "m2"))}
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_kept_count_of_changed_vehicles_matches_a_fresh_count(make_table_problem, seed):
+    # the tie-break's count is kept move by move; it must equal comparing with the start
+    problem = make_table_problem({f"v{i}": [float(3 * i + j) for j in range(6)] for i in range(4)})
+    table = CostTable(problem)
+    costs = table.matrix(problem.vehicles, problem.missions)
+    start = [(0, 2), (1, 0), (3, 5)]
+    state = _Annealing(problem, RouteBook(table), costs, start, 0.3)
+    rng = random.Random(seed)
+    for _ in range(200):
+        undo = state.propose(rng)
+        if rng.random() < 0.3:
+            undo()
+        fresh = sum(a != b for a, b in zip(state.assigned, (2, 0, _NONE, 5), strict=True))
+        assert state.tie_key() == (fresh, tuple(state.assigned))
