@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from itertools import combinations, product
 from typing import Literal
 
 from warehouse.agv import AgvSpec
@@ -89,20 +90,17 @@ class FootprintChecker:
 
 def near_pairs(poses: dict[str, Pose], radius: float) -> list[tuple[str, str]]:
     """Name pairs (sorted, first name first) whose centres may be within `radius`: a grid of
-    `radius` cells, each vehicle against its own and the eight around it, so a fleet of
-    hundreds costs what its neighbourhoods cost rather than every pair."""
+    `radius` cells, each cell against itself and the four after it (the other four see it as
+    theirs), so a fleet of hundreds costs what its neighbourhoods cost rather than every pair."""
     grid: dict[tuple[int, int], list[str]] = {}
     for name, (x, y, _) in poses.items():
         grid.setdefault((math.floor(x / radius), math.floor(y / radius)), []).append(name)
-    pairs = set()
+    pairs = []
     for (cx, cy), names in grid.items():
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for a in names:
-                    for b in grid.get((cx + dx, cy + dy), ()):
-                        if a < b:
-                            pairs.add((a, b))
-    return sorted(pairs)
+        pairs.extend(combinations(names, 2))
+        for cell in ((cx + 1, cy - 1), (cx + 1, cy), (cx + 1, cy + 1), (cx, cy + 1)):
+            pairs.extend(product(names, grid.get(cell, ())))
+    return sorted((a, b) if a < b else (b, a) for a, b in pairs)
 
 
 @dataclass

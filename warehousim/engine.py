@@ -360,7 +360,10 @@ class Engine:
         rate = 0.0
         for vehicle in self.vehicles.values():
             for at in (t, t + self.config.sim.sample_dt):
+                speed = vehicle.profile.v(at)
+                if not speed:
+                    continue  # standing still turns at no rate, arc or not: most of a big fleet
                 arc = vehicle.track.arc_at(vehicle.s(at))
                 if arc is not None:
-                    rate = max(rate, vehicle.profile.v(at) / arc.radius)
+                    rate = max(rate, speed / arc.radius)
         return max(1, math.ceil(rate / self.config.timing.turn_rate_rad_s - 1e-9))

@@ -605,6 +605,7 @@ class Supervisor:
     def _decide_moves(self) -> None:
         # a vehicle still clearing the node or lane behind it asks too early: it waits
         clearing = set(self.tails) | set(self.node_locks.values())
+        lingering = self._lingering()
         waiting = [
             r
             for r in self.vehicles.values()
@@ -614,7 +615,7 @@ class Supervisor:
             and r.lost_since is None
             and r.fault is None
             and r.id not in clearing
-            and not self._lingers(r)
+            and r.id not in lingering
         ]
         for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):
             if self.fleet.next_step(record.id) is None:
@@ -627,29 +628,32 @@ class Supervisor:
             else:
                 self._hold(record, verdict)
 
-    def _lingers(self, record: VehicleRecord) -> bool:
-        """A vehicle waiting to drop stays at the loading station it lifted at while no other
-        vehicle's route or mission names that station. Stations are leaves, so then nobody
-        waits for it (it is in nobody's way in the Banker's sense) and its standing still
-        changes nothing the policy relies on; once somebody needs the station it drives off
-        along its claim, to its own dock."""
-        if record.phase is not Phase.WAITING_TO_DROP:
-            return False
-        position = self.fleet.positions.get(record.id)
-        if not isinstance(position, AtStation):
-            return False
-        station = position.node
-        if self.warehouse.nodes[station].kind is not NodeKind.LOADING:
-            return False
+    def _lingering(self) -> set[str]:
+        """The vehicles that linger: each waiting to drop stays at the loading station it
+        lifted at while no other vehicle's route or mission names that station. Stations are
+        leaves, so then nobody waits for it (it is in nobody's way in the Banker's sense) and
+        its standing still changes nothing the policy relies on; once somebody needs the
+        station it drives off along its claim, to its own dock. One pass over the fleet finds
+        who names which of those stations, not one pass per vehicle that waits."""
+        waiting_at: dict[str, str] = {}  # loading station -> the vehicle waiting to drop there
+        for record in self.vehicles.values():
+            position = self.fleet.positions.get(record.id)
+            if (
+                record.phase is Phase.WAITING_TO_DROP
+                and isinstance(position, AtStation)
+                and self.warehouse.nodes[position.node].kind is NodeKind.LOADING
+            ):
+                waiting_at[position.node] = record.id
+        if not waiting_at:
+            return set()
+        needed: set[str] = set()
         for other in self.vehicles.values():
-            if other.id == record.id:
-                continue
-            if station in self.fleet.paths.get(other.id, ()):
-                return False
-            fetching = other.phase in (Phase.TO_PICKUP, Phase.LOADING)
-            if fetching and other.mission and other.mission.loading_station == station:
-                return False
-        return True
+            path = self.fleet.paths.get(other.id)
+            named = set(self.warehouse.path_resources(path)[1]) if path else set()
+            if other.phase in (Phase.TO_PICKUP, Phase.LOADING) and other.mission:
+                named.add(other.mission.loading_station)
+            needed.update(s for s in named & waiting_at.keys() if waiting_at[s] != other.id)
+        return {vehicle for station, vehicle in waiting_at.items() if station not in needed}
 
     def _policy_verdict(self, vehicle: str) -> Verdict:
         """The policy's answer, remembered until the fleet state changes (it is a pure function

@@ -26,6 +26,21 @@ def test_near_pairs_holds_every_pair_within_the_radius(poses):
 
 
 @given(fleet)
+def test_near_pairs_are_the_pairs_in_neighbouring_cells_once_each_in_order(poses):
+    def cell(name):
+        return (math.floor(poses[name][0] / NEAR_M), math.floor(poses[name][1] / NEAR_M))
+
+    near = near_pairs(poses, NEAR_M)
+    expected = [
+        (a, b)
+        for a in sorted(poses)
+        for b in sorted(poses)
+        if a < b and max(abs(p - q) for p, q in zip(cell(a), cell(b), strict=True)) <= 1
+    ]
+    assert near == expected
+
+
+@given(fleet)
 def test_checker_finds_the_overlaps_and_closest_approach_of_all_pairs(poses):
     agv = AgvSpec()
     checker = FootprintChecker(agv)

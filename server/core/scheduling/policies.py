@@ -152,15 +152,18 @@ def reaches_safe_state_alone(relation: WaitsFor, vehicle: str, group: frozenset[
     reach = _Reach(relation.edges, vehicle)
     state = relation.state
     while state.step_is_possible(vehicle):
-        state = state.advanced(vehicle)
+        after = state.advanced(vehicle)
         reached = 0
-        for blocker in bankers.in_the_way(state, vehicle):
+        for blocker in bankers.in_the_way(after, vehicle):
             reached |= reach.of(blocker)
         waiting = 0  # a vehicle not reached has no bit yet, and none is needed
-        for w in relation.in_way_of(state, vehicle):
+        for w in relation.in_way_of(after, vehicle):
             waiting |= reach.bit.get(w, 0)
         if not reached & waiting:
             return True
+        # only now let the state before go: `after` worked out its station occupants from it
+        # (`FleetState.origin` is weak), not from every position
+        state = after
     return False
 
 
