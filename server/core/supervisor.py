@@ -605,8 +605,7 @@ class Supervisor:
     def _decide_moves(self) -> None:
         # a vehicle still clearing the node or lane behind it asks too early: it waits
         clearing = set(self.tails) | set(self.node_locks.values())
-        lingering = self._lingering()
-        waiting = [
+        ready = [
             r
             for r in self.vehicles.values()
             if r.ready
@@ -615,8 +614,9 @@ class Supervisor:
             and r.lost_since is None
             and r.fault is None
             and r.id not in clearing
-            and r.id not in lingering
         ]
+        lingering = self._lingering(ready)
+        waiting = [r for r in ready if r.id not in lingering]
         for record in sorted(waiting, key=lambda r: (r.ready_since, r.id)):
             if self.fleet.next_step(record.id) is None:
                 continue
@@ -628,15 +628,15 @@ class Supervisor:
             else:
                 self._hold(record, verdict)
 
-    def _lingering(self) -> set[str]:
-        """The vehicles that linger: each waiting to drop stays at the loading station it
+    def _lingering(self, records: list[VehicleRecord]) -> set[str]:
+        """Those of `records` that linger: each waiting to drop stays at the loading station it
         lifted at while no other vehicle's route or mission names that station. Stations are
         leaves, so then nobody waits for it (it is in nobody's way in the Banker's sense) and
         its standing still changes nothing the policy relies on; once somebody needs the
         station it drives off along its claim, to its own dock. One pass over the fleet finds
         who names which of those stations, not one pass per vehicle that waits."""
         waiting_at: dict[str, str] = {}  # loading station -> the vehicle waiting to drop there
-        for record in self.vehicles.values():
+        for record in records:
             position = self.fleet.positions.get(record.id)
             if (
                 record.phase is Phase.WAITING_TO_DROP

@@ -58,6 +58,11 @@ class FleetState:
     _origin: tuple[weakref.ref[FleetState], str] | None = field(
         default=None, compare=False, repr=False
     )
+    # vehicle -> its next step, worked out once: the policies ask whether a step is possible
+    # and then take it, often many times along one route
+    _next: dict[str, Position | None] = field(
+        default_factory=dict, init=False, compare=False, repr=False
+    )
 
     def origin(self) -> tuple[FleetState, str] | None:
         """(the state this one was made from, the vehicle that changed), if still around."""
@@ -149,6 +154,11 @@ class FleetState:
     # --- moving --------------------------------------------------------------------------
     def next_step(self, vehicle: str) -> Position | None:
         """Where the vehicle's next move along its path would take it (None: path ends)."""
+        if vehicle not in self._next:
+            self._next[vehicle] = self._next_step(vehicle)
+        return self._next[vehicle]
+
+    def _next_step(self, vehicle: str) -> Position | None:
         position = self.positions[vehicle]
         path = self.paths[vehicle]
         if isinstance(position, OnLane) and self.warehouse.nodes[position.toward].is_station:
