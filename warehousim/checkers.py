@@ -95,7 +95,7 @@ def near_pairs(poses: dict[str, Pose], radius: float) -> list[tuple[str, str]]:
     grid: dict[tuple[int, int], list[str]] = {}
     for name, (x, y, _) in poses.items():
         grid.setdefault((math.floor(x / radius), math.floor(y / radius)), []).append(name)
-    pairs = []
+    pairs: list[tuple[str, str]] = []
     for (cx, cy), names in grid.items():
         pairs.extend(combinations(names, 2))
         for cell in ((cx + 1, cy - 1), (cx + 1, cy), (cx + 1, cy + 1), (cx, cy + 1)):
