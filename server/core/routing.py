@@ -24,7 +24,8 @@ class Router:
     def __init__(self, warehouse: Warehouse, k: int = 3) -> None:
         self.warehouse = warehouse
         self.k = k
-        self._lengths = lru_cache(maxsize=None)(self._lengths_from)
+        self._lengths: dict[str, dict[str, float]] = {}  # source -> its whole search
+        self._to_neighbour = lru_cache(maxsize=None)(self._to_neighbour_uncached)
         self._shortest = lru_cache(maxsize=4096)(self._shortest_uncached)
         self._k_shortest = lru_cache(maxsize=4096)(self._k_shortest_uncached)
 
@@ -33,7 +34,24 @@ class Router:
 
     def distance(self, source: str, target: str) -> float:
         """Shortest lane-graph distance in metres (inf if unreachable)."""
-        return self._lengths(source).get(target, float("inf"))
+        lengths = self._lengths.get(source)
+        if lengths is None:
+            edge = self.warehouse.drive_graph.get_edge_data(source, target)
+            if edge is not None:
+                return self._to_neighbour(source, target, edge["weight"])
+            lengths = self._lengths[source] = self._lengths_from(source)
+        return lengths.get(target, float("inf"))
+
+    def _to_neighbour_uncached(self, source: str, target: str, lane_m: float) -> float:
+        """The distance to the end of a lane from its start, without searching the whole
+        graph: nothing farther than the lane itself can be on the way. The route planner asks
+        this of every lane of every route it weighs (`planning.overlap`), from nodes it
+        otherwise never measures from. Dijkstra cut off there pops the same nodes in the same
+        order up to the target as the whole search, so the answer is the same number."""
+        near = nx.single_source_dijkstra_path_length(
+            self.warehouse.drive_graph, source, cutoff=lane_m
+        )
+        return near[target]
 
     def shortest_path(self, source: str, target: str) -> Route:
         return self._shortest(source, target)

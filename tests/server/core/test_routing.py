@@ -3,16 +3,22 @@
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
+import networkx as nx
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from server.core.routing import Router
+from warehouse.mapfile import load_map
+from warehouse.oneway import LaneLayout
 from warehouse.synthetic import GridSpec, grid_warehouse
 
 WAREHOUSE = grid_warehouse(GridSpec(columns=5, rows=4, drop_fraction=0.2, seed=7))
 ROUTER = Router(WAREHOUSE)
 NODES = sorted(WAREHOUSE.nodes)
+MAPS = Path(__file__).parents[3] / "maps"
 
 
 @settings(max_examples=60, deadline=None)
@@ -33,3 +39,15 @@ def test_the_first_candidate_needs_no_spur_search():
     assert first == router.candidates(head, goal, dock)[0]
     assert router._k_shortest.cache_info().currsize == 1
     assert list(itertools.islice(router.each_candidate(head, goal, dock), 1)) == [first]
+
+
+@pytest.mark.parametrize("layout", list(LaneLayout))
+@pytest.mark.parametrize("name", ["vmac2011", "narrow", "large", "grid"])
+def test_the_distance_along_a_lane_is_that_of_the_whole_search(name, layout):
+    # asked lane by lane, a router searches no farther than the lane: the same numbers
+    warehouse = WAREHOUSE if name == "grid" else load_map(MAPS / f"{name}.mif", layout).warehouse
+    graph = warehouse.drive_graph
+    router = Router(warehouse)
+    for u, v in sorted(graph.edges):
+        assert router.distance(u, v) == nx.single_source_dijkstra_path_length(graph, u)[v]
+    assert not router._lengths, "no lane needed a whole search"
