@@ -40,6 +40,10 @@ class Track:
         self.turn_points: list[float] = []
         self.spot_turns: dict[float, tuple[float, float]] = {}
         self.arcs: dict[int, Arc] = {}  # index i: the piece from points[i - 1] is this arc
+        # the last pose asked for, with the extension it was worked out on: a vehicle standing
+        # still is asked the same distance at every check, a big fleet mostly stands still
+        self._extensions = 0
+        self._last_pose: tuple[float, int, tuple[float, float, float]] | None = None
 
     @property
     def length(self) -> float:
@@ -60,6 +64,7 @@ class Track:
         The bend at the current end may be rounded into an arc that starts at most `room_in`
         before it and ends at most `room_out` after it; returns how much shorter that makes the
         track than the polyline (0 without an arc)."""
+        self._extensions += 1
         joint = True
         shortening = 0.0
         for point in points:
@@ -134,6 +139,14 @@ class Track:
     def pose_at(self, s: float) -> tuple[float, float, float]:
         """(x, y, heading) at distance s; heading is the segment's direction or the arc's
         tangent."""
+        last = self._last_pose
+        if last is not None and last[0] == s and last[1] == self._extensions:
+            return last[2]
+        pose = self._pose_at(s)
+        self._last_pose = (s, self._extensions, pose)
+        return pose
+
+    def _pose_at(self, s: float) -> tuple[float, float, float]:
         if len(self.points) < 2:
             return (*self.points[0], self.start_heading)
         s = min(max(s, 0.0), self.length)

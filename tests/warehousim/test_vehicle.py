@@ -105,3 +105,19 @@ def test_a_junction_bend_is_driven_as_an_arc_with_marks_in_their_lane_places(
     x, y = two.point_at(two.approach_s)
     assert math.dist(where[(MarkKind.IN_FRONT, two.to)][:2], (x, y)) < 1e-6
     assert vehicle.track.length == pytest.approx(one.path.length + two.path.length - shortening)
+
+
+def test_a_pose_asked_before_the_track_grows_is_worked_out_again(grid: Warehouse) -> None:
+    # the arc rounding the junction moves the end of the first lane back: asked there again,
+    # the track answers from its new shape, as one that was never asked before does
+    one, two = _right_angle(grid)
+    fit = partial(fit_arc, agv=AGV, timing=VehicleTiming(turns=Turns.ARC))
+    heading = heading_of(*one.path.coords[:2])
+    asked, fresh = (Track(one.point_at(0.0), heading, fit) for _ in range(2))
+    for track in (asked, fresh):
+        track.extend(one.path.coords)
+    end = asked.length
+    before = asked.pose_at(end)
+    for track in (asked, fresh):
+        track.extend(two.path.coords, one.path.length - one.stop_s, two.clear_s)
+    assert asked.arcs and asked.pose_at(end) == fresh.pose_at(end) != before
