@@ -10,6 +10,7 @@ so vehicles on it, or parked at either station, never touch vehicles elsewhere.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from typing import Any
@@ -230,6 +231,12 @@ def _attach(
     where, rows = context
     agv = radii.agv
     origin = np.array([mark.x, mark.y])
+    lines = multi_lines([line for _, _, line in draft.edges.values()])
+    zones = (
+        shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
+    )
+    if _square_bay_by_sliding(draft, mark, clear, zones, reach, radii):
+        return
     points, targets = _candidates(draft, Point(mark.x, mark.y))
     if len(points):
         distance = np.linalg.norm(points - origin, axis=1)
@@ -237,12 +244,6 @@ def _attach(
         order = nearest_first[distance[nearest_first] >= reach].tolist()
     else:
         order = []
-    lines = multi_lines([line for _, _, line in draft.edges.values()])
-    zones = (
-        shapely.multipolygons(shapely.buffer(others, 2 * minimum_radius(agv))) if others else None
-    )
-    if _square_bay_by_sliding(draft, mark, clear, zones, reach, radii):
-        return
     shapely.prepare(lines)
     for start in range(0, len(order), 64):
         batch = order[start : start + 64]
@@ -250,10 +251,10 @@ def _attach(
         approach = shapely.linestrings(
             [[origin, origin + (points[i] - origin) * (1 - 0.02 / distance[i])] for i in batch]
         )
-        blocked = shapely.intersects(lines, approach)
+        ok = ~shapely.intersects(lines, approach)
         if zones is not None:
-            blocked |= shapely.intersects(zones, approach)
-        ok = shapely.covers(clear, segments) & ~blocked
+            ok[ok] = ~shapely.intersects(zones, approach[ok])
+        ok[ok] = shapely.covers(clear, segments[ok])  # the costly test, only where still open
         for i, good, segment in zip(batch, ok, segments, strict=True):
             if (
                 good
@@ -551,7 +552,7 @@ def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[st
         along = along[(along >= JUNCTION_GAP_M) & (along <= line.length - JUNCTION_GAP_M)]
         lines.extend([line] * len(along))
         distances.append(along)
-        targets.extend(("edge", edge, t) for t in along.tolist())
+        targets.extend(zip(itertools.repeat("edge"), itertools.repeat(edge), along.tolist()))
     if lines:
         points = shapely.line_interpolate_point(lines, np.concatenate(distances))
         coords.extend(shapely.get_coordinates(points))
