@@ -17,6 +17,7 @@ finds every broken rule of a whole graph, so the builder can repair it and tests
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -111,13 +112,9 @@ def zone_radius(position: XY, paths: Sequence[Sequence[XY]], agv: AgvSpec) -> fl
     base = minimum_radius(agv)
     probe = RADIUS_LIMIT_M + agv.length_m + DIRECTION_PROBE_M
     heads = [_head(path, probe) for path in paths]
-    node = Point(position)
-    radius = base
-    corridors = [corridor(h, agv) for h in heads]
-    for one, two in itertools.combinations(corridors, 2):
-        for part in shapely.get_parts(one.intersection(two)):
-            if part.distance(node) < 1e-9:
-                radius = max(radius, part.hausdorff_distance(node))
+    pairs = itertools.combinations(heads, 2)
+    radius = max([base, *(_meeting(position, one, two, agv) for one, two in pairs)])
+    corridors = [_head_corridor(h, agv) for h in heads]
     turning = zone(position, agv.half_diagonal_m)
     while radius <= RADIUS_LIMIT_M:
         if all(_waits_clear(h, radius, turning, corridors, i, agv) for i, h in enumerate(heads)):
@@ -126,8 +123,29 @@ def zone_radius(position: XY, paths: Sequence[Sequence[XY]], agv: AgvSpec) -> fl
     return math.inf
 
 
+# The builder asks for the zones of many nodes whose lanes differ in one head only (a bay
+# being tried, a lane being pulled taut): the geometry of each head is cached, not redrawn.
+@functools.lru_cache(maxsize=8192)
+def _head_corridor(head: tuple[XY, ...], agv: AgvSpec) -> Polygon:
+    return corridor(head, agv)
+
+
+@functools.lru_cache(maxsize=8192)
+def _meeting(position: XY, one: tuple[XY, ...], two: tuple[XY, ...], agv: AgvSpec) -> float:
+    """How far from the node at `position` the corridors of two of its lanes meet next to it."""
+    node = Point(position)
+    parts = shapely.get_parts(_head_corridor(one, agv).intersection(_head_corridor(two, agv)))
+    return max([0.0, *(p.hausdorff_distance(node) for p in parts if p.distance(node) < 1e-9)])
+
+
+@functools.lru_cache(maxsize=32768)
+def _shrunk_waiting(head: tuple[XY, ...], radius: float, agv: AgvSpec) -> Polygon | None:
+    waiting = waiting_footprint(head, radius, agv)
+    return None if waiting is None else waiting.buffer(-TOLERANCE_M)
+
+
 def _waits_clear(
-    head: Sequence[XY],
+    head: tuple[XY, ...],
     radius: float,
     turning: Polygon,
     corridors: Sequence[Polygon],
@@ -136,20 +154,19 @@ def _waits_clear(
 ) -> bool:
     """A vehicle waiting on `head` clears one turning on the spot at the node and every
     other lane's corridor."""
-    waiting = waiting_footprint(head, radius, agv)
-    if waiting is None:
+    shrunk = _shrunk_waiting(head, radius, agv)
+    if shrunk is None:
         return True
-    shrunk = waiting.buffer(-TOLERANCE_M)
     if shrunk.intersects(turning):
         return False
     return not any(shrunk.intersects(c) for i, c in enumerate(corridors) if i != own)
 
 
-def _head(path: Sequence[XY], length: float) -> list[XY]:
+def _head(path: Sequence[XY], length: float) -> tuple[XY, ...]:
     line = LineString(path)
     if line.length <= length:
-        return [(float(x), float(y)) for x, y in line.coords]
-    return [(float(x), float(y)) for x, y in shapely.ops.substring(line, 0, length).coords]
+        return tuple((float(x), float(y)) for x, y in line.coords)
+    return tuple((float(x), float(y)) for x, y in shapely.ops.substring(line, 0, length).coords)
 
 
 @dataclass(frozen=True)
