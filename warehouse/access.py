@@ -41,6 +41,9 @@ SQUARE_ENOUGH = math.radians(12)
 """A bay leaning less than this off square is as good as square (no junction is slid for it)."""
 FINE_SPAN_M = 2.0
 MIN_ACCESS_ANGLE = math.radians(45)
+NEAR_LANES_M = 6.0
+"""Bays are looked for first on the lanes at most this much further than `reach` from the
+station (where nearly every station finds one), then on all lanes."""
 DEAD_END_SNAP_M = 1.5
 """A station this close to the dead end of an automatic corridor takes that corridor over."""
 
@@ -237,33 +240,35 @@ def _attach(
     )
     if _square_bay_by_sliding(draft, mark, clear, zones, reach, radii):
         return
-    points, targets = _candidates(draft, Point(mark.x, mark.y))
-    if len(points):
+    shapely.prepare(lines)
+    station = Point(mark.x, mark.y)
+    tried = -math.inf
+    for within in (reach + NEAR_LANES_M, math.inf):
+        points, targets = _candidates(draft, station, within + 1.0)  # 1 m: rounding aside
         distance = np.linalg.norm(points - origin, axis=1)
         nearest_first = np.argsort(distance, kind="stable")
-        order = nearest_first[distance[nearest_first] >= reach].tolist()
-    else:
-        order = []
-    shapely.prepare(lines)
-    for start in range(0, len(order), 64):
-        batch = order[start : start + 64]
-        segments = shapely.linestrings([[origin, points[i]] for i in batch])
-        approach = shapely.linestrings(
-            [[origin, origin + (points[i] - origin) * (1 - 0.02 / distance[i])] for i in batch]
-        )
-        ok = ~shapely.intersects(lines, approach)
-        if zones is not None:
-            ok[ok] = ~shapely.intersects(zones, approach[ok])
-        ok[ok] = shapely.covers(clear, segments[ok])  # the costly test, only where still open
-        for i, good, segment in zip(batch, ok, segments, strict=True):
-            if (
-                good
-                and _angle_ok(draft, targets[i], origin, points[i])
-                and _apart(draft, targets[i], segment, agv)
-                and _room_ok(draft, targets[i], (mark.x, mark.y), radii)
-            ):
-                _connect(draft, mark, targets[i])
-                return
+        near = distance[nearest_first]
+        order = nearest_first[(near >= reach) & (near > tried) & (near <= within)].tolist()
+        for start in range(0, len(order), 64):
+            batch = order[start : start + 64]
+            segments = shapely.linestrings([[origin, points[i]] for i in batch])
+            approach = shapely.linestrings(
+                [[origin, origin + (points[i] - origin) * (1 - 0.02 / distance[i])] for i in batch]
+            )
+            ok = ~shapely.intersects(lines, approach)
+            if zones is not None:
+                ok[ok] = ~shapely.intersects(zones, approach[ok])
+            ok[ok] = shapely.covers(clear, segments[ok])  # the costly test, only where still open
+            for i, good, segment in zip(batch, ok, segments, strict=True):
+                if (
+                    good
+                    and _angle_ok(draft, targets[i], origin, points[i])
+                    and _apart(draft, targets[i], segment, agv)
+                    and _room_ok(draft, targets[i], (mark.x, mark.y), radii)
+                ):
+                    _connect(draft, mark, targets[i])
+                    return
+        tried = within
     if _attach_by_detour(draft, mark, clear, others, reach, radii):
         return
     nearest = lines.distance(Point(mark.x, mark.y)) if draft.edges else math.inf
@@ -527,11 +532,15 @@ def _bay_fits(
     return all(lane_room_m(path, radius, far, agv.length_m) >= ROOM_SLACK_M for path, far in lanes)
 
 
-def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
-    """Junctions and points along roadmap lanes where an access lane may join: every
-    `CANDIDATE_STEP_M`, every `FINE_STEP_M` near the foot of the perpendicular from `station`,
-    and the foot itself (a square bay). A bay pushed aside by its neighbour's junction takes
-    the nearest place that fits, so a row of docks does not drift ever further aslant."""
+def _candidates(
+    draft: Draft, station: Point, within: float
+) -> tuple[np.ndarray, list[tuple[str, object, float]]]:
+    """Junctions and points along the roadmap lanes within `within` of `station` where an
+    access lane may join: every `CANDIDATE_STEP_M`, every `FINE_STEP_M` near the foot of the
+    perpendicular from `station`, and the foot itself (a square bay). A bay pushed aside by its
+    neighbour's junction takes the nearest place that fits, so a row of docks does not drift
+    ever further aslant. The order (junctions, then lanes in the draft's order) does not depend
+    on `within`, so the nearest candidates come in the same order whatever lanes are left out."""
     coords: list[Any] = []
     targets: list[tuple[str, object, float]] = []
     for key, pos in draft.pos.items():
@@ -543,6 +552,9 @@ def _candidates(draft: Draft, station: Point) -> tuple[np.ndarray, list[tuple[st
         for edge, (a, b, line) in draft.edges.items()
         if a not in draft.stations and b not in draft.stations
     ]
+    if roadmap and math.isfinite(within):
+        near = shapely.distance([line for _, line in roadmap], station) <= within
+        roadmap = [lane for lane, keep in zip(roadmap, near, strict=True) if keep]
     feet = shapely.line_locate_point([line for _, line in roadmap], station) if roadmap else []
     lines: list[LineString] = []
     distances: list[np.ndarray] = []

@@ -59,8 +59,17 @@ def _voronoi_edges(points: np.ndarray) -> np.ndarray:
         (ends[:, 0, 0] == ends[:, 1, 0]) & (ends[:, 0, 1] > ends[:, 1, 1])
     )
     undirected = np.where(backwards[:, None, None], ends[:, ::-1], ends).reshape(-1, 4)
-    _, first = np.unique(undirected, axis=0, return_index=True)
-    return shapely.linestrings(sides[np.sort(first)])
+    return shapely.linestrings(sides[_first_copies(undirected)])
+
+
+def _first_copies(rows: np.ndarray) -> np.ndarray:
+    """Indices of the first copy of each distinct row, ascending: `np.unique(rows, axis=0,
+    return_index=True)` without its sort of the rows as records, about twice as slow."""
+    order = np.lexsort(rows.T[::-1])  # stable: each run of equal rows starts at its first copy
+    ordered = rows[order]
+    starts = np.ones(len(rows), dtype=bool)
+    starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    return np.sort(order[starts])
 
 
 def explicit_chains(
