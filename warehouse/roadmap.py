@@ -50,7 +50,8 @@ def _voronoi_edges(points: np.ndarray) -> np.ndarray:
     copy, in the cells' order, is kept.
     """
     cells = shapely.get_parts(shapely.voronoi_polygons(shapely.MultiPoint(points)))
-    coords, ring = shapely.get_coordinates(shapely.get_exterior_ring(cells), return_index=True)
+    # a cell is convex, so its coordinates are those of its exterior ring alone
+    coords, ring = shapely.get_coordinates(cells, return_index=True)
     same_ring = ring[1:] == ring[:-1]
     sides = np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1)
     # the two cells of a side may place its ends a rounding error apart: compare at 1 um
