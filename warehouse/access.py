@@ -440,13 +440,14 @@ def _attach_by_detour(
     agv = radii.agv
     zones = [p.buffer(2 * minimum_radius(agv)) for p in others]
     best: tuple[float, int, float, float, tuple[float, float]] | None = None
+    apart: dict[int, BaseGeometry] = {}
     for radius in reach + np.array([0.0, 0.4, 0.8, 1.4]):
         for angle in np.linspace(0, 2 * math.pi, 36, endpoint=False):
             via = (
                 float(here[0] + radius * math.cos(angle)),
                 float(here[1] + radius * math.sin(angle)),
             )
-            option = _best_leg_pair(draft, roadmap, clear, zones, here, via, radius, radii)
+            option = _best_leg_pair(draft, (roadmap, apart), clear, zones, here, via, radius, radii)
             if option is not None and (best is None or option[0] < best[0]):
                 best = option
     if best is None:
@@ -459,7 +460,7 @@ def _attach_by_detour(
 
 def _best_leg_pair(
     draft: Draft,
-    roadmap: dict[int, tuple[str, str, LineString]],
+    lanes: tuple[dict[int, tuple[str, str, LineString]], dict[int, BaseGeometry]],
     clear: BaseGeometry,
     zones: list[BaseGeometry],
     here: np.ndarray,
@@ -467,6 +468,7 @@ def _best_leg_pair(
     access: float,
     radii: Radii,
 ) -> tuple[float, int, float, float, tuple[float, float]] | None:
+    roadmap, apart = lanes  # the roadmap lanes; every lane but one, by that one
     point = Point(via)
     if not clear.covers(point):
         return None
@@ -477,7 +479,9 @@ def _best_leg_pair(
     link = LineString([tuple(here), via])
     if not clear.covers(link) or any(z.intersects(link) for z in zones):
         return None
-    others = multi_lines([ln for e, (_, _, ln) in draft.edges.items() if e != edge])
+    if edge not in apart:  # the draft does not change while a station's detours are tried
+        apart[edge] = multi_lines([ln for e, (_, _, ln) in draft.edges.items() if e != edge])
+    others = apart[edge]
     approach = shapely.ops.substring(link, 0, link.length - 0.02)
     agv = radii.agv
     if shapely.distance(others, link) < 2 * minimum_radius(agv):
