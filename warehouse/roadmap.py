@@ -50,7 +50,8 @@ def _voronoi_edges(points: np.ndarray) -> np.ndarray:
     copy, in the cells' order, is kept.
     """
     cells = shapely.get_parts(shapely.voronoi_polygons(shapely.MultiPoint(points)))
-    coords, ring = shapely.get_coordinates(shapely.get_exterior_ring(cells), return_index=True)
+    # a cell is convex, so its coordinates are those of its exterior ring alone
+    coords, ring = shapely.get_coordinates(cells, return_index=True)
     same_ring = ring[1:] == ring[:-1]
     sides = np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1)
     # the two cells of a side may place its ends a rounding error apart: compare at 1 um
@@ -59,8 +60,17 @@ def _voronoi_edges(points: np.ndarray) -> np.ndarray:
         (ends[:, 0, 0] == ends[:, 1, 0]) & (ends[:, 0, 1] > ends[:, 1, 1])
     )
     undirected = np.where(backwards[:, None, None], ends[:, ::-1], ends).reshape(-1, 4)
-    _, first = np.unique(undirected, axis=0, return_index=True)
-    return shapely.linestrings(sides[np.sort(first)])
+    return shapely.linestrings(sides[_first_copies(undirected)])
+
+
+def _first_copies(rows: np.ndarray) -> np.ndarray:
+    """Indices of the first copy of each distinct row, ascending: `np.unique(rows, axis=0,
+    return_index=True)` without its sort of the rows as records, about twice as slow."""
+    order = np.lexsort(rows.T[::-1])  # stable: each run of equal rows starts at its first copy
+    ordered = rows[order]
+    starts = np.ones(len(rows), dtype=bool)
+    starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    return np.sort(order[starts])
 
 
 def explicit_chains(
