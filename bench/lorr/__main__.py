@@ -227,6 +227,13 @@ def main(argv: list[str] | None = None) -> int:
         help="run the start kit's default planner (built from DIR, tag v2.1.2) on the same "
         "problem too, and give the ratio",
     )
+    parser.add_argument(
+        "--start-kit-plan-ms",
+        type=int,
+        default=PLAN_TIME_LIMIT_MS,
+        metavar="MS",
+        help="the kit's planning time per timestep (its -t; the competition's 100 ms by default)",
+    )
     args = parser.parse_args(argv)
     result = run(
         args.problem,
@@ -246,7 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     status = 0 if result["valid"] else 1
     if args.start_kit is not None:
         try:
-            result |= _beside_start_kit(args.start_kit, args.problem, args.steps, result)
+            kit, plan_ms = args.start_kit, args.start_kit_plan_ms
+            result |= _beside_start_kit(kit, plan_ms, args.problem, args.steps, result)
         except StartKitError as error:
             result["start_kit_error"] = str(error)
             status = 2
@@ -255,8 +263,10 @@ def main(argv: list[str] | None = None) -> int:
     return status
 
 
-def _beside_start_kit(kit: Path, problem: Path, steps: int, ours: dict[str, Any]) -> dict[str, Any]:
-    run = run_start_kit(kit, problem, steps)
+def _beside_start_kit(
+    kit: Path, plan_ms: int, problem: Path, steps: int, ours: dict[str, Any]
+) -> dict[str, Any]:
+    run = run_start_kit(kit, problem, steps, plan_ms=plan_ms)
     theirs = run.tasks_per_step
     return {
         "start_kit_tasks_per_step": round(theirs, 3),
@@ -265,7 +275,7 @@ def _beside_start_kit(kit: Path, problem: Path, steps: int, ours: dict[str, Any]
             "tag": TAG,
             "source": run.source,
             "tasks_finished": run.tasks_finished,
-            "plan_time_limit_ms": PLAN_TIME_LIMIT_MS,
+            "plan_time_limit_ms": plan_ms,
             "command": " ".join(run.command),
             "wall_s": run.wall_s,
         },

@@ -50,15 +50,22 @@ def cache_root() -> Path:
     return Path(base) / "loadmaster" / "lorr-start-kit"
 
 
-def run_start_kit(kit: Path, problem: Path, steps: int, cache: Path | None = None) -> KitRun:
-    """Build the kit at `kit` (once) and run its default planner on `problem` for `steps`."""
+def run_start_kit(
+    kit: Path,
+    problem: Path,
+    steps: int,
+    cache: Path | None = None,
+    plan_ms: int = PLAN_TIME_LIMIT_MS,
+) -> KitRun:
+    """Build the kit at `kit` (once) and run its default planner on `problem` for `steps`,
+    with `plan_ms` of planning per timestep (the competition's 100 unless asked)."""
     binary, source = build(kit, cache or cache_root())
     with tempfile.TemporaryDirectory(prefix="lorr-kit-") as out_dir:
         out = Path(out_dir) / "out.json"
         command = (
             str(binary),
             *("-i", str(problem.resolve()), "-o", str(out), "-s", str(steps)),
-            *("-t", str(PLAN_TIME_LIMIT_MS), "-c", "3", "-l", str(Path(out_dir) / "kit.log")),
+            *("-t", str(plan_ms), "-c", "3", "-l", str(Path(out_dir) / "kit.log")),
         )
         started = time.perf_counter()
         done = subprocess.run(command, capture_output=True, text=True, check=False)

@@ -145,4 +145,10 @@ def test_the_command_prints_both_throughputs_and_their_ratio(kit_repo, tmp_path,
     assert result["start_kit_tasks_per_step"] == 0.5
     assert result["ratio"] == round(result["tasks_per_step"] / 0.5, 3)
     assert result["start_kit"]["tag"] == TAG and result["start_kit"]["tasks_finished"] == 15
+    assert result["start_kit"]["plan_time_limit_ms"] == 100
     assert (home / "loadmaster" / "lorr-start-kit").is_dir()
+
+
+def test_the_kit_can_be_given_more_planning_time(kit_repo, tmp_path):
+    run = run_start_kit(kit_repo, write_problem(tmp_path, ["0"]), 4, tmp_path / "cache", 1000)
+    assert run.command[7:9] == ("-t", "1000")
