@@ -55,7 +55,9 @@ def _change(
     lane too, keeping its place in the queue)."""
     movers = [v for v in state.vehicles if state.step_is_possible(v)]
     finished = [v for v in state.vehicles if state.is_finished(v)]
-    parked = sorted(set(docks) - set(state.positions))
+    # a parked vehicle comes back only into a free dock: two in one station cannot be
+    taken = {p.node for p in state.positions.values() if isinstance(p, AtStation)}
+    parked = sorted(v for v in set(docks) - set(state.positions) if docks[v] not in taken)
     choice = rng.random()
     if movers and choice < 0.7:
         vehicle = rng.choice(movers)
