@@ -14,14 +14,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 from dataclasses import replace
 from typing import Any
 
-from bench.table3 import PAPER_WHSIM, SEEDS
+from bench.table3 import PAPER_WHSIM, SEEDS, over_seeds
 from server.core.settings import PAPER, Settings
-from warehousim.runner import run_scenario
 
 SCENARIOS = ("s1", "s2", "s3")
 
@@ -35,11 +33,11 @@ def fit_row(seconds: float) -> dict[str, Any]:
     settings = with_load_time(PAPER, seconds)
     scenarios: dict[str, Any] = {}
     for scenario in SCENARIOS:
-        spans = [run_scenario(scenario, seed=s, settings=settings)["makespan_s"] for s in SEEDS]
-        mean = statistics.fmean(spans)
+        spans = over_seeds(scenario, settings)
+        mean = float(spans["mean_s"])  # type: ignore[arg-type]
         scenarios[scenario] = {
-            "makespan_mean_s": round(mean, 2),
-            "makespan_each_s": spans,
+            "makespan_mean_s": mean,
+            "makespan_each_s": spans["each_s"],
             "ratio": round(mean / PAPER_WHSIM[scenario]["makespan_s"], 3),
         }
     worst = max(abs(row["ratio"] - 1.0) for row in scenarios.values())

@@ -143,7 +143,8 @@ class VdaVehicles:
         if isinstance(output, cmd.Proceed) and output.lane is not None:
             others = self._vehicles_ahead(vehicle, output.lane)
             limit = self._leader_limit(self._layout.geometry(output.lane, output.via), others)
-            ahead = self._ahead[vehicle] = len(others)
+            ahead = len(others)
+            self._keep_following(vehicle, ahead)
         try:
             messages = book.command(output, core.route_of(vehicle), ahead, limit)
         except ValueError as error:
@@ -336,16 +337,22 @@ class VdaVehicles:
                 del self._ahead[vehicle]
                 continue
             others = self._vehicles_ahead(vehicle, position.lane)
-            if not others and not ahead:
-                continue  # the front vehicle has its whole grant
             limit = self._leader_limit(lane, others)
             slot = lane.slot_s(len(others), service.agv.slot_m)
             target = release_target(book.released_s, slot, limit)
             gain = target - book.released_s
             to_slot = gain > EPS and target >= slot - EPS
             if len(others) < ahead or gain >= FOLLOW_STEP_M or to_slot:
-                self._ahead[vehicle] = len(others)
+                self._keep_following(vehicle, len(others))
                 self._outbox.put_nowait(book.move_up(len(others), core.route_of(vehicle), limit))
+
+    def _keep_following(self, vehicle: str, ahead: int) -> None:
+        """Watch a vehicle with others ahead of it on its lane; the front one has its whole
+        grant and needs no more updates."""
+        if ahead:
+            self._ahead[vehicle] = ahead
+        else:
+            self._ahead.pop(vehicle, None)
 
     def _vehicles_ahead(self, vehicle: str, lane: str) -> list[str]:
         """Who is physically in front on `lane`: those queued before it, and one whose tail is
